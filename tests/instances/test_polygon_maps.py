@@ -1,0 +1,72 @@
+"""The polygon-map readers: the thesis's text format (on the real potholes map) and JSON."""
+
+from __future__ import annotations
+
+import pytest
+
+from formulations.geometry import PolygonMap
+from instances import ParseError
+from instances.polygon_maps import parse_polygon_map_text, read_polygon_map, write_polygon_map
+
+
+def test_potholes_matches_thesis_table_1(shared_instances):
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    # A1 Table 1: potholes 20 x 20 m, area 367 m^2, 23 holes (153 vertices; the file has 154)
+    assert m.name == "potholes"
+    assert m.bounds == (0.0, 0.0, 20.0, 20.0)
+    assert m.n_holes == 23 and abs(m.area - 367) < 1
+    assert abs(m.n_vertices - 153) <= 1
+
+
+@pytest.mark.parametrize("suffix", [".txt", ".json"])
+def test_round_trip(tmp_path, suffix, shared_instances):
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    f = tmp_path / f"m{suffix}"
+    write_polygon_map(m, f, scale=0.01)
+    m2 = PolygonMap.read(f)
+    assert m2.n_vertices == m.n_vertices and abs(m2.area - m.area) < 1e-9
+
+
+@pytest.mark.parametrize("text,line,match", [
+    ("[BORDER]\n0 0\n1 0\n1 x\n", 4, "expected numbers"),
+    ("[BORDER]\n0 0\n1 0\n1 1 2\n", 4, "expected 'x y'"),
+    ("[FOO]\n", 1, "unknown section"),
+    ("0 0\n", 1, "before any section"),
+    ("[SCALE]\n-1\n[BORDER]\n0 0\n1 0\n0 1\n", 2, "SCALE"),
+    ("[BORDER]\n0 0\n1 0\n0 1\n[OBSTACLE]\n0.1 0.1\n0.2 0.1\n", 5, "obstacle 1 has 2 vertices"),
+    ("[BORDER]\n0 0\n1 0\n0 1\n[BORDER]\n0 0\n1 0\n0 1\n", 5, "second"),
+    ("[BORDER\n", 1, "malformed section"),
+])
+def test_parse_errors_name_file_and_line(tmp_path, text, line, match):
+    f = tmp_path / "bad.txt"
+    f.write_text(text)
+    with pytest.raises(ParseError, match=match) as info:
+        read_polygon_map(f)
+    assert info.value.line == line and str(info.value).startswith(f"{f}:{line}:")
+
+
+def test_missing_border(tmp_path):
+    f = tmp_path / "empty.txt"
+    f.write_text("[SCALE]\n1\n")
+    with pytest.raises(ParseError, match="no \\[BORDER\\]"):
+        read_polygon_map(f)
+
+
+def test_bad_json(tmp_path):
+    f = tmp_path / "m.json"
+    f.write_text('{"border": [[0, 0]], \n "holes": [}')
+    with pytest.raises(ParseError, match="invalid JSON") as info:
+        read_polygon_map(f)
+    assert info.value.line == 2
+
+
+def test_self_intersecting_map_file(tmp_path):
+    f = tmp_path / "bow.txt"
+    f.write_text("[BORDER]\n0 0\n1 1\n1 0\n0 1\n")
+    with pytest.raises(ValueError, match="border is not a simple polygon"):
+        PolygonMap.read(f)
+
+
+def test_scale_applied():
+    d = parse_polygon_map_text("[SCALE]\n0.5\n[BORDER]\n0 0\n4 0\n4 4\n")
+    assert d["border"][2] == [2.0, 2.0]
