@@ -1,64 +1,374 @@
 """``compare(problems, methods)``: every method on every problem, every answer verified, one tidy table.
 
-(First version: runs in-process, sequentially.  Resumable stores, isolation and Dask executors
-extend it without changing the call.)
+A comparison is planned as a list of runs — one per (instance, method, seed) — each with a key (a
+digest of instance, method, seed, time limit and options).  Runs already in the store are skipped, the
+others go to an executor (isolated local processes by default, or a Dask cluster) and every finished
+row is committed to the store at once, so a comparison that is killed and called again loses nothing
+and repeats nothing.
+
+Columns of the table
+--------------------
+``instance, method, seed, status, objective, bound, gap``
+    ``objective`` is recomputed by the model's ``verify()`` (for a plain form: from its data); ``gap``
+    is the method's own objective–bound gap.
+``gap_to_best``
+    relative gap to the best *proven* optimum among all methods on the instance (an ``OPTIMAL`` row),
+    None where no method proved one.
+``gap_to_known``, ``known_optimum``
+    relative gap to the instance's published optimum (TSPLIB, OR-Library) when it carries one.
+``compile_seconds, solve_seconds, verify_seconds, seconds, peak_memory_mb``
+    phases of the run and its wall time inside the worker; peak resident memory of the worker
+    during the run.
+``method_kind, options, time_limit, versions, message, worker, problem_type, sense, key, finished_at``
+    what ran, where, with which package versions, and why it stopped.
+
+References
+----------
+E. D. Dolan and J. J. Moré, "Benchmarking optimization software with performance profiles",
+Mathematical Programming 91 (2002) 201–213 (the profiles drawn by :mod:`solvers.profiles`).
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
-from typing import Any, Iterable, Mapping
+import pickle
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Sequence
 
-from .errors import BackendUnavailable, UnsupportedForm, VerificationError
-from .result import Result, Status, relative_gap
-from .solving import solve
+from .executors import DEFAULT_GRACE, machine_info, make_executor, make_task
+from .result import relative_gap
+from .store import ResultStore, open_store
 
-__all__ = ["compare"]
+__all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
+
+#: the leading columns of the table, in order
+TABLE_COLUMNS = ("instance", "method", "seed", "status", "objective", "bound", "gap", "gap_to_best",
+                 "gap_to_known", "known_optimum", "compile_seconds", "solve_seconds", "verify_seconds",
+                 "seconds", "peak_memory_mb", "method_kind", "options", "time_limit", "message")
 
 
-def _items(problems) -> list[tuple[str, Any]]:
-    if isinstance(problems, Mapping):
-        return [(str(k), v) for k, v in problems.items()]
-    return [(getattr(p, "name", None) or f"problem{i}", p) for i, p in enumerate(problems)]
+@dataclass(frozen=True)
+class Instance:
+    """A named problem of a comparison, with its published optimum when one is known.
 
-
-def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[str], *, time_limit: float | None = None,
-            seed: int | None = None, progress: bool = False, **options):
-    """Run every method on every problem and return a pandas DataFrame.
-
-    Columns: ``instance, method, status, objective, bound, gap, gap_to_best, seconds, message``,
-    where ``gap_to_best`` is the relative gap of the objective to the best *proven* optimum among all
-    methods on that instance (None where no method proved one).
+    Parameters
+    ----------
+    name : str
+        Unique name in the comparison (the ``instance`` column).
+    problem : Model or Form
+        What is solved.
+    known_optimum : float, optional
+        The proven optimum from the literature (TSPLIB, OR-Library), for ``gap_to_known``.
+    source : str
+        Where the instance comes from (a file path, a generator and its seed).
 
     Examples
     --------
     >>> from solvers import LinearProgram
-    >>> lp = LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0])
-    >>> df = compare({"tiny": lp}, ["highs"])
-    >>> df[["instance", "method", "status", "objective"]].to_dict("records")
-    [{'instance': 'tiny', 'method': 'highs', 'status': 'OPTIMAL', 'objective': 2.0}]
+    >>> Instance("tiny", LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0]), 2.0).name
+    'tiny'
     """
-    import pandas as pd
 
-    rows = []
-    items = _items(problems)
-    for name, prob in items:
-        for m in methods:
-            try:
-                r = solve(prob, m, time_limit=time_limit, seed=seed, **options)
-            except (BackendUnavailable, UnsupportedForm) as exc:
-                r = Result(Status.ERROR, method=m, message=f"{type(exc).__name__}: {exc}")
-            except VerificationError as exc:
-                r = Result(Status.ERROR, method=m, message=f"VerificationError: {exc}")
-            rows.append({"instance": name, "method": m, "status": r.status.name, "objective": r.objective,
-                         "bound": r.bound, "gap": r.gap, "seconds": sum(r.timings.values()),
-                         "message": r.message})
-    df = pd.DataFrame(rows, columns=["instance", "method", "status", "objective", "bound", "gap", "seconds",
-                                     "message"])
-    best = {}
-    for name, g in df[df.status == "OPTIMAL"].groupby("instance"):
-        best[name] = g.objective.min()
-    df.insert(6, "gap_to_best", [relative_gap(o, best.get(i)) if o is not None and not
-                                 (isinstance(o, float) and math.isnan(o)) else None
-                                 for i, o in zip(df.instance, df.objective)])
+    name: str
+    problem: Any
+    known_optimum: float | None = None
+    source: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"Instance name must be a non-empty string, got {self.name!r}")
+        if self.known_optimum is not None and not math.isfinite(float(self.known_optimum)):
+            raise ValueError(f"known_optimum of {self.name!r} must be finite, got {self.known_optimum!r}")
+
+
+def _instances(problems) -> list[Instance]:
+    if isinstance(problems, Mapping):
+        items = [v if isinstance(v, Instance) and v.name == str(k) else
+                 Instance(str(k), v.problem if isinstance(v, Instance) else v,
+                          v.known_optimum if isinstance(v, Instance) else None) for k, v in problems.items()]
+    else:
+        items = []
+        for i, p in enumerate(problems):
+            if isinstance(p, Instance):
+                items.append(p)
+            else:
+                name = getattr(p, "name", None)
+                items.append(Instance(name if isinstance(name, str) and name else f"{type(p).__name__}-{i}", p))
+    seen = Counter(it.name for it in items)
+    dup = [n for n, c in seen.items() if c > 1]
+    if dup:
+        raise ValueError(f"instance names must be unique; repeated: {', '.join(dup[:5])}")
+    for it in items:
+        known = getattr(it.problem, "known_optimum", None)
+        if it.known_optimum is None and isinstance(known, (int, float)) and math.isfinite(known):
+            object.__setattr__(it, "known_optimum", float(known))
+    return items
+
+
+def _method_specs(methods) -> list[tuple[str, str, dict]] | None:
+    """``[(label, method, options)]``; None for "every method that applies"."""
+    if methods is None or methods == "all":
+        return None
+    if isinstance(methods, str):
+        methods = [methods]
+    if isinstance(methods, Mapping):
+        methods = [(label, spec) for label, spec in methods.items()]
+    out = []
+    for m in methods:
+        if isinstance(m, str):
+            out.append((m, m, {}))
+        elif isinstance(m, tuple) and len(m) == 2 and isinstance(m[0], str) and isinstance(m[1], Mapping):
+            opts = dict(m[1])
+            out.append((m[0] + ("" if not opts else " " + json.dumps(opts, sort_keys=True, default=str)),
+                        m[0], opts))
+        elif isinstance(m, tuple) and len(m) == 2 and isinstance(m[0], str) and isinstance(m[1], str):
+            out.append((m[0], m[1], {}))
+        elif (isinstance(m, tuple) and len(m) == 2 and isinstance(m[1], tuple) and len(m[1]) == 2):
+            out.append((m[0], m[1][0], dict(m[1][1])))
+        else:
+            raise TypeError(f"a method must be a name or (name, options), got {m!r}")
+    return out
+
+
+def applicable_methods(problem) -> dict[str, str]:
+    """``{method: kind}`` for ``problem``, including back-ends that accept it but are not installed."""
+    from .forms import Form
+    from .model import Model
+    from .registry import backends_for
+
+    if isinstance(problem, Form):
+        forms = (type(problem),)
+        own: dict[str, str] = {}
+    elif isinstance(problem, Model):
+        forms = problem.forms()
+        own = {n: m.kind for n, m in problem.model_methods.items() if m.applies is None or m.applies(problem)}
+    else:
+        raise TypeError(f"problem must be a navopt model or form, got {type(problem).__name__}")
+    out: dict[str, str] = {}
+    for f in forms:
+        for b in backends_for(f, installed_only=False):
+            out.setdefault(b.name, b.kind)
+    out.update(own)
+    return out
+
+
+def run_key(instance: str, method: str, seed: int | None, time_limit: float | None, options: Mapping) -> str:
+    """The key of a run: a digest of what determines its outcome.
+
+    Examples
+    --------
+    >>> run_key("tiny", "highs", 0, None, {}) == run_key("tiny", "highs", 0, None, {})
+    True
+    >>> run_key("tiny", "highs", 0, None, {}) == run_key("tiny", "highs", 1, None, {})
+    False
+    """
+    text = json.dumps([instance, method, seed, time_limit, dict(options)], sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()[:20]
+
+
+def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | None = None,
+              time_limit: float | None = None, options: Mapping | None = None, memory_limit_mb=None,
+              grace: float | None = None) -> tuple[list[dict], list[str]]:
+    """The tasks of a comparison (in table order) and notes on the combinations left out.
+
+    A method that does not apply to an instance (another model's heuristic, a back-end that takes
+    none of its forms) is left out with a note; a name that applies to no instance is misuse.
+
+    Raises
+    ------
+    ValueError
+        Bad ``repeats``/``seeds``/``time_limit``, or a method that applies to no instance.
+    """
+    from .model import Model
+    from .registry import split_method
+
+    if seeds is None:
+        if not isinstance(repeats, int) or repeats < 1:
+            raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+        seeds = list(range(repeats))
+    else:
+        seeds = list(seeds)
+        if not seeds or not all(isinstance(s, int) and s >= 0 for s in seeds):
+            raise ValueError(f"seeds must be non-negative integers, got {seeds!r}")
+    if time_limit is not None and not (isinstance(time_limit, (int, float)) and time_limit > 0):
+        raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
+    specs = _method_specs(methods)
+    items = _instances(problems)
+    common = dict(options or {})
+    tasks, notes, used = [], [], set()
+    for it in items:
+        app = applicable_methods(it.problem)
+        blob = pickle.dumps(it.problem)
+        sense = getattr(it.problem, "sense", "min")
+        sense = sense if sense in ("min", "max") else "min"
+        these = specs if specs is not None else [(m, m, {}) for m in app]
+        for label, meth, opts in these:
+            base = meth if (isinstance(it.problem, Model) and meth in it.problem.model_methods) \
+                else split_method(meth)[0]
+            if base not in app:
+                notes.append(f"{label} does not apply to {it.name} ({type(it.problem).__name__})")
+                continue
+            used.add(label)
+            run_opts = {**common, **opts}
+            for s in seeds:
+                key = run_key(it.name, label, s, time_limit, run_opts)
+                t = make_task(key, it.name, blob, meth, seed=s, time_limit=time_limit, options=run_opts,
+                              known_optimum=it.known_optimum, sense=sense, method_kind=app[base],
+                              memory_limit_mb=memory_limit_mb, grace=grace)
+                t["method"], t["method_name"] = label, meth
+                tasks.append(t)
+    if specs is not None:
+        unused = [label for label, _, _ in specs if label not in used]
+        if unused and items:
+            raise ValueError(f"method(s) {', '.join(unused)} apply to none of the {len(items)} instances")
+    return tasks, notes
+
+
+def add_gaps(df):
+    """Add ``gap_to_best`` and ``gap_to_known`` to a table of rows (in place; returns it).
+
+    ``gap_to_best`` is the relative gap of each objective to the instance's best proven optimum: the
+    best objective of an ``OPTIMAL`` row on that instance (smallest, or largest for ``sense = max``).
+    """
+    import numpy as np
+
+    best: dict[str, float] = {}
+    opt = df[(df.status == "OPTIMAL") & df.objective.notna()]
+    for name, g in opt.groupby("instance"):
+        maximise = (g.sense == "max").any()
+        best[name] = float(g.objective.max() if maximise else g.objective.min())
+    has = df.status.isin(["OPTIMAL", "FEASIBLE"]) & df.objective.notna()
+    df["gap_to_best"] = [relative_gap(o, best.get(i)) if h else np.nan
+                         for i, o, h in zip(df.instance, df.objective, has)]
+    df["gap_to_known"] = [relative_gap(o, k) if h and k == k and k is not None else np.nan
+                          for o, k, h in zip(df.objective, df.known_optimum, has)]
+    df["gap_to_best"] = df["gap_to_best"].astype(float)
+    df["gap_to_known"] = df["gap_to_known"].astype(float)
+    return df
+
+
+def tidy(df):
+    """Order the columns of a table of rows: :data:`TABLE_COLUMNS` first, the rest after."""
+    add_gaps(df)
+    rest = [c for c in df.columns if c not in TABLE_COLUMNS]
+    return df[[c for c in TABLE_COLUMNS if c in df.columns] + rest]
+
+
+class _Progress:
+    """A tqdm bar whose postfix counts statuses per method."""
+
+    def __init__(self, total: int, initial: int, enabled: bool):
+        self.counts: dict[str, Counter] = defaultdict(Counter)
+        self.bar = None
+        if enabled and total:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, initial=initial, desc="compare", unit="run", dynamic_ncols=True)
+
+    def update(self, row: dict) -> None:
+        self.counts[row["method"]][row["status"]] += 1
+        if self.bar is not None:
+            short = {"OPTIMAL": "opt", "FEASIBLE": "feas", "INFEASIBLE": "infeas", "ERROR": "err",
+                     "NO_SOLUTION": "none"}
+            self.bar.set_postfix_str(" | ".join(
+                f"{m}: " + " ".join(f"{short.get(s, s.lower())} {n}" for s, n in sorted(c.items()))
+                for m, c in self.counts.items()), refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] | str | None = "all", *,
+            repeats: int = 1, seeds: Sequence[int] | None = None, time_limit: float | None = None,
+            store: "str | ResultStore | None" = None, executor: Any = None, progress: bool = True,
+            workers: int | None = None, memory_limit_mb: float | None = None, grace: float | None = None,
+            **options: Any):
+    """Run every method on every problem, verify every answer, and return one tidy table.
+
+    Parameters
+    ----------
+    problems : dict of str to problem, or iterable of problems or :class:`Instance`
+        Models or forms; a dict's keys (or a problem's ``name``) name the instances.
+    methods : iterable, or "all"
+        Method names (``"highs"``, ``"cvxpy:SCIP"``, a model's heuristic ...), ``(name, options)``
+        pairs, or ``"all"`` (default): every method that applies to each instance.  A method that does
+        not apply to an instance is left out for that instance.
+    repeats : int
+        Runs per (instance, method) with seeds ``0 .. repeats-1`` (ignored when ``seeds`` is given).
+    seeds : sequence of int, optional
+        The seeds to run.
+    time_limit : float, optional
+        Seconds per run, passed to the method; a run still busy after ``1.1 × time_limit + grace``
+        seconds is killed and recorded as ``ERROR``.
+    store : str or ResultStore, optional
+        A SQLite file: rows are committed as they finish, and runs already stored are skipped (resume).
+        None keeps rows in memory.
+    executor : None, "local", "inline", str, distributed.Client or cluster
+        Where runs happen: isolated local processes (default, ``workers`` of them, default every core),
+        this process (``"inline"``: no isolation), or a Dask cluster (scheduler address, client or
+        cluster object).
+    progress : bool
+        Show a tqdm bar with per-method status counts.
+    memory_limit_mb : float, optional
+        Address-space limit of each run (beyond what the worker already holds), in MiB.
+    grace : float, optional
+        Seconds a run may exceed its time limit before it is killed (default 5).
+    **options
+        Passed to every method (e.g. ``threads=1``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (instance, method, seed) of this comparison, in plan order; the columns are
+        described in :mod:`solvers.compare`.
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, or a named method that applies to no instance.
+
+    Examples
+    --------
+    >>> from solvers import LinearProgram, FlowNetwork
+    >>> lp = LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0])
+    >>> net = FlowNetwork(2, tail=[0], head=[1], capacity=[3], weight=[2], supply=[1, -1])
+    >>> df = compare({"tiny": lp, "arc": net}, ["highs"], executor="inline", progress=False)
+    >>> df[["instance", "method", "status", "objective", "gap_to_best"]].to_dict("records")
+    [{'instance': 'tiny', 'method': 'highs', 'status': 'OPTIMAL', 'objective': 2.0, 'gap_to_best': 0.0}]
+    >>> df.attrs["notes"]
+    ['highs does not apply to arc (FlowNetwork)']
+    """
+    tasks, notes = plan_runs(problems, methods, repeats=repeats, seeds=seeds, time_limit=time_limit,
+                             options=options, memory_limit_mb=memory_limit_mb,
+                             grace=DEFAULT_GRACE if grace is None else grace)
+    own_store = not isinstance(store, ResultStore)
+    st = open_store(store)
+    try:
+        done = st.done_keys()
+        pending = [t for t in tasks if t["key"] not in done]
+        runner = make_executor(executor, workers)
+        st.set_meta("machine", machine_info())
+        st.set_meta("call", {"instances": len({t["instance"] for t in tasks}), "runs": len(tasks),
+                             "time_limit": time_limit, "seeds": sorted({t["seed"] for t in tasks}),
+                             "executor": repr(runner), "options": options})
+        bar = _Progress(len(tasks), len(tasks) - len(pending), progress)
+        try:
+            for row in runner.map(pending):
+                st.add(row)
+                bar.update(row)
+        finally:
+            bar.close()
+        df = st.rows(keys=[t["key"] for t in tasks])
+    finally:
+        if own_store:
+            st.close()
+    order = {t["key"]: i for i, t in enumerate(tasks)}
+    df = df.assign(_order=df.key.map(order)).sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    df = tidy(df)
+    df.attrs["notes"] = notes
     return df
