@@ -1,0 +1,407 @@
+"""Exact tours on HiGHS: ``"highs-bc"`` (branch-and-cut) and ``"mtz"`` (the MTZ MILP on any LP back-end).
+
+``"highs-bc"`` solves the symmetric TSP formulation of Dantzig, Fulkerson & Johnson on the closed
+reduction of a :class:`~solvers.tour.TourProblem` (an asymmetric matrix goes through the 2n-node
+symmetric transformation of Jonker & Volgenant, with each node's in/out edge fixed):
+
+.. math::
+
+    \\min \\sum_{e} d_e x_e \\quad\\text{s.t.}\\quad x(\\delta(v)) = 2 \\;\\forall v,\\qquad
+    x(E(S)) \\le |S| - 1 \\;\\forall S,\\qquad x_e \\in \\{0, 1\\}.
+
+1. *Cutting-plane phase*: the LP with the degree rows is solved and subtour constraints are
+   separated (:func:`solvers.tours.violated_subtours`: components, then Stoer–Wagner phase cuts on the
+   shrunk support graph) and added in rounds until none is violated: the subtour bound.
+2. *Pruning*: an upper bound comes from a heuristic tour (LKH through elkai when installed, else
+   nearest neighbour + 2-opt + Or-opt); edges whose LP reduced cost exceeds ``UB - LB`` cannot be
+   in a better tour and are fixed to 0.  When ``LB`` (rounded up for integral data) reaches ``UB``
+   the heuristic tour is optimal.
+3. *Branch-and-cut on the rest*: HiGHS's MIP solves the remaining model with the heuristic tour as
+   incumbent; an integer answer with subtours gets their constraints and the MIP is solved again,
+   until the answer is one tour or the MIP bound proves the incumbent optimal.
+
+The result carries the proven bound (``OPTIMAL`` with gap 0, or ``FEASIBLE`` with the bound so far
+when ``time_limit`` is hit).
+
+References
+----------
+.. [1] Dantzig, Fulkerson, Johnson (1954), Oper. Res. 2(4), 393–410.
+.. [2] Padberg, Rinaldi (1991), SIAM Review 33(1), 60–100 (branch-and-cut, reduced-cost fixing).
+.. [3] Jonker, Volgenant (1983), "Transforming asymmetric into symmetric traveling salesman
+   problems", Oper. Res. Lett. 2(4).
+.. [4] Miller, Tucker, Zemlin (1960), J. ACM 7(4).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import UnsupportedForm
+from ..registry import Backend
+from ..result import Result, Status
+from ..tour import TourProblem
+from ..tours import (fixed_edge_penalty, integer_matrix, nearest_neighbour_tour, reduce_to_closed, tour_from_edges,
+                     tour_problem_to_mtz, violated_subtours, edge_components, _local_search)
+
+BACKENDS = [
+    Backend("highs-bc", TourProblem, "solvers.backends.highs_tour:solve_branch_and_cut", ("highspy",), "highs",
+            "exact", "branch-and-cut on HiGHS: subtour cuts by components and min cut, reduced-cost fixing"),
+    Backend("mtz", TourProblem, "solvers.backends.highs_tour:solve_mtz", ("highspy",), "highs", "exact",
+            "Miller-Tucker-Zemlin MILP on an LP back-end ('mtz:highs', 'mtz:cvxpy:SCIP', ...)"),
+    Backend("highs", TourProblem, "solvers.backends.highs_tour:solve_mtz_highs", ("highspy",), "highs", "exact",
+            "the Miller-Tucker-Zemlin MILP solved by HiGHS (small n; prefer 'highs-bc')"),
+]
+
+
+def _require_single(tp: TourProblem, name: str) -> None:
+    if not tp.is_single_tour:
+        raise UnsupportedForm(f"back-end {name!r} solves one salesman without clusters; "
+                              f"use 'ortools' for salesmen = {tp.salesmen} / clusters")
+
+
+# ----------------------------------------------------------------------------- MTZ
+
+
+def solve_mtz(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+    """Solve ``tp`` as the MTZ MILP (:func:`solvers.tours.tour_problem_to_mtz`) on the LP back-end
+    ``inner`` (default ``"highs"``); the solution is the node order."""
+    from ..solving import solve
+
+    _require_single(tp, "mtz")
+    lp, decode = tour_problem_to_mtz(tp)
+    res = solve(lp, inner or "highs", time_limit=time_limit, seed=seed, threads=threads, **options)
+    out = Result(res.status, bound=res.bound, message=f"MTZ on {inner or 'highs'}: {res.message}", raw=res)
+    if res.status.has_solution:
+        out.solution = decode(res.solution)
+        out.objective = tp.length(out.solution)
+    return out
+
+
+def solve_mtz_highs(tp: TourProblem, *, inner=None, **kw) -> Result:
+    """``solve(tp, "highs")``: the MTZ MILP on HiGHS."""
+    return solve_mtz(tp, inner="highs", **kw)
+
+
+# ----------------------------------------------------------------------------- heuristic upper bound
+
+
+def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, time_limit: float | None = None) -> list[int]:
+    """A good closed tour of matrix ``d`` for an upper bound: LKH (elkai) when installed, else
+    nearest neighbour followed by 2-opt and Or-opt."""
+    from ..registry import find_backend
+
+    n = d.shape[0]
+    if n >= 5 and find_backend("lkh", TourProblem).installed:
+        from .lkh import lkh_closed_tour
+
+        try:
+            return lkh_closed_tour(d, fixed_edges, seed=seed, runs=1, time_limit=time_limit)
+        except Exception:  # pragma: no cover - fall back to local search
+            pass
+    dd = fixed_edge_penalty(d, fixed_edges, bool(np.array_equal(d, d.T)))
+    deadline = None if time_limit is None else time.perf_counter() + time_limit
+    return _local_search(dd, nearest_neighbour_tour(dd, 0, fixed_edges), True, deadline)
+
+
+# ----------------------------------------------------------------------------- branch-and-cut
+
+
+def _edge_set(red):
+    """Symmetric edge list ``(n_sym, u, v, cost, fixed, to_order)`` of the closed reduction."""
+    D = red.distances
+    m = red.n
+    if red.symmetric:
+        u, v = np.triu_indices(m, 1)
+        cost = D[u, v]
+        fixed = np.zeros(u.size, dtype=bool)
+        if red.fixed_edges:
+            fe = np.array([sorted(e) for e in red.fixed_edges])
+            idx = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(u, v))} if u.size < 2_000_000 else None
+            for a, b in fe:
+                fixed[idx[(int(a), int(b))]] = True
+
+        def to_order(order):
+            return list(order)
+
+        def from_order(order):
+            return list(order)
+
+        return m, u, v, cost, fixed, to_order, from_order
+    # Jonker-Volgenant: node i (in) and m + i (out); edge (i, m+i) fixed; edge (m+i, j) is arc i -> j.
+    ii, jj = np.nonzero(~np.eye(m, dtype=bool))
+    u = np.concatenate([np.arange(m), jj])
+    v = np.concatenate([m + np.arange(m), m + ii])
+    cost = np.concatenate([np.zeros(m), D[ii, jj]])
+    fixed = np.concatenate([np.ones(m, dtype=bool), np.zeros(ii.size, dtype=bool)])
+    if red.fixed_edges:
+        pos = {(int(a), int(b)): m + k for k, (a, b) in enumerate(zip(ii, jj))}
+        for a, b in red.fixed_edges:
+            fixed[pos[(int(a), int(b))]] = True
+    lo = np.minimum(u, v)
+    hi = np.maximum(u, v)
+
+    def to_order(order):  # symmetric order on 2m nodes -> directed order on m nodes
+        o = list(order)
+        k = o.index(0)
+        o = o[k:] + o[:k]
+        if o[1] != m:  # walk 0 -> m (out copy of 0) -> in copy of the successor
+            o = [o[0]] + o[1:][::-1]
+        return [w for w in o if w < m]
+
+    def from_order(order):
+        out = []
+        for w in order:
+            out += [int(w), m + int(w)]
+        return out
+
+    return 2 * m, lo, hi, cost, fixed, to_order, from_order
+
+
+def _sec_rows(masks, u, v, m_cols):
+    """Rows ``x(E(S)) <= |S| - 1`` for node masks ``S`` (sparse, vectorised per set)."""
+    rows, cols = [], []
+    rhs = []
+    for r, S in enumerate(masks):
+        inside = np.flatnonzero(S[u] & S[v])
+        rows.append(np.full(inside.size, r))
+        cols.append(inside)
+        rhs.append(float(S.sum() - 1))
+    rows = np.concatenate(rows) if rows else np.zeros(0, dtype=np.int64)
+    cols = np.concatenate(cols) if cols else np.zeros(0, dtype=np.int64)
+    A = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(len(masks), m_cols))
+    return A, np.array(rhs)
+
+
+def _add_rows(h, A, rhs):
+    import highspy
+
+    A = A.tocsr()
+    h.addRows(A.shape[0], np.full(A.shape[0], -highspy.kHighsInf), rhs, A.nnz, A.indptr[:-1].astype(np.int32),
+              A.indices.astype(np.int32), A.data)
+
+
+def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
+                         upper_bound: str = "auto", max_lp_rounds: int = 1000, **options) -> Result:
+    """Exact branch-and-cut for a single-salesman :class:`TourProblem` on HiGHS (see the module doc).
+
+    Parameters
+    ----------
+    tp : TourProblem
+        One salesman, no clusters; symmetric or asymmetric, closed or open, fixed edges allowed.
+    time_limit : float, optional
+        Seconds for the whole run; when hit, the best tour so far comes back ``FEASIBLE`` with the
+        bound so far.
+    upper_bound : {"auto", "lkh", "local", "none"}
+        Heuristic for the initial tour (``"auto"``: LKH when installed).
+    **options
+        HiGHS options passed verbatim to the LP/MIP solves.
+
+    Returns
+    -------
+    Result
+        ``solution`` the node order, ``bound`` the proven lower bound, ``message`` counts of cuts,
+        fixed edges and MIP rounds.
+
+    Examples
+    --------
+    >>> from solvers import solve, TourProblem
+    >>> p = np.random.default_rng(0).random((12, 2))
+    >>> r = solve(TourProblem(np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1))), "highs-bc")
+    >>> r.status.name, r.gap
+    ('OPTIMAL', 0.0)
+    """
+    import highspy
+
+    from .highs import new_highs
+
+    _require_single(tp, "highs-bc")
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + float(time_limit)
+    red = reduce_to_closed(tp)
+    D = red.distances
+    if red.n <= 3:  # every closed order is optimal for m <= 3 when symmetric; try both for asymmetric
+        cands = [list(range(red.n)), [0] + list(range(red.n - 1, 0, -1))]
+        best = min(cands, key=lambda o: float(D[o, np.roll(o, -1)].sum()))
+        order = red.decode(best)
+        if tp.violations(order):
+            return Result(Status.INFEASIBLE, message="no tour uses every fixed edge")
+        return Result(Status.OPTIMAL, solution=order, objective=tp.length(order), bound=tp.length(order),
+                      message="enumerated")
+    integral = bool(np.array_equal(D, np.round(D)))
+    N, u, v, cost, fixed, to_order, from_order = _edge_set(red)
+    E = u.size
+
+    def remaining():
+        return None if deadline is None else deadline - time.perf_counter()
+
+    # -- upper bound
+    ub_order = None
+    if upper_bound != "none":
+        if upper_bound == "local":
+            dd = fixed_edge_penalty(D, red.fixed_edges, red.symmetric)
+            closed = _local_search(dd, nearest_neighbour_tour(dd, 0, red.fixed_edges), True, None)
+        else:
+            rem = remaining()
+            closed = heuristic_tour(D, red.fixed_edges, seed=seed,
+                                    time_limit=None if rem is None else max(0.1, 0.3 * rem))
+        ub_order = from_order(closed)
+    edge_id = {}
+
+    def order_x(order):
+        a = np.asarray(order)
+        b = np.roll(a, -1)
+        lo_, hi_ = np.minimum(a, b), np.maximum(a, b)
+        if not edge_id:
+            edge_id.update({(int(p), int(q)): k for k, (p, q) in enumerate(zip(u, v))})
+        x = np.zeros(E)
+        for p, q in zip(lo_.tolist(), hi_.tolist()):
+            k = edge_id.get((p, q))
+            if k is None:
+                return None
+            x[k] = 1.0
+        return x if (x[fixed] == 1).all() else None
+
+    ub_x = order_x(ub_order) if ub_order is not None else None
+    ub = float(cost @ ub_x) if ub_x is not None else np.inf
+
+    def result(status, x_best, lb, msg):
+        if x_best is None:
+            return Result(Status.NO_SOLUTION if status is not Status.INFEASIBLE else status, bound=lb, message=msg)
+        sel = x_best > 0.5
+        closed = tour_from_edges(N, u[sel], v[sel])
+        order = red.decode(to_order(closed))
+        obj = tp.length(order)
+        if status is Status.OPTIMAL:
+            lb = obj
+        return Result(status, solution=order, objective=obj, bound=None if lb is None else float(min(lb, obj)),
+                      message=msg)
+
+    # -- LP with degree rows
+    h = new_highs()
+    if threads is not None:
+        h.setOptionValue("threads", int(threads))
+    if seed is not None:
+        h.setOptionValue("random_seed", int(seed))
+    for k, val in options.items():
+        h.setOptionValue(k, val)
+    inf = highspy.kHighsInf
+    deg = sp.csc_matrix((np.ones(2 * E), (np.concatenate([u, v]), np.tile(np.arange(E), 2))), shape=(N, E))
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = E, N
+    lp.col_cost_ = cost
+    lp.col_lower_ = fixed.astype(float)
+    lp.col_upper_ = np.ones(E)
+    lp.row_lower_ = np.full(N, 2.0)
+    lp.row_upper_ = np.full(N, 2.0)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = deg.indptr
+    lp.a_matrix_.index_ = deg.indices
+    lp.a_matrix_.value_ = deg.data
+    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = E, N
+    h.passModel(lp)
+
+    def run():
+        rem = remaining()
+        if rem is not None:
+            if rem <= 0:
+                return False
+            h.setOptionValue("time_limit", float(h.getRunTime() + rem))
+        h.run()
+        return True
+
+    n_cuts = 0
+    lb = None
+    rounds = 0
+    M = h.getModelStatus
+    MS = highspy.HighsModelStatus
+    while rounds < max_lp_rounds:
+        rounds += 1
+        if not run():
+            return result(Status.FEASIBLE, ub_x, lb, f"time limit in the cutting-plane phase after {n_cuts} cuts")
+        st = M()
+        if st == MS.kInfeasible:
+            return Result(Status.INFEASIBLE, message="the degree and fixed-edge constraints are infeasible")
+        if st != MS.kOptimal:
+            return result(Status.FEASIBLE, ub_x, lb, f"LP stopped: {h.modelStatusToString(st)}")
+        x = np.asarray(h.getSolution().col_value)
+        lb = float(h.getInfo().objective_function_value)
+        cuts = violated_subtours(N, u, v, x)
+        if not cuts:
+            break
+        A, rhs = _sec_rows(cuts, u, v, E)
+        _add_rows(h, A, rhs)
+        n_cuts += len(cuts)
+    lb_r = np.ceil(lb - 1e-6) if integral else lb
+    sel = x > 0.5
+    if np.all((x < 1e-9) | (x > 1 - 1e-9)):
+        closed = tour_from_edges(N, u[sel], v[sel])
+        if closed is not None:
+            return result(Status.OPTIMAL, np.round(x), lb, f"LP optimum is a tour; {n_cuts} subtour cuts")
+    if ub_x is not None and lb_r >= ub - 1e-6 * max(1.0, abs(ub)):
+        return result(Status.OPTIMAL, ub_x, ub, f"subtour bound meets the heuristic tour; {n_cuts} subtour cuts")
+    # -- reduced-cost fixing
+    n_fixed = 0
+    if ub_x is not None:
+        rc = np.asarray(h.getSolution().col_dual)
+        slack = ub - lb + 1e-6 * max(1.0, abs(ub))
+        if integral:
+            slack = ub - 1 - lb + 1e-6  # only strictly better (integral) tours are of interest now
+        drop = (rc > slack) & (x < 1e-9) & (ub_x < 0.5) & ~fixed
+        if drop.any():
+            idx = np.flatnonzero(drop).astype(np.int32)
+            h.changeColsBounds(idx.size, idx, np.zeros(idx.size), np.zeros(idx.size))
+            n_fixed = int(idx.size)
+    # -- MIP rounds
+    h.changeColsIntegrality(E, np.arange(E, dtype=np.int32), np.full(E, highspy.HighsVarType.kInteger))
+    best_x = ub_x
+    mip_rounds = 0
+    bound = lb
+    while True:
+        mip_rounds += 1
+        if best_x is not None:
+            sol = highspy.HighsSolution()
+            sol.col_value = list(best_x)
+            sol.value_valid = True
+            h.setSolution(sol)
+        if not run():
+            return result(Status.FEASIBLE, best_x, bound, f"time limit in MIP round {mip_rounds}")
+        st = M()
+        info = h.getInfo()
+        has = info.primal_solution_status == 2
+        mb = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
+        if mb is not None:
+            bound = max(bound, mb)
+        if st == MS.kInfeasible:
+            if best_x is not None:  # everything better than the incumbent was pruned
+                return result(Status.OPTIMAL, best_x, ub, f"MIP proves the incumbent; {n_cuts} cuts")
+            return Result(Status.INFEASIBLE, message="no tour satisfies the fixed edges")
+        if not has:
+            return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
+                          f"MIP stopped: {h.modelStatusToString(st)}")
+        x = np.round(np.asarray(h.getSolution().col_value))
+        sel = x > 0.5
+        closed = tour_from_edges(N, u[sel], v[sel])
+        if closed is not None:
+            val = float(cost @ x)
+            if best_x is None or val < float(cost @ best_x) - 1e-9:
+                best_x = x
+            if st == MS.kOptimal:
+                return result(Status.OPTIMAL, best_x, bound,
+                              f"{n_cuts} subtour cuts, {n_fixed} edges fixed by reduced cost, {mip_rounds} MIP rounds")
+            return result(Status.FEASIBLE, best_x, bound, f"MIP stopped: {h.modelStatusToString(st)}")
+        if st == MS.kOptimal and best_x is not None:
+            bnd = float(cost @ x)
+            bnd = np.ceil(bnd - 1e-6) if integral else bnd
+            if bnd >= float(cost @ best_x) - 1e-6 * max(1.0, abs(ub)):
+                return result(Status.OPTIMAL, best_x, bnd, f"MIP relaxation meets the incumbent; {n_cuts} cuts")
+        count, labels = edge_components(N, u[sel], v[sel])
+        masks = [labels == c for c in range(count)]
+        A, rhs = _sec_rows(masks, u, v, E)
+        _add_rows(h, A, rhs)
+        n_cuts += len(masks)
+        if st != MS.kOptimal:
+            return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
+                          f"MIP stopped: {h.modelStatusToString(st)}")

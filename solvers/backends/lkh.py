@@ -1,0 +1,104 @@
+"""``"lkh"``: Helsgaun's Lin–Kernighan heuristic (LKH-3) through elkai, for a :class:`TourProblem`.
+
+elkai embeds LKH-3 and reads a TSPLIB problem text; it works in integers, so a float matrix is
+scaled (:func:`solvers.tours.integer_matrix`, largest entry 10⁷ — LKH multiplies costs by its
+``PRECISION`` of 100 in 32-bit integers) and the returned tour's length is recomputed from the
+unscaled matrix.  Open paths, a fixed start or end go through :func:`solvers.tours.reduce_to_closed`
+(zero-cost return arcs or a contraction, so no fixed edge is needed: elkai crashes on TSPLIB's
+``FIXED_EDGES_SECTION``; fixed edges of the problem itself are enforced by making every other edge
+dearer by ``n · max d + 1``, which costs precision when the matrix must be scaled).  ``seed`` is LKH's
+``SEED``; ``time_limit`` is LKH's ``TIME_LIMIT`` (seconds, checked between trials); ``runs``
+(default 1) and ``max_trials`` are LKH's parameters.  LKH proves nothing: status ``FEASIBLE``.
+
+elkai's only public call takes no seed and no time limit, so this module calls the same function
+elkai's :class:`elkai.DistanceMatrix` calls (``elkai._elkai.solve_problem(parameters, problem)``)
+with the extra LKH parameters.  LKH's licence covers research use only (extra ``navopt[lkh]``).
+
+References
+----------
+.. [1] Helsgaun (2000), "An effective implementation of the Lin–Kernighan traveling salesman
+   heuristic", EJOR 126(1); Helsgaun (2017), LKH-3 report.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import UnsupportedForm
+from ..registry import Backend
+from ..result import Result, Status
+from ..tour import TourProblem
+from ..tours import integer_matrix, reduce_to_closed
+
+BACKENDS = [
+    Backend("lkh", TourProblem, "solvers.backends.lkh:solve_lkh", ("elkai",), "lkh", "heuristic",
+            "LKH-3 (Lin-Kernighan-Helsgaun) through elkai; research-use licence"),
+]
+
+
+def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, runs: int = 1,
+                    time_limit: float | None = None, max_trials: int | None = None) -> list[int]:
+    """A closed tour (0-based order) of matrix ``d`` found by LKH; ``fixed_edges`` must be in it.
+
+    Examples
+    --------
+    >>> d = np.abs(np.subtract.outer(np.arange(6.0), np.arange(6.0)))
+    >>> t = lkh_closed_tour(d, seed=1)
+    >>> float(d[t, np.roll(t, -1)].sum())
+    10.0
+    """
+    from elkai import _elkai
+
+    d = np.asarray(d, dtype=float)
+    n = d.shape[0]
+    if n < 3:
+        return list(range(n))
+    sym = bool(np.array_equal(d, d.T))
+    if fixed_edges:  # elkai crashes on FIXED_EDGES_SECTION: make every other edge dearer by K instead
+        K = float(np.abs(d).max()) * n + 1.0
+        keep = np.zeros_like(d, dtype=bool)
+        for a, b in fixed_edges:
+            keep[a, b] = True
+            if sym:
+                keep[b, a] = True
+        d = np.where(keep, d, d + K)
+        np.fill_diagonal(d, 0.0)
+    D, _ = integer_matrix(d, 1e7)
+    params = [f"RUNS = {int(runs)}", "PROBLEM_FILE = :stdin:", f"SEED = {int(seed) if seed is not None else 1}"]
+    if time_limit is not None:
+        params.append(f"TIME_LIMIT = {max(float(time_limit), 0.01):.3f}")
+    if max_trials is not None:
+        params.append(f"MAX_TRIALS = {int(max_trials)}")
+    lines = [f"TYPE : {'TSP' if sym else 'ATSP'}", f"DIMENSION : {n}", "EDGE_WEIGHT_TYPE : EXPLICIT",
+             "EDGE_WEIGHT_FORMAT : FULL_MATRIX", "EDGE_WEIGHT_SECTION"]
+    lines += [" ".join(map(str, row)) for row in D.tolist()]
+    lines.append("EOF")
+    order = _elkai.solve_problem("\n".join(params) + "\n", "\n".join(lines) + "\n")
+    return [int(i) - 1 for i in order]
+
+
+def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, runs: int = 1,
+              max_trials: int | None = None, **options) -> Result:
+    """Solve ``tp`` (one salesman, no clusters) with LKH; ``FEASIBLE`` with the node order.
+
+    Examples
+    --------
+    >>> from solvers import solve, TourProblem
+    >>> r = solve(TourProblem(np.abs(np.subtract.outer(np.arange(6.0), np.arange(6.0))), closed=False), "lkh")
+    >>> r.status.name, r.objective
+    ('FEASIBLE', 5.0)
+    """
+    if options:
+        raise ValueError(f"unknown options for 'lkh': {', '.join(options)}")
+    if not tp.is_single_tour:
+        raise UnsupportedForm("'lkh' solves one salesman without clusters; use 'ortools' for mTSP / GTSP")
+    red = reduce_to_closed(tp, fixed_dummy_edges=False)
+    if red.n < 3:
+        order = red.decode(list(range(red.n)))
+    else:
+        order = red.decode(lkh_closed_tour(red.distances, red.fixed_edges, seed=seed, runs=runs,
+                                           time_limit=time_limit, max_trials=max_trials))
+    viol = tp.violations(order)
+    if viol:
+        return Result(Status.ERROR, message="LKH returned an infeasible order: " + "; ".join(viol))
+    return Result(Status.FEASIBLE, solution=order, objective=tp.length(order), message=f"LKH-3 via elkai, runs={runs}")

@@ -1,0 +1,150 @@
+"""``"ortools"`` for a :class:`TourProblem`: OR-Tools' vehicle-routing solver with guided local search.
+
+One model covers the variants of the form:
+
+* one salesman, closed or open (an open end or start is a dummy node at distance 0), fixed start/end;
+* several salesmen (``salesmen = m``) from their ``depots`` (default node 0), returning to them when
+  ``closed`` (else ending anywhere); min-sum, or min-max (``minmax``) through a distance dimension
+  with a global span cost, as issue 8's mTSP needs;
+* clusters (generalised TSP) as mandatory disjunctions "exactly one node of each cluster", when the
+  tour has a depot (``start``, ``depots``) or is open.
+
+Arc costs are integers: a float matrix is scaled (:func:`solvers.tours.integer_matrix`, largest
+entry 10⁸) and lengths are recomputed from the unscaled matrix.  The search is the path-cheapest-arc
+first solution followed by guided local search until ``time_limit`` (default ``max(1, n / 100)``
+seconds), so the status is ``FEASIBLE``.  OR-Tools' routing search is deterministic: ``seed`` is
+accepted for uniformity and does not change the answer; ``threads`` is ignored (single-threaded).
+
+References
+----------
+.. [1] Voudouris, Tsang (1999), "Guided local search and its application to the travelling
+   salesman problem", EJOR 113(2).
+.. [2] OR-Tools routing library, https://developers.google.com/optimization/routing
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import UnsupportedForm
+from ..registry import Backend
+from ..result import Result, Status
+from ..tour import TourProblem
+from ..tours import integer_matrix
+
+BACKENDS = [
+    Backend("ortools", TourProblem, "solvers.backends.ortools_routing:solve_routing", ("ortools",), "ortools",
+            "heuristic", "OR-Tools routing: guided local search, time-limited; mTSP (min-sum / min-max), GTSP"),
+]
+
+
+def status_table():
+    """OR-Tools ``RoutingModel.status()`` codes → :class:`Status` (one table)."""
+    return {
+        0: Status.NO_SOLUTION,  # ROUTING_NOT_SOLVED
+        1: Status.FEASIBLE,  # ROUTING_SUCCESS
+        2: Status.FEASIBLE,  # ROUTING_PARTIAL_SUCCESS_LOCAL_OPTIMUM_NOT_REACHED
+        3: Status.NO_SOLUTION,  # ROUTING_FAIL
+        4: Status.NO_SOLUTION,  # ROUTING_FAIL_TIMEOUT
+        5: Status.ERROR,  # ROUTING_INVALID
+        6: Status.INFEASIBLE,  # ROUTING_INFEASIBLE
+        7: Status.OPTIMAL,  # ROUTING_OPTIMAL (only reported when the search proves it)
+    }
+
+
+def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
+                  first_solution: str = "PATH_CHEAPEST_ARC", metaheuristic: str = "GUIDED_LOCAL_SEARCH",
+                  span_cost: int = 100, **options) -> Result:
+    """Solve ``tp`` with OR-Tools routing; the solution is a node order (one salesman) or a list of
+    routes, each starting at its depot (``salesmen > 1``).
+
+    Examples
+    --------
+    >>> from solvers import solve, TourProblem
+    >>> d = np.abs(np.subtract.outer(np.arange(6.0), np.arange(6.0)))
+    >>> r = solve(TourProblem(d), "ortools", time_limit=1)
+    >>> r.status.name, r.objective
+    ('FEASIBLE', 10.0)
+    >>> r = solve(TourProblem(d, salesmen=2, depots=[0, 5], minmax=True), "ortools", time_limit=1)
+    >>> sorted(len(route) for route in r.solution), r.objective
+    ([3, 3], 4.0)
+    """
+    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+
+    if options:
+        raise ValueError(f"unknown options for 'ortools': {', '.join(options)}")
+    if tp.fixed_edges:
+        raise UnsupportedForm("'ortools' does not take fixed_edges; use 'highs-bc', 'lkh' or '2opt'")
+    n = tp.n
+    m = tp.salesmen
+    single = m == 1
+    need_dummy = (not tp.closed) and (tp.start is None or tp.end is None or not single)
+    N = n + 1 if need_dummy else n
+    D = np.zeros((N, N))
+    D[:n, :n] = tp.distances
+    Di, _ = integer_matrix(D, 1e8)
+    dummy = n if need_dummy else None
+    if single:
+        s = tp.start if tp.start is not None else (tp.depots[0] if tp.depots else None)
+        if tp.closed:
+            if s is None:
+                if tp.clusters is not None:
+                    raise UnsupportedForm("'ortools' needs a start node for a closed tour with clusters")
+                s = 0
+            starts, ends = [int(s)], [int(s)]
+        else:
+            starts = [int(tp.start) if tp.start is not None else dummy]
+            ends = [int(tp.end) if tp.end is not None else dummy]
+    else:
+        dep = list(tp.depots) if tp.depots is not None else [0] * m
+        starts = dep
+        ends = dep if tp.closed else [dummy] * m
+    manager = pywrapcp.RoutingIndexManager(N, m, starts, ends)
+    routing = pywrapcp.RoutingModel(manager)
+    Dl = Di.tolist()
+
+    def cost(i, j):
+        return Dl[manager.IndexToNode(i)][manager.IndexToNode(j)]
+
+    cb = routing.RegisterTransitCallback(cost)
+    routing.SetArcCostEvaluatorOfAllVehicles(cb)
+    if tp.minmax and not single:
+        routing.AddDimension(cb, 0, int(Di.sum()) + 1, True, "distance")
+        routing.GetDimensionOrDie("distance").SetGlobalSpanCostCoefficient(int(span_cost))
+    if tp.clusters is not None:
+        terminals = set(starts) | set(ends)
+        for cl in tp.clusters:
+            nodes = [int(v) for v in cl]
+            hit = [v for v in nodes if v in terminals]
+            if hit:  # the cluster is served by a depot: its other nodes stay out
+                for v in nodes:
+                    if v not in terminals:
+                        routing.solver().Add(routing.ActiveVar(manager.NodeToIndex(v)) == 0)
+                continue
+            routing.AddDisjunction([manager.NodeToIndex(v) for v in nodes], -1, 1)
+    params = pywrapcp.DefaultRoutingSearchParameters()
+    params.first_solution_strategy = getattr(routing_enums_pb2.FirstSolutionStrategy, first_solution)
+    params.local_search_metaheuristic = getattr(routing_enums_pb2.LocalSearchMetaheuristic, metaheuristic)
+    limit = float(time_limit) if time_limit is not None else max(1.0, n / 100.0)
+    params.time_limit.FromMilliseconds(max(1, int(limit * 1000)))
+    sol = routing.SolveWithParameters(params)
+    status = status_table().get(routing.status(), Status.ERROR)
+    if sol is None:
+        return Result(Status.NO_SOLUTION if status is not Status.INFEASIBLE else status,
+                      message=f"OR-Tools routing status {routing.status()}")
+    if status is Status.OPTIMAL:  # trust no proof from a local search on scaled costs
+        status = Status.FEASIBLE
+    routes = []
+    for k in range(m):
+        idx = routing.Start(k)
+        route = []
+        while not routing.IsEnd(idx):
+            route.append(manager.IndexToNode(idx))
+            idx = sol.Value(routing.NextVar(idx))
+        last = manager.IndexToNode(idx)
+        if not tp.closed and last != dummy:
+            route.append(last)
+        routes.append([v for v in route if v != dummy])
+    solution = routes[0] if single else routes
+    return Result(status, solution=solution, objective=tp.solution_objective(solution),
+                  message=f"OR-Tools routing ({metaheuristic}, {limit:g} s), status {routing.status()}", raw=sol)

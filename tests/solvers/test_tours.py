@@ -1,0 +1,245 @@
+"""Tour back-ends and shared tour machinery: exactness, agreement, heuristics never below the optimum,
+open paths / fixed start / end / fixed edges, time limits, bad input."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from solvers import Status, TourProblem, solve
+from solvers.tours import (integer_matrix, reduce_to_closed, stoer_wagner_phase_cuts, tour_from_edges,
+                           tour_problem_to_mtz, violated_subtours, polish, nearest_neighbour_tour)
+from tests.conftest import QUICK, installed
+
+HEURISTICS = [m for m, mods in (("lkh", ("elkai",)), ("ortools", ("ortools",)), ("2opt", ()), ("oropt", ()))
+              if installed(*mods)]
+
+
+def euclid(n, seed, integral=True, scale=1000.0):
+    p = np.random.default_rng(seed).random((n, 2)) * scale
+    d = np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1))
+    return np.rint(d) if integral else d
+
+
+def brute_force(tp: TourProblem) -> float:
+    """The optimum by enumeration (n <= 8), independent of every back-end."""
+    n = tp.n
+    best = np.inf
+    for perm in itertools.permutations(range(n)):
+        if tp.closed and perm[0] != 0:
+            continue
+        if tp.violations(perm):
+            continue
+        best = min(best, tp.length(perm))
+    return best
+
+
+VARIANTS = [dict(), dict(closed=False), dict(closed=False, start=2), dict(closed=False, end=3),
+            dict(closed=False, start=1, end=4), dict(fixed_edges=[(0, 3), (3, 5)])]
+
+
+@pytest.mark.parametrize("asym", [False, True])
+@pytest.mark.parametrize("kw", VARIANTS, ids=lambda k: ",".join(f"{a}={b}" for a, b in k.items()) or "closed")
+def test_exact_backends_equal_brute_force(kw, asym):
+    d = euclid(7, 3)
+    if asym:
+        d = d + np.random.default_rng(4).integers(0, 200, d.shape)
+    tp = TourProblem(d, **kw)
+    opt = brute_force(tp)
+    for method in ("highs-bc", "mtz", "highs"):
+        r = solve(tp, method)
+        assert r.status is Status.OPTIMAL, (method, r.message)
+        assert not tp.violations(r.solution)
+        assert r.objective == pytest.approx(opt)
+        assert r.gap == 0.0
+    for method in HEURISTICS:
+        if method == "ortools" and kw.get("fixed_edges"):
+            continue
+        r = solve(tp, method, seed=1, time_limit=1)
+        assert r.status is Status.FEASIBLE
+        assert not tp.violations(r.solution)
+        assert r.objective >= opt - 1e-9
+
+
+@settings(max_examples=10 if QUICK else 25, deadline=None)
+@given(n=st.integers(4, 9), seed=st.integers(0, 10_000), asym=st.booleans(), integral=st.booleans())
+def test_branch_and_cut_equals_mtz_on_random_instances(n, seed, asym, integral):
+    d = euclid(n, seed, integral)
+    if asym:
+        d = d + np.random.default_rng(seed + 1).random(d.shape) * 300
+    tp = TourProblem(d)
+    bc = solve(tp, "highs-bc")
+    mtz = solve(tp, "mtz")
+    assert bc.status is Status.OPTIMAL and mtz.status is Status.OPTIMAL
+    assert bc.objective == pytest.approx(mtz.objective, rel=1e-7)
+    for method in ("2opt", "oropt"):
+        assert solve(tp, method, seed=seed).objective >= bc.objective - 1e-7
+
+
+@pytest.mark.parametrize("n", [40, 70] if QUICK else [40, 70, 100])
+def test_branch_and_cut_mid_size_and_heuristics_never_below(n):
+    tp = TourProblem(euclid(n, n))
+    r = solve(tp, "highs-bc", seed=0)
+    assert r.status is Status.OPTIMAL and r.bound == pytest.approx(r.objective)
+    for method in HEURISTICS:
+        h = solve(tp, method, seed=2, time_limit=1)
+        assert not tp.violations(h.solution)
+        assert h.objective >= r.objective - 1e-9
+
+
+def test_asymmetric_branch_and_cut_open_path():
+    d = euclid(25, 7) + np.random.default_rng(8).integers(0, 100, (25, 25))
+    tp = TourProblem(d, closed=False, start=0, end=24)
+    r = solve(tp, "highs-bc")
+    assert r.status is Status.OPTIMAL
+    assert r.solution[0] == 0 and r.solution[-1] == 24
+    if installed("elkai"):
+        assert solve(tp, "lkh").objective >= r.objective - 1e-9
+
+
+def test_time_limit_gives_feasible_with_bound_or_no_solution():
+    tp = TourProblem(euclid(150, 11, integral=False))
+    r = solve(tp, "highs-bc", time_limit=0.5)
+    assert r.status in (Status.OPTIMAL, Status.FEASIBLE, Status.NO_SOLUTION)
+    if r.status is Status.FEASIBLE:
+        assert r.bound is not None and r.bound <= r.objective + 1e-9 and r.gap is not None
+        assert not tp.violations(r.solution)
+    assert r.timings["solve"] < 30
+
+
+def test_seeded_heuristics_are_deterministic():
+    tp = TourProblem(euclid(60, 5, integral=False))
+    for method in HEURISTICS:
+        a = solve(tp, method, seed=3, time_limit=0.5)
+        b = solve(tp, method, seed=3, time_limit=0.5)
+        if method != "ortools":  # OR-Tools' time-limited search may stop at different points
+            assert a.solution == b.solution, method
+
+
+@pytest.mark.skipif(not installed("ortools"), reason="ortools not installed")
+def test_ortools_several_salesmen_min_sum_and_min_max():
+    d = euclid(16, 2)
+    sumr = solve(TourProblem(d, salesmen=3), "ortools", time_limit=1)
+    maxr = solve(TourProblem(d, salesmen=3, minmax=True), "ortools", time_limit=1)
+    for r in (sumr, maxr):
+        assert len(r.solution) == 3
+        assert all(route[0] == 0 for route in r.solution)
+        visited = sorted(v for route in r.solution for v in route[1:])
+        assert visited == list(range(1, 16))
+    single = solve(TourProblem(d), "highs-bc").objective
+    assert sumr.objective >= single - 1e-9  # triangle inequality: extra routes cannot help min-sum
+    lengths = [TourProblem(d).length(route) for route in maxr.solution]
+    assert maxr.objective == pytest.approx(max(lengths))
+    assert maxr.objective >= 2 * d[0].max() - 1e-9  # a route must reach the farthest node and back
+
+
+@pytest.mark.skipif(not installed("ortools"), reason="ortools not installed")
+def test_ortools_clusters_open_path():
+    d = euclid(9, 6)
+    clusters = [[0, 1, 2], [3, 4, 5], [6, 7, 8]]
+    r = solve(TourProblem(d, closed=False, clusters=clusters), "ortools", time_limit=1)
+    assert sorted(int(v) // 3 for v in r.solution) == [0, 1, 2]
+    best = min(d[a, b] + d[b, c] for a, b, c in itertools.permutations(range(9), 3)
+               if sorted([a // 3, b // 3, c // 3]) == [0, 1, 2])
+    assert r.objective >= best - 1e-9
+
+
+# ----------------------------------------------------------------------------- machinery
+
+
+def test_reduce_to_closed_round_trip():
+    d = euclid(6, 1)
+    for kw in VARIANTS[:5]:
+        for m in (d, d + np.triu(np.ones_like(d))):
+            tp = TourProblem(m, **kw)
+            red = reduce_to_closed(tp)
+            order = red.decode(list(range(red.n)))
+            assert sorted(order) == list(range(6))
+
+
+def test_stoer_wagner_finds_the_minimum_cut():
+    W = np.array([[0, 2, 3, 0.5, 0], [2, 0, 2, 0, 0], [3, 2, 0, 0, 0.25], [0.5, 0, 0, 0, 4], [0, 0, 0.25, 4, 0]])
+    cuts = stoer_wagner_phase_cuts(W, 1.0)
+    assert any(set(np.flatnonzero(c)) in ({3, 4}, {0, 1, 2}) for c in cuts)
+
+
+def test_violated_subtours_on_a_fractional_point():
+    # two triangles joined by two half edges: x(delta(S)) = 1 < 2
+    u = np.array([0, 1, 2, 3, 4, 5, 0, 2])
+    v = np.array([1, 2, 0, 4, 5, 3, 3, 5])
+    x = np.array([1, 1, 0.5, 1, 1, 0.5, 0.5, 0.5])
+    cuts = violated_subtours(6, u, v, x)
+    assert any(set(np.flatnonzero(c)) in ({0, 1, 2}, {3, 4, 5}) for c in cuts)
+
+
+def test_tour_from_edges_and_nearest_neighbour():
+    assert tour_from_edges(3, [0, 1, 2], [1, 2, 0]) == [0, 1, 2]
+    assert tour_from_edges(4, [0, 1, 2, 0], [1, 2, 0, 3]) is None
+    d = euclid(10, 0)
+    nn = nearest_neighbour_tour(d, 4, fixed_edges=[(0, 9)])
+    assert sorted(nn) == list(range(10)) and nn[0] == 4
+    assert abs(nn.index(0) - nn.index(9)) in (1, 9)
+
+
+def test_polish_never_worsens_and_keeps_endpoints():
+    tp = TourProblem(euclid(40, 9, integral=False), closed=False, start=5, end=7)
+    start = [5] + [v for v in range(40) if v not in (5, 7)] + [7]
+    out = polish(tp, start)
+    assert out[0] == 5 and out[-1] == 7 and sorted(out) == list(range(40))
+    assert tp.length(out) < tp.length(start)
+
+
+def test_integer_matrix_keeps_integral_data_and_scales_floats():
+    d = euclid(5, 0)
+    D, s = integer_matrix(d)
+    assert s == 1.0 and np.array_equal(D, d)
+    D, s = integer_matrix(d / 7.0)
+    assert D.max() == 10_000_000 and np.allclose(D / s, d / 7.0, atol=1 / s)
+
+
+def test_mtz_golden_shape():
+    lp, decode = tour_problem_to_mtz(TourProblem([[0, 1, 2], [1, 0, 1], [2, 1, 0]]))
+    text = lp.to_lp_text()
+    assert "out[0]: x[0] + x[1] = 1" in text
+    assert "General" in text
+    r = solve(lp, "highs")
+    assert decode(r.solution) in ([0, 1, 2], [0, 2, 1])
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize("bad, match", [
+    (dict(distances=[[0, 1, 2], [1, 0, 3]]), "square"),
+    (dict(distances=[[0.0]]), "at least 2"),
+    (dict(distances=[[0, np.nan], [1, 0]]), "not finite"),
+    (dict(distances=[[0, -1], [1, 0]]), "negative"),
+    (dict(distances=np.ones((3, 3)), closed=False, start=1, end=1), "same node"),
+    (dict(distances=np.ones((3, 3)), start=5), "start = 5"),
+    (dict(distances=np.ones((3, 3)), end=1), "open paths only"),
+    (dict(distances=np.ones((3, 3)), fixed_edges=[(0, 0)]), "loop"),
+    (dict(distances=np.ones((4, 4)), fixed_edges=[(0, 1), (0, 2), (0, 3)]), "more than 2"),
+    (dict(distances=np.ones((3, 3)), salesmen=2, depots=[0]), "one node per salesman"),
+])
+def test_bad_input_is_rejected_with_the_field_named(bad, match):
+    with pytest.raises(ValueError, match=match):
+        TourProblem(**bad)
+
+
+def test_exact_backends_reject_several_salesmen():
+    from solvers import UnsupportedForm
+
+    tp = TourProblem(euclid(6, 0), salesmen=2)
+    for method in ("highs-bc", "mtz", "lkh", "2opt"):
+        with pytest.raises(UnsupportedForm):
+            solve(tp, method)
+
+
+def test_two_nodes():
+    tp = TourProblem([[0, 3], [4, 0]])
+    for method in ["highs-bc", "mtz"] + HEURISTICS:
+        r = solve(tp, method, time_limit=1)
+        assert r.objective == pytest.approx(7.0), method
