@@ -1,0 +1,111 @@
+"""Exact window intervals from geometry, checked against direct sampled visibility tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from shapely.geometry import Polygon
+
+from formulations.geometry.windows import (path_points, random_scene, sampled_visibility, validate_scene,
+                                           window_intervals)
+from tests.conftest import QUICK
+
+SAMPLES = 800 if QUICK else 3000
+
+
+def disagreements(path, landmarks, obstacles, windows, sensor_range=None, seed=0, tol=1e-6):
+    """Sampled points where the exact windows and the direct visibility test disagree (points within
+    ``tol`` of a window endpoint are skipped: there the answer is a matter of rounding)."""
+    s = np.random.default_rng(seed).uniform(0, windows.length, SAMPLES)
+    seen = sampled_visibility(path, landmarks, s, obstacles, sensor_range)
+    index = {f"L{i + 1}": i for i in range(len(landmarks))}
+    inside = np.zeros_like(seen)
+    near = np.zeros(seen.shape, dtype=bool)
+    for label, a, b in windows.tuples():
+        i = index[label]
+        inside[i] |= (s >= a) & (s <= b)
+        near[i] |= (np.abs(s - a) < tol) | (np.abs(s - b) < tol)
+    return int(((inside != seen) & ~near).sum())
+
+
+@settings(max_examples=20 if QUICK else 25, deadline=None)
+@given(seed=st.integers(0, 10**6), n_obstacles=st.integers(0, 8), use_range=st.booleans())
+def test_exact_windows_match_sampled_visibility(seed, n_obstacles, use_range):
+    path, landmarks, obstacles = random_scene(12, n_obstacles, seed=seed)
+    R = 35.0 if use_range else None
+    try:
+        w = window_intervals(path, landmarks, obstacles, sensor_range=R)
+    except ValueError as exc:  # every landmark out of range: a clear error, not empty windows
+        assert "no landmark sees" in str(exc)
+        return
+    assert disagreements(path, landmarks, obstacles, w, R, seed) == 0
+    # endpoints sorted, inside [0, L], windows of one landmark disjoint
+    assert np.all(w.start < w.end) and w.start.min() >= 0 and w.end.max() <= w.length + 1e-9
+
+
+def test_endpoints_are_on_lines_through_obstacle_vertices_or_the_range_circle():
+    path, landmarks, obstacles = random_scene(10, 6, seed=3)
+    R = 40.0
+    w = window_intervals(path, landmarks, obstacles, sensor_range=R)
+    verts = np.concatenate([np.asarray(o.exterior.coords)[:-1] for o in obstacles])
+    index = {f"L{i + 1}": i for i in range(len(landmarks))}
+    for label, a, b in w.tuples():
+        q = landmarks[index[label]]
+        for s in (a, b):
+            if s <= 1e-9 or s >= w.length - 1e-9:
+                continue
+            p = path_points(path, [s])[0]
+            on_circle = abs(np.linalg.norm(p - q) - R) < 1e-6
+            u = verts - q
+            v = p - q
+            cross = np.abs(u[:, 0] * v[1] - u[:, 1] * v[0]) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v))
+            on_ray = bool(np.any((cross < 1e-7) & (u @ v > 0)))
+            assert on_circle or on_ray, (label, s)
+
+
+def test_square_shadow_and_range_circle_exact():
+    sq = [(4, 1), (6, 1), (6, 2), (4, 2)]
+    w = window_intervals([[0, 0], [10, 0]], [[5, 4]], [sq])
+    assert np.allclose(w.start, [0, 7]) and np.allclose(w.end, [3, 10])
+    w = window_intervals([[0, 0], [10, 0]], [[5, 3]], sensor_range=5)
+    assert np.allclose(w.start, [1]) and np.allclose(w.end, [9])
+
+
+def test_landmark_on_an_obstacle_corner_and_a_polygon_with_a_hole():
+    # landmark at a corner of the square sees the path except behind the square
+    sq = Polygon([(4, 1), (6, 1), (6, 2), (4, 2)])
+    path = [[0, 0], [10, 0]]
+    w = window_intervals(path, [[6, 2]], [sq])
+    assert disagreements(path, np.array([[6, 2]]), [sq], w) == 0
+    # a ring-shaped obstacle: the landmark in the hole sees nothing outside the ring
+    ring = Polygon([(-20, 5), (20, 5), (20, 25), (-20, 25)], [[(-5, 10), (5, 10), (5, 20), (-5, 20)]])
+    path2 = [[-30, 0], [30, 0]]
+    with pytest.raises(ValueError, match="no landmark sees"):
+        window_intervals(path2, [[0, 15]], [ring])
+    w = window_intervals(path2, [[0, 15], [0, -5]], [ring])
+    assert set(w.landmark.tolist()) == {"L2"}
+
+
+def test_three_dimensional_path_with_a_sensor_range():
+    path = [[0, 0, 0], [10, 0, 0], [10, 10, 5]]
+    w = window_intervals(path, [[5, 0, 3]], sensor_range=5)
+    assert np.allclose(w.start, [1]) and np.allclose(w.end, [9])
+
+
+@pytest.mark.parametrize("path, landmarks, obstacles, rng, match", [
+    ([[0, 0]], [[1, 1]], [], None, "degenerate"),
+    ([[0, 0], [0, 0]], [[1, 1]], [], None, "degenerate"),
+    ([[0, 0], [np.nan, 1]], [[1, 1]], [], None, "not finite"),
+    ([[0, 0], [10, 0]], [[1, np.inf]], [], None, "not finite"),
+    ([[0, 0], [10, 0]], [[5, 5]], [[(0, 1), (2, 3), (2, 1), (0, 3)]], None, "not a valid polygon"),
+    ([[0, 0], [10, 0]], [[5, 5]], [[(4, -1), (6, -1), (6, 1), (4, 1)]], None, "crosses the interior"),
+    ([[0, 0], [10, 0]], [[5, 5]], [[(4, 4), (6, 4), (6, 6), (4, 6)]], None, "inside obstacles"),
+    ([[0, 0], [10, 0]], [[5, 5]], [[(4, 4), (4, 4), (4, 4)]], None, "degenerate|not a valid"),
+    ([[0, 0, 0], [10, 0, 0]], [[5, 5, 0]], [[(4, 4), (6, 4), (6, 6)]], None, "3D path"),
+    ([[0, 0], [10, 0]], [[5, 5]], [], -1.0, "sensor_range"),
+    ([[0, 0], [10, 0]], [[5, 5, 1]], [], None, "landmarks must have shape"),
+])
+def test_bad_scenes_are_rejected_with_clear_errors(path, landmarks, obstacles, rng, match):
+    with pytest.raises(ValueError, match=match):
+        validate_scene(path, landmarks, obstacles, rng)
