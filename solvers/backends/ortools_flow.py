@@ -1,0 +1,196 @@
+"""OR-Tools' ``SimpleMinCostFlow`` (cost-scaling push-relabel, C++) for :class:`~solvers.forms.FlowNetwork`.
+
+OR-Tools takes 64-bit integers only, so the network is scaled to integers exactly as for the
+networkx back-end (:func:`~solvers.backends.networkx_flow.integer_flow_data`); data that are not
+rationals of small denominator are refused with :class:`~solvers.errors.UnsupportedForm`.  Arcs are
+added in one vectorised call (``add_arcs_with_capacity_and_unit_cost``), supplies with
+``set_nodes_supplies``.
+
+Infinite capacities are replaced by a finite bound no optimal flow needs to exceed,
+``sum(positive supply) + sum(finite capacities) + 1`` (the bound ``sum |supply|`` alone is not
+safe: a negative cycle through a finite arc may carry flow without any supply).  That replacement
+would hide unboundedness, so a negative-cost cycle made of infinite arcs only is looked for first
+(Bellman–Ford, :func:`scipy.sparse.csgraph.bellman_ford`); when one exists and the network is
+feasible the status is ``UNBOUNDED``.
+
+``SimpleMinCostFlow.solve`` holds the GIL and cannot be interrupted, so with a ``time_limit`` the
+solve runs in a forked child process that is killed when the limit passes (status
+``NO_SOLUTION``); without a limit it runs in-process.
+
+Examples
+--------
+>>> from solvers import FlowNetwork, solve
+>>> net = FlowNetwork(3, tail=[0, 0, 1], head=[1, 2, 2], capacity=[1, 1, 1], weight=[1, 5, 1],
+...                   supply=[2, 0, -2])
+>>> r = solve(net, "ortools")
+>>> r.status.name, r.objective, r.solution.tolist()
+('OPTIMAL', 7.0, [1.0, 1.0, 1.0])
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+
+import numpy as np
+
+from ..errors import UnsupportedForm
+from ..forms import FlowNetwork
+from ..registry import Backend
+from ..result import Result, Status
+from .networkx_flow import MAX_DENOMINATOR, IntegerFlowData, integer_flow_data
+
+__all__ = ["solve_flow", "has_negative_infinite_cycle", "STATUS_TABLE"]
+
+BACKENDS = [
+    Backend("ortools", FlowNetwork, "solvers.backends.ortools_flow:solve_flow", ("ortools",), "ortools", "exact",
+            "OR-Tools SimpleMinCostFlow (cost scaling, integer-scaled data)"),
+]
+
+#: ``SimpleMinCostFlow.Status`` name → :class:`Status`
+STATUS_TABLE = {
+    "OPTIMAL": Status.OPTIMAL,
+    "FEASIBLE": Status.FEASIBLE,
+    "INFEASIBLE": Status.INFEASIBLE,
+    "UNBALANCED": Status.INFEASIBLE,      # supplies cannot all be routed
+    "NOT_SOLVED": Status.ERROR,
+    "BAD_RESULT": Status.ERROR,
+    "BAD_COST_RANGE": Status.ERROR,       # costs too large for the solver's internal scaling
+    "BAD_CAPACITY_RANGE": Status.ERROR,
+}
+
+
+def has_negative_infinite_cycle(data: IntegerFlowData, num_nodes: int) -> bool:
+    """True when some cycle of infinite-capacity arcs has negative total cost.
+
+    Found with the solver itself: the min-cost circulation on the infinite arcs, each given capacity
+    1 and no supplies, has a negative optimum exactly when such a cycle exists.
+
+    Examples
+    --------
+    >>> from solvers import FlowNetwork
+    >>> inf = float("inf")
+    >>> net = FlowNetwork(2, tail=[0, 1], head=[1, 0], capacity=[inf, inf], weight=[1, -2], supply=[0, 0])
+    >>> has_negative_infinite_cycle(integer_flow_data(net), 2)
+    True
+    """
+    from ortools.graph.python import min_cost_flow
+
+    inf = data.infinite
+    if not (inf & (data.weight < 0)).any():
+        return False
+    smcf = min_cost_flow.SimpleMinCostFlow()
+    smcf.add_arcs_with_capacity_and_unit_cost(data.tail[inf].astype(np.int32), data.head[inf].astype(np.int32),
+                                              np.ones(int(inf.sum()), dtype=np.int64),
+                                              data.weight[inf].astype(np.int64))
+    smcf.set_nodes_supplies(np.arange(num_nodes, dtype=np.int32), np.zeros(num_nodes, dtype=np.int64))
+    if smcf.solve() != min_cost_flow.SimpleMinCostFlow.OPTIMAL:
+        raise RuntimeError("ortools: the negative-cycle check did not solve")
+    return smcf.optimal_cost() < 0
+
+
+def _min_cost_flow(data: IntegerFlowData, num_nodes: int):
+    """Run ``SimpleMinCostFlow``; return ``(status name, integer flows or None)``."""
+    from ortools.graph.python import min_cost_flow
+
+    capacity = np.where(data.infinite, data.safe_capacity(), data.capacity).astype(np.int64)
+    smcf = min_cost_flow.SimpleMinCostFlow()
+    if data.tail.size:
+        arcs = smcf.add_arcs_with_capacity_and_unit_cost(
+            data.tail.astype(np.int32), data.head.astype(np.int32), capacity, data.weight.astype(np.int64))
+        arcs = np.asarray(arcs)
+    else:
+        arcs = np.zeros(0, dtype=np.int64)
+    # every node exists even if no arc touches it (a lone node with supply makes the problem UNBALANCED)
+    smcf.set_nodes_supplies(np.arange(num_nodes, dtype=np.int32), data.supply.astype(np.int64))
+    status = smcf.solve()
+    name = status.name
+    flows = np.asarray(smcf.flows(arcs), dtype=np.int64) if name in ("OPTIMAL", "FEASIBLE") and arcs.size else None
+    if flows is None and name in ("OPTIMAL", "FEASIBLE"):
+        flows = np.zeros(0, dtype=np.int64)
+    return name, flows
+
+
+def _child(conn, data, num_nodes):  # pragma: no cover - runs in the forked child
+    try:
+        conn.send(("ok", _min_cost_flow(data, num_nodes)))
+    except BaseException as exc:
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def _run_with_deadline(data: IntegerFlowData, num_nodes: int, time_limit: float):
+    """Run :func:`_min_cost_flow` in a forked child; ``None`` when the limit passes first."""
+    ctx = multiprocessing.get_context("fork")
+    receiver, sender = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(sender, data, num_nodes), daemon=True)
+    proc.start()
+    sender.close()
+    try:
+        if not receiver.poll(time_limit):
+            return None
+        kind, payload = receiver.recv()
+    except EOFError:
+        kind, payload = "error", f"the solver process died (exit code {proc.exitcode})"
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join()
+        receiver.close()
+    if kind == "error":
+        raise RuntimeError(payload)
+    return payload
+
+
+def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+    """Solve a min-cost flow with OR-Tools ``SimpleMinCostFlow`` on integer-scaled data.
+
+    Parameters
+    ----------
+    net : FlowNetwork
+    time_limit : float, optional
+        Seconds; the solve runs in a child process killed when the limit passes (``NO_SOLUTION``).
+    seed, threads
+        ``SimpleMinCostFlow`` is deterministic and single-threaded; both are accepted and ignored.
+    inner : None
+        No inner solvers.
+    **options
+        ``max_denominator`` (int) for the integer scaling.
+
+    Returns
+    -------
+    Result
+        ``solution`` is the arc-flow array (in the network's own units).
+
+    Raises
+    ------
+    UnsupportedForm
+        Data that cannot be scaled exactly to integers.
+    """
+    if inner is not None:
+        raise UnsupportedForm(f"back-end 'ortools' for FlowNetwork has no inner solvers, got {inner!r}")
+    unknown = set(options) - {"max_denominator"}
+    if unknown:
+        raise TypeError(f"ortools back-end: unknown options {sorted(unknown)}")
+    data = integer_flow_data(net, options.get("max_denominator", MAX_DENOMINATOR))
+    t0 = time.perf_counter()
+    unbounded = has_negative_infinite_cycle(data, net.num_nodes)
+    if time_limit is None:
+        name, flows = _min_cost_flow(data, net.num_nodes)
+    else:
+        left = time_limit - (time.perf_counter() - t0)
+        out = _run_with_deadline(data, net.num_nodes, left) if left > 0 else None
+        if out is None:
+            return Result(Status.NO_SOLUTION, message=f"ortools: time limit {time_limit} s hit; solver process killed")
+        name, flows = out
+    status = STATUS_TABLE.get(name, Status.ERROR)
+    if unbounded and status.has_solution:
+        return Result(Status.UNBOUNDED, message="ortools: feasible, and a negative-cost cycle of infinite arcs exists")
+    if flows is None or not status.has_solution:
+        return Result(status, message=f"ortools: {name}")
+    flow = flows.astype(float) / data.flow_scale
+    objective = net.objective(flow)
+    return Result(status, objective=objective, bound=objective if status is Status.OPTIMAL else None,
+                  solution=flow, message=f"ortools: {name} (flow scale {data.flow_scale}, "
+                                         f"cost scale {data.cost_scale})")
