@@ -38,7 +38,7 @@ from ..forms import FlowNetwork
 from ..registry import Backend
 from ..result import Result, Status
 
-__all__ = ["solve_flow", "integer_flow_data", "integer_scale", "IntegerFlowData", "run_in_thread",
+__all__ = ["solve_flow", "integer_flow_data", "integer_scale", "IntegerFlowData", "scaled_input", "run_in_thread",
            "STATUS_TABLE"]
 
 BACKENDS = [
@@ -168,6 +168,16 @@ def integer_flow_data(net: FlowNetwork, max_denominator: int = MAX_DENOMINATOR) 
     return data
 
 
+def scaled_input(net: FlowNetwork, backend: str, inner, options: dict) -> IntegerFlowData:
+    """Check a flow back-end's arguments (no inner solver; only ``max_denominator``) and scale ``net``."""
+    if inner is not None:
+        raise UnsupportedForm(f"back-end {backend!r} for FlowNetwork has no inner solvers, got {inner!r}")
+    unknown = set(options) - {"max_denominator"}
+    if unknown:
+        raise TypeError(f"{backend} back-end: unknown options {sorted(unknown)}")
+    return integer_flow_data(net, options.get("max_denominator", MAX_DENOMINATOR))
+
+
 class _Deadline(BaseException):
     """Raised asynchronously in a worker thread whose time limit has passed."""
 
@@ -259,12 +269,7 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     UnsupportedForm
         Data that cannot be scaled exactly to integers.
     """
-    if inner is not None:
-        raise UnsupportedForm(f"back-end 'networkx' has no inner solvers, got {inner!r}")
-    unknown = set(options) - {"max_denominator"}
-    if unknown:
-        raise TypeError(f"networkx back-end: unknown options {sorted(unknown)}")
-    data = integer_flow_data(net, options.get("max_denominator", MAX_DENOMINATOR))
+    data = scaled_input(net, "networkx", inner, options)
     finished, value, elapsed = run_in_thread(lambda: _network_simplex(data, net.num_nodes), time_limit)
     if not finished:
         return Result(STATUS_TABLE["deadline"],

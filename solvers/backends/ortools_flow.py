@@ -34,11 +34,10 @@ import time
 
 import numpy as np
 
-from ..errors import UnsupportedForm
 from ..forms import FlowNetwork
 from ..registry import Backend
 from ..result import Result, Status
-from .networkx_flow import MAX_DENOMINATOR, IntegerFlowData, integer_flow_data
+from .networkx_flow import IntegerFlowData, integer_flow_data, scaled_input
 
 __all__ = ["solve_flow", "has_negative_infinite_cycle", "STATUS_TABLE"]
 
@@ -146,34 +145,11 @@ def _run_with_deadline(data: IntegerFlowData, num_nodes: int, time_limit: float)
 def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
     """Solve a min-cost flow with OR-Tools ``SimpleMinCostFlow`` on integer-scaled data.
 
-    Parameters
-    ----------
-    net : FlowNetwork
-    time_limit : float, optional
-        Seconds; the solve runs in a child process killed when the limit passes (``NO_SOLUTION``).
-    seed, threads
-        ``SimpleMinCostFlow`` is deterministic and single-threaded; both are accepted and ignored.
-    inner : None
-        No inner solvers.
-    **options
-        ``max_denominator`` (int) for the integer scaling.
-
-    Returns
-    -------
-    Result
-        ``solution`` is the arc-flow array (in the network's own units).
-
-    Raises
-    ------
-    UnsupportedForm
-        Data that cannot be scaled exactly to integers.
+    Takes the arguments of :func:`solvers.backends.networkx_flow.solve_flow`; with a ``time_limit``
+    the solve runs in a child process killed when the limit passes (``NO_SOLUTION``).  ``seed`` and
+    ``threads`` are ignored (the algorithm is deterministic and single-threaded).
     """
-    if inner is not None:
-        raise UnsupportedForm(f"back-end 'ortools' for FlowNetwork has no inner solvers, got {inner!r}")
-    unknown = set(options) - {"max_denominator"}
-    if unknown:
-        raise TypeError(f"ortools back-end: unknown options {sorted(unknown)}")
-    data = integer_flow_data(net, options.get("max_denominator", MAX_DENOMINATOR))
+    data = scaled_input(net, "ortools", inner, options)
     t0 = time.perf_counter()
     unbounded = has_negative_infinite_cycle(data, net.num_nodes)
     if time_limit is None:
