@@ -1,0 +1,182 @@
+"""An HTML report of a comparison, drawn from its table or from its store alone.
+
+The report is one self-contained HTML file (images embedded as PNG data, no script): a summary per
+method (runs, statuses, median seconds and gaps), Dolan–Moré performance profiles of time and of
+solution quality, per-instance gap bars of the heuristics against the exact optimum, the full table,
+and the machine and package versions the sweep ran on.
+
+Examples
+--------
+>>> import tempfile, os
+>>> from solvers import LinearProgram
+>>> from solvers.compare import compare
+>>> lp = LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0])
+>>> df = compare({"tiny": lp}, ["highs"], executor="inline", progress=False)
+>>> path = write_report(df, os.path.join(tempfile.mkdtemp(), "report.html"))
+>>> "Performance profile" in path.read_text()
+True
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from pathlib import Path
+from typing import Any
+
+__all__ = ["write_report", "summary_table", "report_html"]
+
+_TABLE_COLUMNS = ["instance", "method", "seed", "status", "objective", "bound", "gap", "gap_to_best",
+                  "gap_to_known", "known_optimum", "seconds", "peak_memory_mb", "message"]
+
+_CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:2em;color:#222;max-width:1200px}
+h1{font-size:1.6em} h2{font-size:1.25em;margin-top:1.6em;border-bottom:1px solid #ddd}
+table{border-collapse:collapse;font-size:.85em;margin:.5em 0}
+th,td{border:1px solid #ccc;padding:.25em .5em;text-align:right} th{background:#f3f3f3}
+td:first-child,td:nth-child(2){text-align:left}
+.figs{display:flex;flex-wrap:wrap;gap:1em} .figs img{max-width:100%;border:1px solid #eee}
+.ERROR{color:#b00020} .note{color:#555;font-size:.9em}
+"""
+
+
+def _load(source: Any):
+    """(table, meta) from a DataFrame, a ResultStore or a store path."""
+    import pandas as pd
+
+    from .compare import tidy
+    from .executors import machine_info
+    from .store import ResultStore
+
+    if isinstance(source, pd.DataFrame):
+        return tidy(source.copy()), {"machine": machine_info()}
+    if isinstance(source, (str, Path)):
+        if not Path(source).is_file():
+            raise FileNotFoundError(f"no result store at {source}")
+        with ResultStore(source) as st:
+            return tidy(st.rows()), st.meta()
+    if isinstance(source, ResultStore):
+        return tidy(source.rows()), source.meta()
+    raise TypeError(f"source must be a DataFrame, a ResultStore or a path, got {type(source).__name__}")
+
+
+def summary_table(df):
+    """Per method: runs, status counts, median seconds, median and worst gap to the best proven optimum.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"instance": ["a", "a"], "method": ["x", "y"], "status": ["OPTIMAL", "FEASIBLE"],
+    ...                    "seconds": [1.0, 0.5], "objective": [5.0, 6.0], "gap_to_best": [0.0, 1 / 6]})
+    >>> row = summary_table(df).loc["y"]
+    >>> int(row.runs), int(row.FEASIBLE), float(row["median seconds"])
+    (1, 1, 0.5)
+    """
+    import pandas as pd
+
+    g = df.groupby("method", sort=False)
+    out = pd.DataFrame({"runs": g.size()})
+    counts = df.pivot_table(index="method", columns="status", values="instance", aggfunc="count", fill_value=0)
+    for s in ("OPTIMAL", "FEASIBLE", "INFEASIBLE", "NO_SOLUTION", "ERROR"):
+        out[s] = counts[s].reindex(out.index).fillna(0).astype(int) if s in counts else 0
+    out["median seconds"] = g.seconds.median()
+    out["median gap to best"] = g.gap_to_best.median()
+    out["worst gap to best"] = g.gap_to_best.max()
+    return out
+
+
+def _png(fig) -> str:
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def _figures(df) -> list[tuple[str, str, str]]:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from .profiles import plot_gap_bars, plot_performance_profile
+
+    figs = []
+    for measure, fid in (("seconds", "profile-time"), ("quality", "profile-quality")):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        plot_performance_profile(df, measure, ax=ax)
+        figs.append((fid, ax.get_title(), _png(fig)))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * df.instance.nunique() + 3), 4))
+    plot_gap_bars(df, ax=ax)
+    figs.append(("gap-bars", "Heuristics against the exact optimum", _png(fig)))
+    return figs
+
+
+def report_html(df, meta: dict | None = None, title: str = "navopt solver comparison") -> str:
+    """The HTML text of the report of table ``df`` (``meta``: the store's machine and call records)."""
+    import pandas as pd
+
+    from .compare import tidy
+
+    df = tidy(df.copy())
+    meta = meta or {}
+    esc = html.escape
+    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{esc(title)}</title>",
+             "<link rel='icon' href='data:,'>", f"<style>{_CSS}</style></head><body>", f"<h1>{esc(title)}</h1>"]
+    n_inst, n_meth = df.instance.nunique(), df.method.nunique()
+    parts.append(f"<p>{len(df)} runs: {n_inst} instances × {n_meth} methods"
+                 + (f" × {df.seed.nunique()} seeds" if "seed" in df and df.seed.nunique() > 1 else "")
+                 + ". Every answer was checked by the model's own <code>verify()</code>; an answer that"
+                 " failed it is an ERROR row.</p>")
+    parts.append("<h2>Summary per method</h2>")
+    parts.append(summary_table(df).to_html(float_format=lambda v: f"{v:.4g}", na_rep="–", border=0))
+    parts.append("<h2>Performance profiles and gaps</h2><div class='figs'>")
+    for fid, caption, data in _figures(df):
+        parts.append(f"<figure><img id='{fid}' alt='{esc(caption)}' src='data:image/png;base64,{data}'>"
+                     f"<figcaption>{esc(caption)}</figcaption></figure>")
+    parts.append("</div><p class='note'>Profiles after Dolan &amp; Moré (2002): ρ(τ) is the share of instances on"
+                 " which a method is within a factor τ of the best; a failed run never counts. Quality is"
+                 " 1 + gap to the known optimum, else to the best proven optimum, else to the best objective"
+                 " found.</p>")
+    parts.append("<h2>All runs</h2>")
+    cols = [c for c in _TABLE_COLUMNS if c in df.columns]
+    table = df[cols].copy()
+    parts.append(table.to_html(index=False, float_format=lambda v: f"{v:.6g}", na_rep="–", border=0,
+                               escape=True))
+    parts.append("<h2>Machine and versions</h2>")
+    machine = dict(meta.get("machine") or {})
+    if machine:
+        parts.append(pd.DataFrame({"value": machine}).to_html(border=0))
+    call = meta.get("call")
+    if call:
+        parts.append("<p class='note'>Last call: " + esc(", ".join(f"{k} = {v}" for k, v in call.items()))
+                     + "</p>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def write_report(source: Any, path: str | Path = "report.html", title: str = "navopt solver comparison") -> Path:
+    """Write the HTML report of a comparison table, a :class:`~solvers.store.ResultStore` or a store file.
+
+    Parameters
+    ----------
+    source : pandas.DataFrame, ResultStore, str or Path
+        The table returned by :func:`solvers.compare`, or the store it wrote (the report is then
+        redrawn from the store alone, with the machine record of the sweep).
+    path : str or Path
+        The HTML file to write.
+    title : str
+        Heading of the report.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    df, meta = _load(source)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(report_html(df, meta, title), encoding="utf-8")
+    return path

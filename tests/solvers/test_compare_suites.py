@@ -1,0 +1,83 @@
+"""Suites: generated forms and models, folders of model files, and the public benchmark sets with their
+published optima (skipped where ../shared/instances is absent)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from formulations.suites import known_values, load_suite, random_flow_network, random_milp, suite_names
+from solvers.compare import compare
+
+
+def test_forms_suite_is_seeded_and_every_answer_verifies():
+    a, b = load_suite("forms", quick=True), load_suite("forms", quick=True)
+    assert [i.name for i in a] == [i.name for i in b]
+    assert (a[0].problem.A != b[0].problem.A).nnz == 0  # same seed, same instance
+    df = compare(a, ["highs", "ssp", "2opt"], executor="inline", progress=False, time_limit=20)
+    assert set(df.status) <= {"OPTIMAL", "FEASIBLE"}
+    tours = df[df.instance.str.startswith("tour")]
+    for name, g in tours.groupby("instance"):  # the heuristic never beats the proven optimum
+        opt = g[g.method == "highs"].objective.item()
+        assert (g.objective >= opt - 1e-9).all() and (g.gap_to_best >= 0).all()
+
+
+def test_generators_validate_and_are_feasible():
+    assert random_milp(5, 7, seed=3).num_cols == 7
+    net = random_flow_network(9, seed=2)
+    assert net.supply.sum() == 0 and net.is_integral()
+
+
+def test_unknown_suite_and_empty_folder_are_clear_errors(tmp_path):
+    with pytest.raises(ValueError, match="neither a folder nor a known suite"):
+        load_suite("no-such-suite")
+    with pytest.raises(ValueError, match="no \\*.json model files"):
+        load_suite(tmp_path)
+
+
+def test_folder_of_model_files_with_known_optimum(tmp_path):
+    from formulations.serialize import model_to_json
+
+    models = [i for i in load_suite("models", quick=True) if hasattr(i.problem, "to_dict")][:2]
+    if not models:
+        pytest.skip("no model family with to_dict() is present yet")
+    for inst in models:
+        doc = json.loads(model_to_json(inst.problem))
+        doc["known_optimum"] = 12.5
+        (tmp_path / f"{inst.name}.json").write_text(json.dumps(doc))
+    suite = load_suite(tmp_path)
+    assert [i.name for i in suite] == sorted(i.name for i in models)
+    assert all(i.known_optimum == 12.5 for i in suite)
+
+
+def test_models_suite_runs_every_applicable_method():
+    suite = load_suite("models", quick=True)
+    if not suite:
+        pytest.skip("no model family is present yet")
+    df = compare(suite, "all", time_limit=20, executor="inline", progress=False)
+    assert not (df.status == "ERROR").any(), df[df.status == "ERROR"][["instance", "method", "message"]]
+    heur = df[(df.method_kind == "heuristic") & df.gap_to_best.notna()]
+    assert (heur.gap_to_best >= -1e-9).all()
+
+
+def test_orlib_scp_4_reaches_the_published_optima(shared_instances):
+    if "orlib-scp-4" not in suite_names():
+        pytest.skip("orlib-scp-4 needs ../shared/instances/setcover")
+    suite = load_suite("orlib-scp-4", quick=True)[:1]
+    assert suite[0].known_optimum == known_values("setcover")["scp41"] == 429
+    df = compare(suite, ["highs", "greedy"], time_limit=60, threads=1, progress=False)
+    by = dict(zip(df.method, df.itertuples()))
+    assert by["highs"].status == "OPTIMAL" and by["highs"].gap_to_known == 0
+    assert by["greedy"].objective >= 429 and by["greedy"].gap_to_known == by["greedy"].gap_to_best
+
+
+def test_tsplib_small_carries_the_published_optima(shared_instances):
+    if "tsplib-small" not in suite_names():
+        pytest.skip("tsplib-small needs ../shared/instances/tsplib and instances.tsplib")
+    suite = [i for i in load_suite("tsplib-small", quick=True) if i.name == "burma14"]
+    assert suite and suite[0].known_optimum == 3323
+    df = compare(suite, ["highs", "2opt"], time_limit=60, executor="inline", progress=False)
+    by = dict(zip(df.method, df.itertuples()))
+    assert by["highs"].status == "OPTIMAL" and by["highs"].objective == 3323 and by["highs"].gap_to_known == 0
+    assert by["2opt"].objective >= 3323

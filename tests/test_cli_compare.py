@@ -1,0 +1,138 @@
+"""``navopt compare`` / ``navopt report``: a suite, a store that resumes, exports, and an HTML report that
+opens in headless Chromium without console errors and shows its profile images."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from formulations.cli import main
+from solvers.store import ResultStore
+
+
+def _chromium() -> str | None:
+    return shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cli")
+    store = d / "results.sqlite"
+    assert main(["compare", "--suite", "forms", "--quick", "--methods", "highs", "--store", str(store),
+                 "--executor", "inline", "--no-progress"]) == 0
+    with ResultStore(store) as st:
+        first = st.rows()
+    assert main(["compare", "--suite", "forms", "--quick", "--methods", "highs", "ssp", "--time-limit", "20",
+                 "--store", str(store), "--workers", "2", "--no-progress", "--report", str(d / "report.html"),
+                 "--csv", str(d / "rows.csv")]) == 0
+    return d, store, first
+
+
+def test_compare_resumes_from_the_store_and_reports(compared, capsys):
+    d, store, first = compared
+    with ResultStore(store) as st:
+        rows = st.rows()
+    # the second call added the ssp rows and the highs rows under its own time limit, kept the first ones
+    assert set(first.key) <= set(rows.key) and rows.key.is_unique
+    assert set(rows.method) == {"highs", "ssp"} and set(rows.status) == {"OPTIMAL"}
+    kept = rows[rows.key.isin(first.key)].reset_index(drop=True)
+    pd.testing.assert_frame_equal(kept, first)
+    csv = pd.read_csv(d / "rows.csv")
+    assert len(csv) == len(rows)
+    text = (d / "report.html").read_text()
+    assert "Performance profile: time" in text and "Machine and versions" in text and "scp" not in text
+    assert main(["report", str(store), "--out", str(d / "again.html")]) == 0
+    assert "Performance profile: solution quality" in (d / "again.html").read_text()
+    assert "report" in capsys.readouterr().out
+
+
+def test_cli_errors_are_reported_not_raised(tmp_path, capsys):
+    assert main(["compare", "--suite", "no-such-suite", "--methods", "highs"]) == 2
+    assert "no-such-suite" in capsys.readouterr().err
+    assert main(["report", str(tmp_path / "missing.sqlite")]) == 2
+    assert main(["compare", "--list-suites"]) == 0
+    assert "forms" in capsys.readouterr().out
+
+
+@pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (Debian: apt-get install chromium)")
+def test_report_opens_in_headless_chromium_without_console_errors(compared):
+    d, _, _ = compared
+    console, images = open_in_chromium(d / "report.html")
+    assert console == []
+    ids = {img["id"] for img in images}
+    assert {"profile-time", "profile-quality", "gap-bars"} <= ids
+    assert all(img["complete"] and img["width"] > 100 and img["height"] > 100 for img in images)
+
+
+# --- a minimal Chrome DevTools Protocol client (tornado's websocket; no webdriver needed) -------------
+def open_in_chromium(html_path: Path, timeout: float = 60.0):
+    """Load a page in headless Chromium; return (console errors and warnings, [image states])."""
+    profile = tempfile.mkdtemp()
+    proc = subprocess.Popen([_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                             "--no-first-run", "--remote-debugging-port=0", f"--user-data-dir={profile}",
+                             "about:blank"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        port_file = Path(profile) / "DevToolsActivePort"
+        end = time.monotonic() + timeout
+        while not (port_file.exists() and port_file.read_text().strip()):
+            if time.monotonic() > end or proc.poll() is not None:
+                raise RuntimeError("chromium did not start its DevTools endpoint")
+            time.sleep(0.1)
+        port = int(port_file.read_text().split()[0])
+        return asyncio.run(_drive(port, Path(html_path).resolve().as_uri(), timeout))
+    finally:
+        proc.kill()
+        proc.wait()
+        shutil.rmtree(profile, ignore_errors=True)
+
+
+async def _drive(port: int, url: str, timeout: float):
+    from tornado.httpclient import AsyncHTTPClient
+    from tornado.websocket import websocket_connect
+
+    listing = await AsyncHTTPClient().fetch(f"http://127.0.0.1:{port}/json/list")
+    page = next(t for t in json.loads(listing.body) if t["type"] == "page")
+    ws = await websocket_connect(page["webSocketDebuggerUrl"], max_message_size=2**28)
+    console: list[str] = []
+    state = {"next": 0, "loaded": False}
+
+    def collect(msg):
+        m, p = msg.get("method"), msg.get("params", {})
+        if m == "Runtime.consoleAPICalled" and p["type"] in ("error", "assert", "warning"):
+            console.append(" ".join(str(a.get("value", a.get("description"))) for a in p["args"]))
+        elif m == "Runtime.exceptionThrown":
+            console.append(p["exceptionDetails"].get("text", "exception"))
+        elif m == "Log.entryAdded" and p["entry"]["level"] in ("error", "warning"):
+            console.append(p["entry"]["text"])
+        elif m == "Page.loadEventFired":
+            state["loaded"] = True
+
+    async def call(method, **params):
+        state["next"] += 1
+        i = state["next"]
+        await ws.write_message(json.dumps({"id": i, "method": method, "params": params}))
+        while True:
+            msg = json.loads(await asyncio.wait_for(ws.read_message(), timeout))
+            if msg.get("id") == i:
+                return msg.get("result", {})
+            collect(msg)
+
+    for domain in ("Runtime", "Log", "Page"):
+        await call(f"{domain}.enable")
+    await call("Page.navigate", url=url)
+    end = time.monotonic() + timeout
+    while not state["loaded"] and time.monotonic() < end:
+        collect(json.loads(await asyncio.wait_for(ws.read_message(), timeout)))
+    res = await call("Runtime.evaluate", returnByValue=True, expression=(
+        "JSON.stringify(Array.from(document.images).map(i => ({id: i.id, complete: i.complete,"
+        " width: i.naturalWidth, height: i.naturalHeight})))"))
+    ws.close()
+    return console, json.loads(res["result"]["value"])
