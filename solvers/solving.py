@@ -7,7 +7,7 @@ import time
 from typing import Any
 
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
-from .forms import Form, objective_of
+from .forms import FlowNetwork, Form, LinearProgram, flow_to_lp, objective_of
 from .model import Model
 from .registry import find_backend, split_method
 from .result import Result, Status
@@ -28,8 +28,24 @@ def _check_common(time_limit, seed, threads) -> None:
         raise ValueError(f"threads must be a positive integer, got {threads!r}")
 
 
+#: bridges between forms whose raw solutions coincide: source form → [(target form, convert)]
+BRIDGES: dict[type, list[tuple[type, Any]]] = {FlowNetwork: [(LinearProgram, flow_to_lp)]}
+
+
 def _run_backend(form: Form, method: str, time_limit, seed, threads, options) -> Result:
-    backend = find_backend(method, type(form))
+    try:
+        backend = find_backend(method, type(form))
+    except UnsupportedForm:
+        for target, convert in BRIDGES.get(type(form), ()):
+            try:
+                find_backend(method, target)
+            except UnsupportedForm:
+                continue
+            res = _run_backend(convert(form), method, time_limit, seed, threads, options)
+            if res.status.has_solution and res.solution is not None:
+                res.objective = objective_of(form, res.solution)
+            return res
+        raise
     fn = backend.load()
     _, inner = split_method(method)
     t0 = time.perf_counter()
