@@ -140,6 +140,12 @@ class PolygonMap:
                 rings.append(np.asarray(r.coords, dtype=float)[:-1])
                 is_hole.append(True)
         shapely.prepare(free)
+        verts = np.concatenate(rings)
+        edges = np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in rings])
+        verts.setflags(write=False)
+        edges.setflags(write=False)
+        object.__setattr__(self, "_vertices", verts)
+        object.__setattr__(self, "_edges", edges)
         object.__setattr__(self, "_rings", tuple(rings))
         object.__setattr__(self, "_ring_is_hole", tuple(is_hole))
         object.__setattr__(self, "components", tuple(comps))
@@ -203,13 +209,13 @@ class PolygonMap:
 
     @property
     def vertices(self) -> np.ndarray:
-        """All map vertices, border first."""
-        return np.concatenate(self.rings)
+        """All map vertices, ring after ring (read-only)."""
+        return self._vertices
 
     @property
     def edges(self) -> np.ndarray:
-        """All boundary segments, shape (N_V, 2, 2)."""
-        return np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in self.rings])
+        """All boundary segments, shape (N_V, 2, 2) (read-only)."""
+        return self._edges
 
     @property
     def n_vertices(self) -> int:
@@ -266,7 +272,8 @@ class PolygonMap:
         b = np.asarray(b, dtype=float).reshape(-1, 2)
         if a.shape != b.shape:
             raise ValueError(f"segment end arrays differ in shape: {a.shape} and {b.shape}")
-        ok = ~self._properly_crossing(a, b)
+        # the numpy pre-filter pays off for large batches only
+        ok = ~self._properly_crossing(a, b) if len(a) > 256 else np.ones(len(a), dtype=bool)
         idx = np.flatnonzero(ok)
         if idx.size:
             same = np.all(a[idx] == b[idx], axis=1)

@@ -1,0 +1,258 @@
+r"""The SOM ring, written once for every variant: neurons, winner selection, neighbourhood
+function, adaptation along (approximate) shortest paths, initialisations and tour extraction.
+
+A *node* (neuron) is a point of ``W``; the nodes form a cyclic 1-D ring.  A goal presented to the
+network selects a *winner* node, and the winner and its ring neighbours move towards the goal
+**along the path** :math:`S(\nu, g)` by :math:`\mu f(\sigma, d)\,|S(\nu, g)|`, with the cardinal
+ring distance ``d`` to the winner and
+
+.. math:: f(\sigma, d) = \exp(-d^2/\sigma^2) \quad (d < \text{limit}), \qquad 0 \text{ otherwise}.
+
+Winner selection is exact with a lossless speed-up: the Euclidean distance is a lower bound of
+any path length, so nodes are examined in increasing Euclidean distance and the (approximate)
+geodesic is computed only while the Euclidean distance is below the best candidate (A1's
+``euclid-pre``); ``informed`` starts from the goal's previous winner.
+
+References
+----------
+Faigl 2013, commentary Algorithm 1 and A1 §4.1–4.4 (digest §1.2, §2).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+__all__ = ["Ring", "small_circle", "hull_ring", "ring_distance", "neighbourhood", "order_by_winners",
+           "EpochClock"]
+
+
+def ring_distance(m: int, winner: int) -> np.ndarray:
+    """Cardinal distance along a ring of ``m`` nodes from node ``winner`` to every node.
+
+    Examples
+    --------
+    >>> ring_distance(6, 1).tolist()
+    [1, 0, 1, 2, 3, 2]
+    """
+    d = np.abs(np.arange(m) - winner)
+    return np.minimum(d, m - d)
+
+
+def neighbourhood(d, sigma: float, limit: float) -> np.ndarray:
+    r"""The neighbourhood function :math:`f(\sigma, d) = e^{-d^2/\sigma^2}` for ``d < limit``, else 0.
+
+    Examples
+    --------
+    >>> neighbourhood([0, 1, 5], 1.0, 3).round(4).tolist()
+    [1.0, 0.3679, 0.0]
+    """
+    d = np.asarray(d, dtype=float)
+    if sigma <= 0:
+        return (d == 0).astype(float)
+    return np.where(d < limit, np.exp(-(d / sigma) ** 2), 0.0)
+
+
+def order_by_winners(winner_of_goal, ring_position=None) -> list[int]:
+    """Goal sequence read by traversing the ring: goals sorted by their winner's index (ties by
+    ``ring_position``, e.g. distance to the winner).
+
+    Examples
+    --------
+    >>> order_by_winners([4, 0, 2])
+    [1, 2, 0]
+    """
+    w = np.asarray(winner_of_goal, dtype=float)
+    key = (w, np.zeros_like(w) if ring_position is None else np.asarray(ring_position, dtype=float))
+    return [int(i) for i in np.lexsort(key[::-1])]
+
+
+class Ring:
+    """A ring of nodes in ``W`` with the oracle that measures and follows paths to goals.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (m, 2)
+        Initial node positions (must lie in ``W``).
+    oracle : formulations.geometry.partition.ApproximatePaths or EuclideanPaths
+        Node–goal path lengths and movement along those paths.
+    """
+
+    def __init__(self, nodes, oracle):
+        self.oracle = oracle
+        self.nodes = np.array(nodes, dtype=float).reshape(-1, 2)
+        self.cells = oracle.locate(self.nodes)
+        self._euclidean = oracle.map is None
+
+    @property
+    def m(self) -> int:
+        """Number of nodes."""
+        return len(self.nodes)
+
+    def distance(self, idx, g: int) -> np.ndarray:
+        """Path lengths from nodes ``idx`` to goal ``g``."""
+        idx = np.atleast_1d(idx)
+        return self.oracle.node_goal_distance(self.nodes[idx], self.cells[idx], g)
+
+    def select_winner(self, g: int, excluded=None, initial: int | None = None, batch: int = 8) -> tuple[int, float]:
+        """The node nearest to goal ``g`` by path length among the nodes not ``excluded``.
+
+        Exact: nodes are examined in increasing Euclidean distance (a lower bound of the path
+        length) until no unexamined node can beat the best; ``initial`` (A1's ``informed``) seeds
+        the best candidate.  Returns ``(node, path length)``.
+        """
+        goal = self.oracle.goals[g]
+        eu = np.sqrt(((self.nodes - goal) ** 2).sum(axis=1))
+        if excluded is not None:
+            eu = np.where(excluded, np.inf, eu)
+        if self._euclidean:
+            k = int(np.argmin(eu))
+            return k, float(eu[k])
+        best, best_i = np.inf, -1
+        if initial is not None and initial >= 0 and np.isfinite(eu[initial]):
+            best, best_i = float(self.distance(initial, g)[0]), int(initial)
+        cand = np.flatnonzero(eu < best)
+        if cand.size == 0:
+            return best_i, best
+        cand = cand[np.argsort(eu[cand], kind="stable")]
+        for s in range(0, cand.size, batch):
+            idx = cand[s:s + batch]
+            idx = idx[eu[idx] < best]
+            if idx.size == 0:
+                break
+            d = self.distance(idx, g)
+            k = int(np.argmin(d))
+            if d[k] < best:
+                best, best_i = float(d[k]), int(idx[k])
+            if s + batch < cand.size and eu[cand[s + batch]] >= best:
+                break
+        return best_i, best
+
+    def adapt(self, winner: int, g: int, gains) -> None:
+        """Move nodes towards goal ``g`` along their paths by the fraction ``gains[i]`` (an (m,)
+        array, 0 for nodes that stay); only nodes with a positive gain are touched."""
+        gains = np.asarray(gains, dtype=float)
+        idx = np.flatnonzero(gains > 0)
+        if idx.size == 0:
+            return
+        new, cells = self.oracle.move_towards(self.nodes[idx], self.cells[idx], g, np.minimum(gains[idx], 1.0))
+        self.nodes[idx] = new
+        self.cells[idx] = cells
+
+    def insert(self, position: int, point, cell: int | None = None) -> None:
+        """Insert a node before index ``position`` (A2's node creation)."""
+        point = np.asarray(point, dtype=float).reshape(1, 2)
+        c = self.oracle.locate(point)[0] if cell is None else cell
+        self.nodes = np.insert(self.nodes, position, point, axis=0)
+        self.cells = np.insert(self.cells, position, c)
+
+    def delete(self, mask) -> None:
+        """Delete the nodes where ``mask`` is True (A2's node deletion)."""
+        keep = ~np.asarray(mask, dtype=bool)
+        self.nodes, self.cells = self.nodes[keep], self.cells[keep]
+
+
+def small_circle(center, m: int, radius: float, map=None) -> np.ndarray:
+    """``m`` nodes on a circle of ``radius`` around ``center`` (A1's ``first``/``center``/``dev``
+    initialisations use 5 mm); nodes that would fall outside ``W`` are put on the centre."""
+    t = np.linspace(0, 2 * np.pi, m, endpoint=False)
+    pts = np.asarray(center, dtype=float) + radius * np.column_stack([np.cos(t), np.sin(t)])
+    if map is not None:
+        out = ~map.contains(pts)
+        pts[out] = center
+    return pts
+
+
+def hull_ring(problem, m: int, rng: np.random.Generator) -> np.ndarray:
+    """A1's ``hull`` initialisation (also A2 Algorithm 1): join the convex-hull goals (ignoring
+    obstacles) by shortest paths in ``W`` and place ``m`` nodes equidistantly on that closed path,
+    starting at a random point."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    goals = np.asarray(problem.goals)
+    try:
+        hull = list(ConvexHull(goals).vertices) if len(goals) >= 3 else list(range(len(goals)))
+    except QhullError:  # collinear goals: the two extremes
+        o = np.lexsort((goals[:, 1], goals[:, 0]))
+        hull = [int(o[0]), int(o[-1])]
+    poly = problem.paths.tour_polyline(hull)
+    seg = np.linalg.norm(np.diff(poly, axis=0), axis=1)
+    cum = np.r_[0.0, np.cumsum(seg)]
+    total = cum[-1]
+    s = (rng.uniform(0, total) + np.arange(m) * total / m) % total
+    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1)
+    t = np.where(seg[k] > 0, (s - cum[k]) / np.maximum(seg[k], 1e-300), 0.0)
+    return poly[k] + t[:, None] * (poly[k + 1] - poly[k])
+
+
+class EpochClock:
+    """Wall-clock guard for a time limit checked once per epoch."""
+
+    def __init__(self, time_limit: float | None):
+        self.t0 = time.perf_counter()
+        self.limit = time_limit
+
+    @property
+    def expired(self) -> bool:
+        return self.limit is not None and time.perf_counter() - self.t0 >= self.limit
+
+    @property
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+
+def oracle_for(problem, refinement: str = "pa"):
+    """The node–goal path oracle of a :class:`~formulations.multigoal.MultiGoalTour` (cached on
+    the model): straight lines for an empty map, else
+    :class:`~formulations.geometry.partition.ApproximatePaths` with the given refinement."""
+    from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
+
+    key = ("som-oracle", refinement)
+    cache = problem._cache
+    if key not in cache:
+        if problem.map is None:
+            cache[key] = EuclideanPaths(problem.goals)
+        else:
+            if "partition" not in cache:
+                cache["partition"] = ConvexPartition(problem.map)
+            cache[key] = ApproximatePaths(problem.map, problem.goals, refinement=refinement,
+                                          partition=cache["partition"], graph=problem.visibility_graph)
+    return cache[key]
+
+
+class BestTour:
+    """Keeps the shortest goal sequence seen (A1 tracks the best tour of any step)."""
+
+    def __init__(self, problem):
+        self.problem = problem
+        self.order: list[int] | None = None
+        self.length = np.inf
+        self.epoch = -1
+        self.ring: np.ndarray | None = None
+
+    def offer(self, order, epoch: int, ring=None) -> float:
+        length = self.problem.tour_length(order)
+        if length < self.length - 1e-12:
+            self.order, self.length, self.epoch = list(order), length, epoch
+            self.ring = None if ring is None else np.array(ring)
+        return length
+
+    def result(self, message: str):
+        from solvers import Result, Status
+
+        if self.order is None:
+            return Result(Status.NO_SOLUTION, message=message)
+        sol = self.problem.solution_from_order(self.order, ring=self.ring)
+        return Result(Status.FEASIBLE, solution=sol, objective=self.length, message=message)
+
+
+def start_run(problem, what: str, unused: dict, time_limit, seed, variant: str | None = None):
+    """Shared prologue of every SOM: check options, report unreachable goals, seed the generator.
+
+    Returns ``(infeasible_result_or_None, rng, clock)``."""
+    if variant is not None and variant not in ("original", "modified"):
+        raise ValueError(f"variant must be 'original' or 'modified', got {variant!r}")
+    if unused:
+        raise TypeError(f"unknown option(s) for the {what}: {', '.join(sorted(unused))}")
+    return problem.infeasible_result(), np.random.default_rng(seed), EpochClock(time_limit)
