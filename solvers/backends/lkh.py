@@ -7,8 +7,11 @@ unscaled matrix.  Open paths, a fixed start or end go through :func:`solvers.tou
 (zero-cost return arcs or a contraction, so no fixed edge is needed: elkai crashes on TSPLIB's
 ``FIXED_EDGES_SECTION``; fixed edges of the problem itself are enforced by making every other edge
 dearer by ``n · max d + 1``, which costs precision when the matrix must be scaled).  ``seed`` is LKH's
-``SEED``; ``time_limit`` is LKH's ``TIME_LIMIT`` (seconds, checked between trials); ``runs``
-(default 1) and ``max_trials`` are LKH's parameters.  LKH proves nothing: status ``FEASIBLE``.
+``SEED``; ``time_limit`` is LKH's ``TIME_LIMIT`` (seconds, checked between trials; it does not
+cover LKH's preprocessing, the subgradient ascent for the candidate sets, so a run can exceed it);
+``runs`` (default 1), ``max_trials`` and ``initial_period`` (the ascent's length, ``n / 2`` by
+default: most of the time on an explicit matrix of n ≈ 1000) are LKH's parameters.  LKH proves
+nothing: status ``FEASIBLE``.
 
 elkai's only public call takes no seed and no time limit, so this module calls the same function
 elkai's :class:`elkai.DistanceMatrix` calls (``elkai._elkai.solve_problem(parameters, problem)``)
@@ -37,7 +40,8 @@ BACKENDS = [
 
 
 def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, runs: int = 1,
-                    time_limit: float | None = None, max_trials: int | None = None) -> list[int]:
+                    time_limit: float | None = None, max_trials: int | None = None,
+                    initial_period: int | None = None) -> list[int]:
     """A closed tour (0-based order) of matrix ``d`` found by LKH; ``fixed_edges`` must be in it.
 
     Examples
@@ -69,6 +73,8 @@ def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, r
         params.append(f"TIME_LIMIT = {max(float(time_limit), 0.01):.3f}")
     if max_trials is not None:
         params.append(f"MAX_TRIALS = {int(max_trials)}")
+    if initial_period is not None:
+        params.append(f"INITIAL_PERIOD = {int(initial_period)}")
     lines = [f"TYPE : {'TSP' if sym else 'ATSP'}", f"DIMENSION : {n}", "EDGE_WEIGHT_TYPE : EXPLICIT",
              "EDGE_WEIGHT_FORMAT : FULL_MATRIX", "EDGE_WEIGHT_SECTION"]
     lines += [" ".join(map(str, row)) for row in D.tolist()]
@@ -78,7 +84,7 @@ def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, r
 
 
 def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, runs: int = 1,
-              max_trials: int | None = None, **options) -> Result:
+              max_trials: int | None = None, initial_period: int | None = None, **options) -> Result:
     """Solve ``tp`` (one salesman, no clusters) with LKH; ``FEASIBLE`` with the node order.
 
     Examples
@@ -97,7 +103,8 @@ def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inne
         order = red.decode(list(range(red.n)))
     else:
         order = red.decode(lkh_closed_tour(red.distances, red.fixed_edges, seed=seed, runs=runs,
-                                           time_limit=time_limit, max_trials=max_trials))
+                                           time_limit=time_limit, max_trials=max_trials,
+                                           initial_period=initial_period))
     viol = tp.violations(order)
     if viol:
         return Result(Status.ERROR, message="LKH returned an infeasible order: " + "; ".join(viol))

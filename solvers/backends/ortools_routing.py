@@ -101,12 +101,7 @@ def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, 
         ends = dep if tp.closed else [dummy] * m
     manager = pywrapcp.RoutingIndexManager(N, m, starts, ends)
     routing = pywrapcp.RoutingModel(manager)
-    Dl = Di.tolist()
-
-    def cost(i, j):
-        return Dl[manager.IndexToNode(i)][manager.IndexToNode(j)]
-
-    cb = routing.RegisterTransitCallback(cost)
+    cb = routing.RegisterTransitMatrix(Di.tolist())  # no Python callback per arc
     routing.SetArcCostEvaluatorOfAllVehicles(cb)
     if tp.minmax and not single:
         routing.AddDimension(cb, 0, int(Di.sum()) + 1, True, "distance")
