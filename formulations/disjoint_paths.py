@@ -312,10 +312,15 @@ class KDisjointPaths(Model):
         head = np.concatenate([2 * internal + 1, 2 * edges[:, 1]])
         cap = np.ones(tail.size)
         cost = np.concatenate([w, np.zeros(edges.shape[0])])
+        # drop the unused in-node of the source and out-node of the target
+        alive = np.ones(2 * n, dtype=bool)
+        alive[[2 * s, 2 * t + 1]] = False
+        renumber = np.cumsum(alive) - 1
         supply = np.zeros(2 * n)
         supply[2 * s + 1], supply[2 * t] = self.k, -self.k
         labels = [x for v in nodes for x in ((v, "in"), (v, "out"))]
-        net = FlowNetwork(2 * n, tail, head, cap, cost, supply, node_labels=labels)
+        net = FlowNetwork(2 * n - 2, renumber[tail], renumber[head], cap, cost, supply[alive],
+                          node_labels=[lab for lab, a in zip(labels, alive) if a])
         n_split = internal.size
 
         def decode(flow):

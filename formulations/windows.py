@@ -80,14 +80,14 @@ class WindowIntervals:
             raise ValueError(f"windows: landmark, start and end differ in length ({lm.size}, {s.size}, {e.size})")
         if s.size == 0:
             raise ValueError("windows: no window intervals given")
-        L = float(self.length)
-        if not np.isfinite(L) or L <= 0:
-            raise ValueError(f"length must be a positive finite number, got {self.length}")
         for name, arr in (("start", s), ("end", e)):
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
                 i = int(bad[0])
                 raise ValueError(f"windows[{i}].{name} = {arr[i]} is not finite")
+        L = float(self.length)
+        if not np.isfinite(L) or L <= 0:
+            raise ValueError(f"length must be a positive finite number, got {self.length}")
         bad = np.flatnonzero(s >= e)
         if bad.size:
             i = int(bad[0])
@@ -137,7 +137,8 @@ class WindowIntervals:
             e = np.array([float(w[2]) for w in rows])
         except (TypeError, ValueError) as exc:
             raise ValueError(f"windows: start and end must be numbers ({exc})") from None
-        L = float(np.max(e)) if length is None else length
+        finite = e[np.isfinite(e)]
+        L = (float(finite.max()) if finite.size else float("nan")) if length is None else length
         arr = np.empty(len(lm), dtype=object)
         arr[:] = lm
         return cls(arr, s, e, L)
