@@ -35,7 +35,7 @@ from matplotlib.tri import Triangulation
 from .polygon_map import PolygonMap
 from .visibility_graph import VisibilityGraph
 
-__all__ = ["ConvexPartition", "ApproximatePaths", "EuclideanPaths", "REFINEMENTS"]
+__all__ = ["ConvexPartition", "ApproximatePaths", "EuclideanPaths", "REFINEMENTS", "sensing_locations"]
 
 #: the node–goal path refinements of A1 §4.3
 REFINEMENTS = ("va-0", "va-1", "pa")
@@ -398,3 +398,118 @@ class ApproximatePaths:
         if moved.size:
             new_cells[moved] = self.locate(cur[moved])
         return cur, new_cells
+
+
+def _cover_radius(poly) -> float:
+    return float(shapely.minimum_bounding_radius(poly))
+
+
+def _split_cell(poly, rho: float, out: list) -> None:
+    """Cut a convex cell into ``k`` equal slabs across its longest extent, with the smallest ``k``
+    that makes every slab coverable at range ``rho`` (or makes the slabs thinner than they are
+    long, after which each slab is cut the other way)."""
+    from shapely.ops import split
+
+    if _cover_radius(poly) <= rho or poly.area <= 1e-12:
+        out.append(poly)
+        return
+    pts = np.asarray(poly.exterior.coords)[:-1]
+    D = np.linalg.norm(pts[:, None] - pts[None], axis=2)
+    i, j = np.unravel_index(np.argmax(D), D.shape)
+    axis = (pts[j] - pts[i]) / D[i, j]
+    normal = np.array([-axis[1], axis[0]])
+    s = pts @ axis
+    lo, hi = s.min(), s.max()
+    width = float((pts @ normal).max() - (pts @ normal).min())
+    R = 2 * D[i, j] + 1.0
+    for k in range(2, 10 ** 6):
+        cuts = [lo + (hi - lo) * t / k for t in range(1, k)]
+        pieces = [poly]
+        for cpos in cuts:
+            origin = axis * cpos
+            line = shapely.LineString([origin - R * normal + normal * (pts @ normal).mean(),
+                                       origin + R * normal + normal * (pts @ normal).mean()])
+            pieces = [g for p in pieces for g in split(p, line).geoms if g.area > 1e-12]
+        if all(_cover_radius(p) <= rho for p in pieces) or (hi - lo) / k <= width:
+            break
+    if len(pieces) < 2:
+        out.append(poly)
+        return
+    for piece in pieces:
+        _split_cell(shapely.orient_polygons(piece), rho, out)
+
+
+def sensing_locations(map: PolygonMap, visibility_range: float, partition: ConvexPartition | None = None) -> np.ndarray:
+    r"""Sensing locations covering ``W`` with an omnidirectional sensor of range ``ρ``.
+
+    The decoupled reference of A2 (after Kazazakis & Argyros): take a convex partition of ``W`` and
+    split every cell that cannot be covered from one point at range ``ρ`` (all of a convex cell is
+    visible from any of its points, so a cell is covered from the centre of its minimum enclosing
+    circle when that circle's radius is at most ``ρ``); a cell is cut into the fewest equal slabs
+    across its longest extent that are coverable (recursively).  The circle centres of the pieces
+    are the candidate goals; a greedy set cover keeps the fewest candidates such that every piece
+    is covered by one (all its corners and its centre visible from the goal within ``ρ``).  This gives the ``map_ρ``
+    instances of the thesis (``potholes_2``, ``potholes_1``); the goal sets are not identical to
+    the thesis's, whose exact placement code is not published.
+
+    Parameters
+    ----------
+    map : PolygonMap
+    visibility_range : float
+        ``ρ`` in metres (``inf``: one goal per convex cell).
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> m = PolygonMap.rectangle(4, 2)
+    >>> len(sensing_locations(m, float("inf"))), len(sensing_locations(m, 1.0)) > 2
+    (1, True)
+
+    References
+    ----------
+    Faigl & Přeučil 2011 (A2) §2 "reference solution", step 1; A1 §5 (digest §1.5, §3).
+    """
+    if not visibility_range > 0:
+        raise ValueError(f"visibility_range must be positive, got {visibility_range!r}")
+    part = partition if partition is not None else ConvexPartition(map)
+    pieces: list = []
+    for cell in part.cell_polygons():
+        _split_cell(shapely.orient_polygons(cell), visibility_range, pieces)
+    centres = []
+    for piece in pieces:
+        c = np.asarray(shapely.minimum_bounding_circle(piece).centroid.coords[0])
+        if not piece.covers(shapely.Point(c)):
+            c = np.asarray(piece.centroid.coords[0])
+        centres.append(c)
+    centres = np.array(centres).reshape(-1, 2)
+    if not np.isfinite(visibility_range) or len(pieces) <= 1:
+        return centres
+    # greedy set cover: a centre covers a piece when it sees all its corners and its centre within rho
+    probes = [np.vstack([np.asarray(p.exterior.coords)[:-1], c]) for p, c in zip(pieces, centres)]
+    owner = np.concatenate([np.full(len(q), k) for k, q in enumerate(probes)])
+    P = np.vstack(probes)
+    cover = np.zeros((len(centres), len(pieces)), dtype=bool)
+    for a, c in enumerate(centres):
+        near = np.linalg.norm(P - c, axis=1) <= visibility_range + 1e-12
+        cand = np.unique(owner[near])
+        full = [k for k in cand if near[owner == k].all()]
+        if not full:
+            continue
+        idx = np.flatnonzero(np.isin(owner, full))
+        vis = map.segment_free(np.repeat(c[None], len(idx), 0), P[idx])
+        for k in full:
+            cover[a, k] = vis[owner[idx] == k].all()
+    cover[np.arange(len(centres)), np.arange(len(centres))] = True
+    uncovered = np.ones(len(pieces), dtype=bool)
+    chosen = []
+    while uncovered.any():
+        gain = (cover & uncovered).sum(axis=1)
+        a = int(np.argmax(gain))
+        chosen.append(a)
+        uncovered &= ~cover[a]
+    goals = centres[sorted(chosen)]
+    return np.array(goals).reshape(-1, 2)

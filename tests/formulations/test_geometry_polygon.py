@@ -150,3 +150,31 @@ def test_random_free_points_seeded():
     m = two_walls()
     a, b = m.random_free_points(20, seed=5), m.random_free_points(20, seed=5)
     assert np.array_equal(a, b) and m.contains(a).all()
+
+
+def test_sensing_locations_cover_the_map_at_range():
+    from formulations.geometry import sensing_locations
+
+    m = two_walls()
+    rho = 2.0
+    goals = sensing_locations(m, rho)
+    assert m.contains(goals).all()
+    # every sample point of W is visible from some goal within rho
+    pts = m.random_free_points(150 if QUICK else 600, seed=9)
+    d = np.linalg.norm(pts[:, None] - goals[None], axis=2)
+    ok = np.zeros(len(pts), dtype=bool)
+    for j in range(len(goals)):
+        near = np.flatnonzero((d[:, j] <= rho + 1e-9) & ~ok)
+        if near.size:
+            ok[near] = m.segment_free(pts[near], np.repeat(goals[j][None], near.size, 0))
+    assert ok.all()
+    assert len(sensing_locations(m, 1.0)) > len(goals) > len(sensing_locations(m, float("inf"))) - 1
+
+
+def test_potholes_sensing_locations(shared_instances):
+    from formulations.geometry import sensing_locations
+
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    n2 = len(sensing_locations(m, 2.0))
+    # the thesis's potholes_2 has 68 goals (A1 Table 2); our placement is of the same order
+    assert 50 <= n2 <= 150

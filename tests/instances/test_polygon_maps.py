@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from formulations.geometry import PolygonMap
@@ -70,3 +71,31 @@ def test_self_intersecting_map_file(tmp_path):
 def test_scale_applied():
     d = parse_polygon_map_text("[SCALE]\n0.5\n[BORDER]\n0 0\n4 0\n4 4\n")
     assert d["border"][2] == [2.0, 2.0]
+
+
+# ---- generators ---------------------------------------------------------------------------------
+from instances.map_generators import corridors_map, random_obstacles_map, rooms_map, uniform_goals  # noqa: E402
+
+
+@pytest.mark.parametrize("make", [lambda s: rooms_map(3, 2, seed=s), lambda s: corridors_map(corridors=4),
+                                  lambda s: random_obstacles_map(obstacles=12, seed=s)])
+def test_generated_maps_are_valid_connected_and_seeded(make):
+    m = PolygonMap.from_dict(make(7))
+    assert m.n_components == 1 and m.area > 0
+    assert PolygonMap.from_dict(make(7)).to_dict() == m.to_dict()
+    g = uniform_goals(m, 25, seed=1)
+    assert m.contains(g).all() and np.array_equal(g, uniform_goals(m, 25, seed=1))
+
+
+def test_rooms_need_doors():
+    from formulations.geometry import shortest_path
+
+    m = PolygonMap.from_dict(rooms_map(1, 3, room_size=5, seed=0))
+    L, path = shortest_path(m, (1, 2.5), (14, 2.5))
+    assert np.isfinite(L) and L >= 13 and m.polyline_free(path)
+
+
+@pytest.mark.parametrize("kw,match", [({"rows": 0}, "rows"), ({"door": 10}, "door")])
+def test_bad_generator_input(kw, match):
+    with pytest.raises(ValueError, match=match):
+        rooms_map(**kw)
