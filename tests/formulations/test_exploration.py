@@ -1,0 +1,145 @@
+"""The exploration simulator (A9/A10): sensing, frontiers, strategies, runs on real maps, bad input."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from formulations.exploration import (RangeSensor, explore, frontier_cells, frontier_components,
+                                      frontier_representatives, open_path_length, open_path_order,
+                                      representative_count)
+from formulations.exploration.grid import free_space_graph, geodesic_distances
+from instances.grid_maps import GridMap, office_map, read_moving_ai_map, read_ros_map
+from tests.conftest import QUICK
+
+
+def _free_start(g: GridMap, k: int = 0):
+    return tuple(int(v) for v in np.argwhere(g.free)[k])
+
+
+def test_sensor_sees_walls_not_behind_them():
+    occ = np.zeros((9, 9), dtype=bool)
+    occ[:, 5] = True
+    seen = RangeSensor(4.0).observe(occ, (4, 2))
+    assert seen[4, 5] and not seen[4, 6:].any()
+    assert seen[4, 2] and seen[0, 2] and not seen[8, 0]     # (0, 2) is 4 away; (8, 0) is sqrt(20) away
+    d2 = (np.argwhere(seen) - [4, 2]) ** 2
+    assert (d2.sum(axis=1) <= 16).all()
+
+
+def test_frontiers_and_representative_rules():
+    unknown = np.zeros((6, 12), dtype=bool)
+    unknown[:, 8:] = True
+    fr = frontier_cells(~unknown, unknown)
+    assert np.flatnonzero(fr.any(axis=0)).tolist() == [7]
+    comps = frontier_components(fr)
+    assert len(comps) == 1 and len(comps[0]) == 6
+    # A9: 1 + f/(2D); A10: 1 + floor(f/(1.8 D) + 0.5)
+    assert representative_count(100, 5, "a9") == 11 and representative_count(100, 5, "a10") == 12
+    with pytest.raises(ValueError, match="rule"):
+        representative_count(10, 3, "a11")
+    reps = frontier_representatives(comps, 1.0, "a9", seed=3)
+    assert len(reps) == 4 and all(fr[r, c] for r, c in reps)
+    assert np.array_equal(reps, frontier_representatives(comps, 1.0, "a9", seed=3))
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(2, 7), st.integers(0, 10_000))
+def test_open_path_order_is_optimal_on_small_instances(n, seed):
+    rng = np.random.default_rng(seed)
+    P = rng.random((n + 1, 2)) * 50
+    D = np.linalg.norm(P[:, None] - P[None], axis=2)
+    s, g = D[0, 1:], D[1:, 1:]
+    best = min(open_path_length(s, g, p) for p in itertools.permutations(range(n)))
+    assert open_path_length(s, g, open_path_order(s, g)) == pytest.approx(best)
+    lkh = open_path_order(s, g, tour_method="lkh", seed=1)      # the virtual-vertex trick
+    assert sorted(lkh) == list(range(n))
+    assert open_path_length(s, g, lkh) == pytest.approx(best, rel=1e-3)
+
+
+@pytest.mark.parametrize("strategy", ["greedy", "tsp-cost"])
+def test_single_robot_explores_a_real_map(shared_instances, strategy):
+    g = read_moving_ai_map(shared_instances / "grid_maps" / "room-32-32-4.map")
+    run = explore(g, [_free_start(g)], strategy, sensor_range=6, replanning_period=5, seed=2)
+    assert run.complete and run.coverage[-1] == 1.0
+    assert np.all(np.diff(run.coverage) >= 0)
+    tr = run.trajectories[0]
+    step = np.abs(np.diff(tr, axis=0))
+    assert step.max() <= 1 and np.all(g.free[tr[:, 0], tr[:, 1]])      # moves on free cells, one cell at a time
+    assert run.distances[0] == pytest.approx(np.where(step.sum(axis=1) == 2, np.sqrt(2), 1.0).sum())
+    again = explore(g, [_free_start(g)], strategy, sensor_range=6, replanning_period=5, seed=2)
+    assert again.steps == run.steps and np.array_equal(again.distances, run.distances)
+
+
+@pytest.mark.parametrize("strategy", ["greedy", "iterative", "hungarian", "mtsp"])
+def test_team_strategies_explore_an_office(strategy):
+    g = office_map(3, 2, room_size=8, seed=4)
+    starts = [_free_start(g, k) for k in (0, 5, 10)]
+    run = explore(g, starts, strategy, sensor_range=6, replanning_period=7, seed=1, record_snapshots=True)
+    assert run.complete and run.coverage[-1] == 1.0
+    assert len(run.distances) == 3 and run.max_distance > 0
+    assert run.snapshots and run.snapshots[0].robot_goal.shape[0] == 3
+
+
+def test_ros_occupancy_grid_exploration(shared_instances):
+    g = read_ros_map(shared_instances / "occupancy_grid" / "turtlebot3_world" / "map.yaml").cropped()
+    h, w = (s // 4 * 4 for s in g.shape)
+    blocks = g.occupied[:h, :w].reshape(h // 4, 4, w // 4, 4).any(axis=(1, 3))   # 0.2 m cells
+    coarse = GridMap(blocks, g.resolution * 4)
+    free = np.argwhere(coarse.free)
+    start = tuple(free[len(free) // 2])
+    run = explore(coarse, [start], "tsp-cost", sensor_range=1.0 / coarse.resolution, replanning_period=3, seed=0)
+    assert run.complete and run.coverage[-1] == 1.0
+
+
+def test_disconnected_free_space_is_reported():
+    occ = np.ones((10, 21), dtype=bool)
+    occ[1:9, 1:10] = False
+    occ[1:9, 11:20] = False      # a second room with no door
+    run = explore(GridMap(occ), [(4, 4)], "greedy", sensor_range=3)
+    assert run.complete and run.coverage[-1] == 1.0
+    assert "72 free cells are not reachable" in run.message
+    assert not run.known[4, 15]
+
+
+def test_bad_input():
+    g = office_map(2, 1, room_size=6, seed=1)
+    ok = _free_start(g)
+    with pytest.raises(ValueError, match="zero robots"):
+        explore(g, [], "greedy")
+    with pytest.raises(ValueError, match=r"starts\[0\] = \(0, 0\) is in an obstacle"):
+        explore(g, [(0, 0)], "greedy")
+    with pytest.raises(ValueError, match="outside"):
+        explore(g, [(100, 0)], "greedy")
+    for rho in (0, -2, float("nan")):
+        with pytest.raises(ValueError, match="sensor_range"):
+            explore(g, [ok], "greedy", sensor_range=rho)
+    with pytest.raises(ValueError, match="strategy"):
+        explore(g, [ok], "nearest")
+    with pytest.raises(ValueError, match="one robot"):
+        explore(g, [ok, _free_start(g, 3)], "tsp-cost")
+    with pytest.raises(ValueError, match="replanning_period"):
+        explore(g, [ok], "greedy", replanning_period=0)
+    with pytest.raises(TypeError, match="GridMap"):
+        explore(np.zeros((3, 3)), [ok], "greedy")
+    unk = np.zeros(g.shape, dtype=bool)
+    unk[ok] = True
+    g2 = GridMap(g.occupied, g.resolution, unknown=unk)
+    with pytest.raises(ValueError, match="unknown space"):
+        explore(g2, [ok], "greedy")
+
+
+def test_max_steps_stops_with_a_message():
+    g = office_map(3, 2, room_size=8, seed=4)
+    run = explore(g, [_free_start(g)], "greedy", sensor_range=4, max_steps=5)
+    assert not run.complete and run.steps == 5 and "max_steps" in run.message
+
+
+def test_geodesics_forbid_corner_cutting():
+    free = np.array([[1, 0], [0, 1]], dtype=bool)
+    d = geodesic_distances(free_space_graph(free), [0])
+    assert np.isinf(d[0, 3])

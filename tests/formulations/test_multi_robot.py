@@ -1,0 +1,189 @@
+"""MultiRobotAssignment: the exact MILP and subset DP agree (with brute force on tiny cases), every
+assignment heuristic verifies and is never better than the optimum, real snapshots from runs, the
+mTSP benchmark where the best-known value is optimal, bad input and the JSON round trip."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import formulations as F
+from formulations.exploration import explore
+from formulations.multi_robot import mtsp_known_values
+from formulations.serialize import model_from_json, model_to_json
+from instances.grid_maps import office_map
+from solvers import Status, VerificationError, solve
+from tests.conftest import QUICK
+
+HEURISTICS = ["greedy", "iterative", "hungarian", "mtsp", "local-search"]
+
+
+def _random(m, n, seed, objective="minmax", closed=False):
+    rng = np.random.default_rng(seed)
+    P = rng.random((m + n, 2)) * 20
+    D = np.linalg.norm(P[:, None] - P[None], axis=2)
+    if closed:
+        P = np.vstack([P[:1], P[m:]])
+        return F.MultiRobotAssignment.with_depot(P, m, 0, objective)
+    return F.MultiRobotAssignment(D, tuple(range(m)), tuple(range(m, m + n)), objective, coordinates=P)
+
+
+def _brute_force(p):
+    best = np.inf
+    for owner in itertools.product(range(p.m), repeat=p.n):
+        routes = []
+        total = []
+        for r in range(p.m):
+            mine = [p.goals[i] for i in range(p.n) if owner[i] == r]
+            lens = [p.route_lengths([list(perm) if k == r else [] for k in range(p.m)])[r]
+                    for perm in itertools.permutations(mine)] or [0.0]
+            total.append(min(lens))
+        best = min(best, max(total) if p.objective == "minmax" else sum(total))
+    return best
+
+
+@pytest.mark.parametrize("objective", ["minmax", "minsum"])
+@pytest.mark.parametrize("closed", [False, True])
+def test_exact_methods_match_brute_force(objective, closed):
+    p = _random(2, 4, 11, objective, closed)
+    want = _brute_force(p)
+    for meth in ("highs", "subset-dp"):
+        r = solve(p, meth)
+        assert r.status is Status.OPTIMAL and r.objective == pytest.approx(want, rel=1e-7)
+
+
+@settings(max_examples=12 if QUICK else 25, deadline=None)
+@given(st.integers(1, 3), st.integers(1, 6), st.integers(0, 10_000), st.sampled_from(["minmax", "minsum"]),
+       st.booleans())
+def test_milp_and_dp_agree_and_heuristics_never_beat_them(m, n, seed, objective, closed):
+    p = _random(m, n, seed, objective, closed)
+    dp = solve(p, "subset-dp")
+    milp = solve(p, "highs")
+    assert milp.status is Status.OPTIMAL and dp.objective == pytest.approx(milp.objective, rel=1e-6, abs=1e-9)
+    assert p.lower_bound() <= dp.objective + 1e-9
+    for h in HEURISTICS:
+        if h == "mtsp" and closed:
+            continue
+        r = solve(p, h, seed=seed, **({"time_limit": 0.5} if h == "local-search" else {}))
+        assert r.verdict.feasible and r.objective >= dp.objective - 1e-7
+
+
+def test_real_snapshots_from_a_team_run():
+    g = office_map(3, 2, room_size=8, seed=4)
+    starts = [tuple(np.argwhere(g.free)[k]) for k in (0, 40, 80)]
+    run = explore(g, starts, "mtsp", sensor_range=6, replanning_period=7, seed=1, record_snapshots=True)
+    small = [s for s in run.snapshots if s.goal_cells.shape[0] <= (7 if QUICK else 9)][:3]
+    assert small
+    for snap in small:
+        p = F.MultiRobotAssignment.from_snapshot(snap)
+        exact = solve(p, "subset-dp")
+        assert solve(p, "highs", time_limit=60).objective == pytest.approx(exact.objective, rel=1e-6)
+        for h in HEURISTICS + ["ortools"]:
+            r = solve(p, h, seed=0, **({"time_limit": 0.5} if h in ("ortools", "local-search") else {}))
+            assert r.objective >= exact.objective - 1e-7
+        assert solve(p, "mtsp", seed=0).solution.first_goals[0] is not None
+
+
+def test_mtsp_benchmark_optimum_is_matched(shared_instances):
+    """eil51 with 10 salesmen (min-max): the best-known 112.072 equals 2·max d(depot, i), so it is
+    optimal; the local search from OR-Tools reaches it and proves it by the bound."""
+    rows = {(r["instance"], r["salesmen"], r["objective"]): r for r in mtsp_known_values(shared_instances / "known_values.csv")}
+    known = rows[("eil51", 10, "minmax")]
+    assert known["optimal"]
+    p = F.MultiRobotAssignment.from_tsplib(shared_instances / "tsplib" / "eil51.tsp", 10)
+    assert p.lower_bound() == pytest.approx(known["value"], abs=1e-3)
+    r = solve(p, "local-search", time_limit=8)
+    assert r.status is Status.OPTIMAL and r.objective == pytest.approx(known["value"], abs=1e-3)
+
+
+def test_verify_rejects_broken_solutions():
+    p = _random(2, 4, 3)
+    good = solve(p, "iterative").solution
+    assert p.verify(good).feasible
+    r0, r1 = good.routes
+    dup = [list(r0) + [r1[0]] if r1 else list(r0), list(r1)]
+    v = p.verify(dup) if r1 else p.verify([list(r0), [r0[0]]])
+    assert not v.feasible and "visited by routes" in v.violations[0]
+    assert not p.verify([list(r0)]).feasible
+    assert "not visited" in p.verify([[], []]).violations[0]
+    assert "not a goal" in p.verify([[0], list(p.goals)]).violations[0]
+
+
+def test_bad_input():
+    D = np.ones((4, 4))
+    with pytest.raises(ValueError, match="zero robots"):
+        F.MultiRobotAssignment(D, (), (1, 2))
+    with pytest.raises(ValueError, match="negative"):
+        F.MultiRobotAssignment(-D, (0,), (1, 2))
+    with pytest.raises(ValueError, match="NaN"):
+        F.MultiRobotAssignment(np.full((4, 4), np.nan), (0,), (1, 2))
+    with pytest.raises(ValueError, match="square"):
+        F.MultiRobotAssignment(np.ones((3, 4)), (0,), (1, 2))
+    with pytest.raises(ValueError, match="node 7"):
+        F.MultiRobotAssignment(D, (0,), (1, 7))
+    with pytest.raises(ValueError, match="distinct"):
+        F.MultiRobotAssignment(D, (0,), (1, 1))
+    with pytest.raises(ValueError, match="robot's start"):
+        F.MultiRobotAssignment(D, (0,), (0, 1))
+    with pytest.raises(ValueError, match="objective"):
+        F.MultiRobotAssignment(D, (0,), (1, 2), objective="maxmin")
+
+
+def test_unreachable_goal_gives_no_solution_not_a_crash():
+    D = np.array([[0, 1, np.inf], [1, 0, np.inf], [np.inf, np.inf, 0]])
+    p = F.MultiRobotAssignment(D, (0,), (1, 2))
+    assert solve(p, "hungarian").status is Status.NO_SOLUTION
+    assert solve(p, "highs").status is Status.INFEASIBLE
+
+
+def test_json_round_trip_and_tour_compile():
+    p = _random(2, 5, 8)
+    q = model_from_json(model_to_json(p))
+    assert np.array_equal(q.distances, p.distances) and q.robots == p.robots and q.goals == p.goals
+    assert solve(q, "subset-dp").objective == pytest.approx(solve(p, "subset-dp").objective)
+    from solvers import TourProblem
+
+    tp, decode = p.compile(TourProblem)
+    assert tp.salesmen == 2 and list(tp.depots) == [0, 1] and tp.minmax
+
+
+GOLDEN = """\\ LinearProgram written by navopt
+Minimize
+ obj: start[0] + 2 start[1] + next[1] + next[2]
+Subject To
+ in_degree[0]: start[0] + next[0] + next[2] = 1
+ in_degree[1]: start[1] + next[1] + next[3] = 1
+ out_degree[0]: next[0] + next[1] + end[0] = 1
+ out_degree[1]: next[2] + next[3] + end[1] = 1
+ one_start[0]: start[0] + start[1] <= 1
+ start_end_balance[0]: start[0] + start[1] - end[0] - end[1] = 0
+ mtz[0]: 2 next[1] + order[0] - order[1] <= 1
+ mtz[1]: 2 next[2] - order[0] + order[1] <= 1
+Bounds
+ 0 <= start[0] <= 1
+ 0 <= start[1] <= 1
+ 0 <= next[0] <= 0
+ 0 <= next[1] <= 1
+ 0 <= next[2] <= 1
+ 0 <= next[3] <= 0
+ 0 <= end[0] <= 1
+ 0 <= end[1] <= 1
+ 1 <= order[0] <= 2
+ 1 <= order[1] <= 2
+General
+ start[0] start[1] next[0] next[1] next[2] next[3] end[0] end[1]
+End"""
+
+
+def test_golden_milp_text():
+    """One robot, two goals on a line, min-sum: start, next and end arcs with MTZ orders."""
+    from solvers import LinearProgram
+
+    D = np.array([[0, 1, 2], [1, 0, 1], [2, 1, 0]], dtype=float)
+    lp, decode = F.MultiRobotAssignment(D, (0,), (1, 2), "minsum").compile(LinearProgram)
+    assert lp.to_lp_text() == GOLDEN
+    assert decode(np.array([1, 0, 0, 1, 0, 0, 0, 1, 1, 2.0])).routes == ((1, 2),)
