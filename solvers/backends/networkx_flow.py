@@ -92,7 +92,7 @@ def integer_scale(values: np.ndarray, name: str, max_denominator: int = MAX_DENO
     while True:
         s = v * D
         r = np.round(s)
-        off = np.abs(s - r) > 1e-9 * np.maximum(1.0, np.abs(s))
+        off = np.abs(s - r) > 1e-14 * np.maximum(1.0, np.abs(s))  # ~45 ulps: rounding, not approximation
         if not off.any():
             break
         i = int(np.flatnonzero(off)[0])

@@ -4,9 +4,9 @@ A cheap, independent cross-check of the other LP back-ends: SciPy ships its own 
 this back-end does not share a binary with ``"highs"`` (highspy).  ``milp`` solves pure LPs too (all
 columns continuous); its ``mip_dual_bound`` is reported as the bound of a MILP.
 
-The module also holds two small helpers every LP back-end of this package uses:
-:func:`solve_without_columns` (a program with no variables, which most solvers refuse) and
-:func:`resolve_limit` (a limit that was hit gives ``FEASIBLE`` or ``NO_SOLUTION``).
+The module also holds small helpers the LP back-ends of this package share:
+:func:`solve_without_columns` (a program with no variables, which most solvers refuse),
+:func:`nonempty_rows` (empty rows checked up front) and :func:`resolve_limit` (a limit that was hit gives ``FEASIBLE`` or ``NO_SOLUTION``).
 
 Examples
 --------
@@ -26,7 +26,7 @@ from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 
-__all__ = ["solve_lp", "solve_without_columns", "resolve_limit", "STATUS_TABLE"]
+__all__ = ["solve_lp", "solve_without_columns", "nonempty_rows", "resolve_limit", "STATUS_TABLE"]
 
 BACKENDS = [
     Backend("scipy", LinearProgram, "solvers.backends.scipy_backend:solve_lp", ("scipy",), "", "exact",
@@ -75,6 +75,30 @@ def solve_without_columns(lp: LinearProgram, backend: str) -> Result:
         return Result(Status.INFEASIBLE, message=f"{backend}: a row's bounds exclude 0 in a program without columns")
     return Result(Status.OPTIMAL, objective=lp.c0, bound=lp.c0, solution=np.zeros(0),
                   message=f"{backend}: program without columns")
+
+
+def nonempty_rows(lp: LinearProgram, backend: str) -> tuple[Result | None, np.ndarray]:
+    """The rows with a nonzero coefficient, after checking that every empty row admits ``0``.
+
+    Returns ``(result, rows)``: ``result`` is an ``INFEASIBLE`` (or, without columns, the final)
+    :class:`Result` when no solver is needed, else None.  Some solver interfaces mishandle empty rows
+    (cvxpy's SCIP interface fails to map duals back), so the LP back-ends leave them out.
+
+    Examples
+    --------
+    >>> lp = LinearProgram(c=[1], A=[[0], [1]], row_lower=[1, 0], row_upper=[2, 1])
+    >>> nonempty_rows(lp, "demo")[0].status.name
+    'INFEASIBLE'
+    """
+    empty = np.diff(lp.A.indptr) == 0
+    bad = empty & ((lp.row_lower > 0) | (lp.row_upper < 0))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        return Result(Status.INFEASIBLE, message=f"{backend}: row {i} has no coefficients and its bounds "
+                                                 f"[{lp.row_lower[i]}, {lp.row_upper[i]}] exclude 0"), empty
+    if lp.num_cols == 0:
+        return solve_without_columns(lp, backend), np.zeros(0, dtype=np.int64)
+    return None, np.flatnonzero(~empty)
 
 
 def _status_of(res) -> Status | str:
