@@ -155,10 +155,11 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     trivial, rows = nonempty_rows(lp, f"cvxpy:{solver}")
     if trivial is not None:
         return trivial
-    if solver == "HIGHS":  # swallow highspy's one-time banner on stdout
-        from .highs import new_highs
+    if solver == "HIGHS":  # swallow highspy's banner; let `threads` resize its pool
+        from .highs import new_highs, set_thread_pool
 
         new_highs()
+        set_thread_pool(threads)
 
     ints = np.flatnonzero(lp.integrality)
     x = cp.Variable(lp.num_cols, integer=(ints,) if ints.size else False,

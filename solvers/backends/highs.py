@@ -50,6 +50,18 @@ def new_highs():
     return h
 
 
+def set_thread_pool(threads) -> None:
+    """Make HiGHS's process-wide thread pool take ``threads`` on the next run.
+
+    HiGHS fixes its global scheduler's size at the first run of a process; a later run asking for
+    another ``threads`` value fails with status "Not Set" unless the scheduler is reset first.
+    """
+    if threads is not None:
+        import highspy
+
+        highspy.Highs.resetGlobalScheduler(True)
+
+
 def status_table():
     """Native ``HighsModelStatus`` → :class:`Status` (time-like limits resolved by the solution status)."""
     import highspy
@@ -130,6 +142,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     if seed is not None:
         h.setOptionValue("random_seed", int(seed))
     if threads is not None:
+        set_thread_pool(threads)
         h.setOptionValue("threads", int(threads))
     if inner is not None:
         h.setOptionValue("solver", inner)

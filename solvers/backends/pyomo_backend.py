@@ -186,10 +186,11 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         available = False
     if not available:
         raise BackendUnavailable(f"Pyomo solver {name!r} is not available on this machine: {install}")
-    if key == "highs":  # swallow highspy's one-time banner on stdout
-        from .highs import new_highs
+    if key == "highs":  # swallow highspy's banner; let `threads` resize its pool
+        from .highs import new_highs, set_thread_pool
 
         new_highs()
+        set_thread_pool(threads)
     solver_options = dict(options)
     if seed is not None and seed_option is not None:
         solver_options.setdefault(seed_option, int(seed))
