@@ -319,7 +319,7 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
     grace : float, optional
         Seconds a run may exceed its time limit before it is killed (default 5).
     **options
-        Passed to every method (e.g. ``threads=1``).
+        Passed to every method (e.g. ``threads=1``); ``seed=s`` is short for ``seeds=[s]``.
 
     Returns
     -------
@@ -343,6 +343,9 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
     >>> df.attrs["notes"]
     ['highs does not apply to arc (FlowNetwork)']
     """
+    if "seed" in options:  # the first version's single ``seed=``
+        seed = options.pop("seed")
+        seeds = seeds if seed is None else [seed]
     tasks, notes = plan_runs(problems, methods, repeats=repeats, seeds=seeds, time_limit=time_limit,
                              options=options, memory_limit_mb=memory_limit_mb,
                              grace=DEFAULT_GRACE if grace is None else grace)

@@ -370,21 +370,19 @@ class WorkerProcess:
 
     :meth:`run` sends a task and waits for its row until the task's deadline (time limit × 1.1 plus
     the grace period; no deadline without a time limit); a worker that misses it is killed and the
-    task becomes an ``ERROR`` row, as does a task during which the worker died.
-
-    Examples
-    --------
-    >>> import pickle
-    >>> from solvers import LinearProgram
-    >>> lp = LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0])
-    >>> with WorkerProcess() as w:  # doctest: +SKIP
-    ...     w.run(make_task("k", "tiny", pickle.dumps(lp), "highs"))["status"]
-    'OPTIMAL'
+    task becomes an ``ERROR`` row, as does a task during which the worker died (see
+    :class:`LocalExecutor` for an example).
     """
 
     def __init__(self):
         self._proc: subprocess.Popen | None = None
         self._stderr = None
+
+    def start(self) -> None:
+        """Start the interpreter now (otherwise the first :meth:`run` starts it)."""
+        if not self._alive():
+            self.kill()
+            self._start()
 
     def _start(self) -> None:
         self._stderr = tempfile.TemporaryFile()
@@ -544,12 +542,28 @@ class LocalExecutor:
     ----------
     workers : int, optional
         Number of worker processes; default ``os.cpu_count()``.
+    keep_alive : bool
+        Keep the worker processes between calls of :meth:`map` (saves their start-up, about a second,
+        in notebooks that compare again and again); :meth:`close` ends them.  Default: each call
+        starts and ends its own.
+
+    Examples
+    --------
+    >>> import pickle
+    >>> from solvers import LinearProgram
+    >>> lp = pickle.dumps(LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0]))
+    >>> with LocalExecutor(1, keep_alive=True) as ex:
+    ...     rows = list(ex.map([make_task("a", "tiny", lp, "highs"), make_task("b", "tiny", lp, "highs")]))
+    >>> [r["status"] for r in rows], rows[0]["worker"] == rows[1]["worker"]  # one process ran both
+    (['OPTIMAL', 'OPTIMAL'], True)
     """
 
-    def __init__(self, workers: int | None = None):
+    def __init__(self, workers: int | None = None, keep_alive: bool = False):
         if workers is not None and (not isinstance(workers, int) or workers < 1):
             raise ValueError(f"workers must be a positive integer, got {workers!r}")
         self.workers = workers or os.cpu_count() or 1
+        self.keep_alive = bool(keep_alive)
+        self._pool: list[WorkerProcess] = []
 
     def map(self, tasks: Iterable[dict]) -> Iterator[dict]:
         """Yield the row of each task as it finishes (in completion order)."""
@@ -561,11 +575,14 @@ class LocalExecutor:
             todo.put(t)
         done: queue.Queue = queue.Queue()
         stop = threading.Event()
-        handles: list[WorkerProcess] = []
-
-        def drive() -> None:
+        count = min(self.workers, len(tasks))
+        while len(self._pool) < count:  # started from this thread: they die with the process, not a thread
             w = WorkerProcess()
-            handles.append(w)
+            w.start()
+            self._pool.append(w)
+        handles = self._pool[:count]
+
+        def drive(w: WorkerProcess) -> None:
             try:
                 while not stop.is_set():
                     try:
@@ -575,23 +592,35 @@ class LocalExecutor:
                     done.put(w.run(t))
             except BaseException as exc:  # pragma: no cover - never lose the thread silently
                 done.put(exc)
-            finally:
-                w.kill()
 
-        threads = [threading.Thread(target=drive, daemon=True, name=f"navopt-worker-{i}")
-                   for i in range(min(self.workers, len(tasks)))]
+        threads = [threading.Thread(target=drive, args=(w,), daemon=True, name=f"navopt-worker-{i}")
+                   for i, w in enumerate(handles)]
         for th in threads:
             th.start()
+        finished = False
         try:
             for _ in range(len(tasks)):
                 item = done.get()
                 if isinstance(item, BaseException):
                     raise item
                 yield item
+            finished = True
         finally:
             stop.set()
-            for w in list(handles):
-                w.kill()
+            if not (finished and self.keep_alive):
+                self.close()
+
+    def close(self) -> None:
+        """End every worker process."""
+        pool, self._pool = self._pool, []
+        for w in pool:
+            w.kill()
+
+    def __enter__(self) -> "LocalExecutor":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def __repr__(self) -> str:
         return f"LocalExecutor(workers={self.workers})"
