@@ -1,0 +1,420 @@
+r"""Set-cover landmark placement: every demand point must see at least r landmarks.
+
+The coverage form of landmark placement from the related work of Beinhofer et al. (§II: Sala et al.
+cover an environment so that every position sees at least :math:`n \ge 1` landmarks).  With
+candidate locations :math:`j` of cost :math:`c_j`, demand points :math:`i` (trajectory samples) and
+the sets :math:`S_i` of candidates that cover point :math:`i`, the set *multicover* problem is
+
+.. math::
+
+    \min \sum_j c_j x_j \quad\text{s.t.}\quad \sum_{j \in S_i} x_j \ge r_i \;\; \forall i,
+    \qquad x_j \in \{0, 1\}.
+
+:math:`r_i = k + 1` makes the cover robust to any :math:`k` missing landmarks.  The same model reads
+the OR-Library set-cover benchmarks (:func:`instances.orlib.read_orlib_scp`), on which the MILP
+reaches the proven optima and the greedy's gap is measured.
+
+References
+----------
+M. Beinhofer, J. Müller, A. Krause, W. Burgard, "Robust Landmark Selection for Mobile Robot
+Navigation", IROS 2013, §II.  V. Chvátal, "A greedy heuristic for the set-covering problem", Math.
+Oper. Res. 4 (1979) — the cost-effectiveness greedy and its :math:`H(\max_j |S_j|)` ratio (which
+also holds for multicover, Dobson 1982).  J. E. Beasley, EJOR 31 (1987) — the OR-Library sets.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from solvers import LinearProgram, Model, Result, Status, Verdict, method
+
+__all__ = ["SetCoverPlacement", "SetCoverSolution", "harmonic_number"]
+
+
+def harmonic_number(d: int) -> float:
+    """:math:`H(d) = \\sum_{i=1}^d 1/i` (the greedy's approximation ratio for set cover).
+
+    Examples
+    --------
+    >>> round(harmonic_number(3), 4)
+    1.8333
+    """
+    return float(np.sum(1.0 / np.arange(1, int(d) + 1))) if d >= 1 else 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class SetCoverSolution:
+    """Chosen candidate locations of a :class:`SetCoverPlacement`.
+
+    Attributes
+    ----------
+    chosen : tuple of int
+        Indices of the chosen candidates (sorted).
+    candidate_positions, demand_positions : numpy.ndarray or None
+        Copied from the model for plotting.
+    """
+
+    chosen: tuple[int, ...]
+    candidate_positions: np.ndarray | None = None
+    demand_positions: np.ndarray | None = None
+
+    def plot(self, ax=None):
+        """Draw demand points (blue), candidates (grey dots) and chosen landmarks (red triangles)."""
+        import matplotlib.pyplot as plt
+
+        ax = ax if ax is not None else plt.gca()
+        if self.demand_positions is not None:
+            d = self.demand_positions
+            ax.plot(d[:, 0], d[:, 1], ".", color="tab:blue", ms=3, label="demand points")
+        if self.candidate_positions is not None:
+            c = self.candidate_positions
+            ax.plot(c[:, 0], c[:, 1], ".", color="0.6", ms=4, label="candidates")
+            ch = c[list(self.chosen)]
+            ax.plot(ch[:, 0], ch[:, 1], "^", color="tab:red", ms=8, label="chosen")
+        ax.set_aspect("equal")
+        ax.set_title(f"{len(self.chosen)} landmarks")
+        return ax
+
+
+@dataclass(frozen=True, eq=False)
+class SetCoverPlacement(Model):
+    r"""Minimum-cost landmark set such that every demand point is covered at least :math:`r_i` times.
+
+    Parameters
+    ----------
+    costs : array_like, shape (n,)
+        Cost of each candidate location (finite, non-negative).
+    coverage : scipy.sparse matrix or array_like of bool, shape (m, n)
+        ``coverage[i, j]`` true when candidate ``j`` covers demand point ``i``.  Every row must be
+        non-empty.
+    requirement : int or array_like of int, shape (m,)
+        Cover requirement :math:`r_i \ge 1` (``k + 1`` for robustness to ``k`` missing landmarks).
+        A requirement larger than the number of candidates covering a point makes the model
+        infeasible (a status, with the point as certificate), not an error.
+    candidate_positions, demand_positions : array_like, optional
+        Coordinates, for plotting.
+    name : str
+        Instance name.
+
+    Examples
+    --------
+    >>> from solvers import solve
+    >>> p = SetCoverPlacement.from_sets(costs=[1, 1, 1], covers=[[0, 1], [1, 2], [0, 2]])
+    >>> solve(p, "highs").objective
+    2.0
+    >>> r = solve(p, "greedy"); r.objective, r.status.name
+    (2.0, 'FEASIBLE')
+
+    References
+    ----------
+    Beinhofer et al. 2013, §II (coverage by at least n landmarks); Chvátal 1979 (greedy).
+    """
+
+    costs: np.ndarray
+    coverage: sp.csr_matrix
+    requirement: Any = 1
+    candidate_positions: np.ndarray | None = None
+    demand_positions: np.ndarray | None = None
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        c = np.asarray(self.costs, dtype=float).ravel()
+        if c.size == 0:
+            raise ValueError("costs is empty: a set cover needs at least one candidate")
+        if not np.isfinite(c).all():
+            j = int(np.flatnonzero(~np.isfinite(c))[0])
+            raise ValueError(f"costs[{j}] = {c[j]} is not finite")
+        if (c < 0).any():
+            j = int(np.flatnonzero(c < 0)[0])
+            raise ValueError(f"costs[{j}] = {c[j]} is negative")
+        A = self.coverage
+        A = sp.csr_matrix(A if sp.issparse(A) else np.atleast_2d(np.asarray(A, dtype=float)), dtype=float)
+        if A.shape[1] != c.size:
+            raise ValueError(f"coverage has {A.shape[1]} columns but costs has {c.size} entries")
+        if A.shape[0] == 0:
+            raise ValueError("coverage has no rows: there is no demand point to cover")
+        A.eliminate_zeros()
+        A.data[:] = 1.0
+        sizes = np.diff(A.indptr)
+        if (sizes == 0).any():
+            i = int(np.flatnonzero(sizes == 0)[0])
+            raise ValueError(f"coverage row {i} is empty: demand point {i} is covered by no candidate")
+        m = A.shape[0]
+        r = np.asarray(self.requirement)
+        if r.ndim == 0:
+            r = np.full(m, r)
+        if r.shape != (m,):
+            raise ValueError(f"requirement must be a scalar or have shape ({m},), got {r.shape}")
+        if not np.all(np.isfinite(r.astype(float))) or np.any(r != np.round(r)):
+            raise ValueError(f"requirement must be integers, got {r[np.flatnonzero(r != np.round(r))[:1]]}")
+        r = r.astype(np.int64)
+        if (r < 1).any():
+            i = int(np.flatnonzero(r < 1)[0])
+            raise ValueError(f"requirement[{i}] = {r[i]} must be at least 1")
+        object.__setattr__(self, "costs", c)
+        object.__setattr__(self, "coverage", A)
+        object.__setattr__(self, "requirement", r)
+        for nm, n_exp in (("candidate_positions", c.size), ("demand_positions", m)):
+            v = getattr(self, nm)
+            if v is not None:
+                v = np.asarray(v, dtype=float)
+                if v.ndim != 2 or v.shape[0] != n_exp:
+                    raise ValueError(f"{nm} must have shape ({n_exp}, 2), got {v.shape}")
+                object.__setattr__(self, nm, v)
+
+    # ----------------------------------------------------------------- constructors
+    @classmethod
+    def from_sets(cls, costs: Sequence[float], covers: Sequence[Sequence[int]], requirement: Any = 1,
+                  **kw) -> "SetCoverPlacement":
+        """From ``covers[i]`` = the candidate indices covering demand point ``i``.
+
+        Examples
+        --------
+        >>> SetCoverPlacement.from_sets([2, 3], [[0], [0, 1]]).coverage.toarray().tolist()
+        [[1.0, 0.0], [1.0, 1.0]]
+        """
+        n = len(costs)
+        rows = np.concatenate([np.full(len(s), i) for i, s in enumerate(covers)]) if covers else np.zeros(0)
+        cols = np.concatenate([np.asarray(s, dtype=np.int64) for s in covers]) if covers else np.zeros(0)
+        bad = np.flatnonzero((cols < 0) | (cols >= n))
+        if bad.size:
+            raise ValueError(f"covers names candidate {cols[bad[0]]}, outside 0..{n - 1}")
+        A = sp.csr_matrix((np.ones(cols.size), (rows.astype(np.int64), cols.astype(np.int64))),
+                          shape=(len(covers), n))
+        return cls(costs, A, requirement, **kw)
+
+    @classmethod
+    def from_orlib(cls, path, requirement: Any = 1) -> "SetCoverPlacement":
+        """Read an OR-Library ``scpXX.txt`` file (:func:`instances.orlib.read_orlib_scp`)."""
+        from instances.orlib import read_orlib_scp
+
+        d = read_orlib_scp(path)
+        return cls(d.costs, d.incidence, requirement, name=d.name)
+
+    @classmethod
+    def from_geometry(cls, candidates, demand_points, sensor_range: float, obstacles=(), *,
+                      headings=None, field_of_view: float = 2 * np.pi, costs=None, requirement: Any = 1,
+                      name: str = "") -> "SetCoverPlacement":
+        """Coverage from geometry: candidate ``j`` covers demand point ``i`` when it lies within
+        ``sensor_range``, inside the field of view around ``headings[i]`` and in line of sight
+        (segments blocked by the interior of ``obstacles``, shapely polygons).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> pts = np.array([[0.0, 0.0], [4.0, 0.0]])
+        >>> cands = np.array([[1.0, 1.0], [3.0, 1.0], [9.0, 9.0]])
+        >>> p = SetCoverPlacement.from_geometry(cands, pts, sensor_range=2.0)
+        >>> p.coverage.toarray().astype(int).tolist()
+        [[1, 0, 0], [0, 1, 0]]
+        """
+        from .uncertainty import visibility_matrix
+
+        cand = np.asarray(candidates, dtype=float)
+        pts = np.asarray(demand_points, dtype=float)
+        vis = visibility_matrix(pts[:, :2], cand, sensor_range, obstacles, headings=headings,
+                                field_of_view=field_of_view)
+        costs = np.ones(len(cand)) if costs is None else costs
+        return cls(costs, sp.csr_matrix(vis), requirement, candidate_positions=cand,
+                   demand_positions=pts[:, :2], name=name)
+
+    # ----------------------------------------------------------------- model interface
+    @property
+    def num_candidates(self) -> int:
+        """Number of candidate locations (columns)."""
+        return int(self.costs.size)
+
+    @property
+    def num_demand_points(self) -> int:
+        """Number of demand points (rows)."""
+        return int(self.coverage.shape[0])
+
+    def forms(self):
+        return (LinearProgram,)
+
+    def compile(self, form):
+        """The MILP :math:`\\min c^\\top x,\\ A x \\ge r,\\ x \\in \\{0,1\\}^n` (column block
+        ``"chosen"``, row block ``"cover"``)."""
+        if form is not LinearProgram:
+            raise TypeError(f"SetCoverPlacement compiles to LinearProgram, not {getattr(form, '__name__', form)}")
+        n, m = self.num_candidates, self.num_demand_points
+        lp = LinearProgram(c=self.costs, A=self.coverage, row_lower=self.requirement.astype(float),
+                           row_upper=np.full(m, np.inf), col_lower=np.zeros(n), col_upper=np.ones(n),
+                           integrality=np.ones(n, dtype=bool), col_blocks={"chosen": slice(0, n)},
+                           row_blocks={"cover": slice(0, m)})
+        return lp, lambda x: self._solution(np.flatnonzero(np.asarray(x) > 0.5))
+
+    def _solution(self, chosen) -> SetCoverSolution:
+        return SetCoverSolution(tuple(int(j) for j in sorted(chosen)), self.candidate_positions,
+                                self.demand_positions)
+
+    def cover_counts(self, chosen) -> np.ndarray:
+        """How many chosen candidates cover each demand point."""
+        x = np.zeros(self.num_candidates)
+        x[np.asarray(list(chosen), dtype=np.int64)] = 1.0
+        return np.asarray(self.coverage @ x).ravel()
+
+    def verify(self, solution: SetCoverSolution) -> Verdict:
+        """Each demand point covered at least :math:`r_i` times by distinct valid candidates;
+        objective = total cost of the chosen candidates."""
+        chosen = np.asarray(list(getattr(solution, "chosen", solution)), dtype=np.int64)
+        viol = []
+        if chosen.size and (chosen.min() < 0 or chosen.max() >= self.num_candidates):
+            return Verdict(False, None, (f"chosen names a candidate outside 0..{self.num_candidates - 1}",))
+        if np.unique(chosen).size != chosen.size:
+            viol.append("a candidate is chosen twice")
+        cnt = self.cover_counts(np.unique(chosen))
+        short = np.flatnonzero(cnt < self.requirement)
+        for i in short[:10]:
+            viol.append(f"demand point {i} is covered {int(cnt[i])} times, needs {self.requirement[i]}")
+        if short.size > 10:
+            viol.append(f"... and {short.size - 10} more under-covered demand points")
+        return Verdict(not viol, float(self.costs[np.unique(chosen)].sum()), tuple(viol))
+
+    def infeasibility_certificate(self):
+        """The demand points whose requirement exceeds the number of candidates covering them."""
+        short = np.flatnonzero(np.diff(self.coverage.indptr) < self.requirement)
+        return {"demand_points": short.tolist()} if short.size else None
+
+    def verify_certificate(self, certificate) -> Verdict:
+        """Valid when every listed point has fewer covering candidates than its requirement."""
+        pts = list((certificate or {}).get("demand_points", []))
+        sizes = np.diff(self.coverage.indptr)
+        ok = bool(pts) and all(0 <= i < self.num_demand_points and sizes[i] < self.requirement[i] for i in pts)
+        return Verdict(ok, None, () if ok else ("certificate lists no point whose requirement exceeds its cover",))
+
+    def to_dict(self) -> dict:
+        A = self.coverage
+        d = {"costs": self.costs.tolist(), "num_demand_points": self.num_demand_points,
+             "indptr": A.indptr.tolist(), "indices": A.indices.tolist(),
+             "requirement": self.requirement.tolist(), "name": self.name}
+        for nm in ("candidate_positions", "demand_positions"):
+            v = getattr(self, nm)
+            d[nm] = None if v is None else v.tolist()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SetCoverPlacement":
+        n = len(d["costs"])
+        A = sp.csr_matrix((np.ones(len(d["indices"])), d["indices"], d["indptr"]),
+                          shape=(d["num_demand_points"], n))
+        return cls(d["costs"], A, d["requirement"], d.get("candidate_positions"), d.get("demand_positions"),
+                   d.get("name", ""))
+
+    # ----------------------------------------------------------------- methods
+    def _infeasible_result(self):
+        cert = self.infeasibility_certificate()
+        if cert is None:
+            return None
+        i = cert["demand_points"][0]
+        return Result(Status.INFEASIBLE, certificate=cert,
+                      message=f"demand point {i} needs {self.requirement[i]} landmarks but only "
+                              f"{int(np.diff(self.coverage.indptr)[i])} candidates cover it")
+
+    def greedy_cover(self, costs: np.ndarray | None = None) -> np.ndarray:
+        r"""Chvátal's cost-effectiveness greedy for multicover: repeatedly choose the candidate of least
+        :math:`c_j / |\{i \in S_j : \text{residual}_i > 0\}|`, ties to the lowest index.
+
+        Returns the chosen indices in the order chosen (vectorised: one sparse update per choice).
+        """
+        c = self.costs if costs is None else costs
+        A = self.coverage
+        At = A.T.tocsr()
+        residual = self.requirement.astype(np.int64).copy()
+        gain = np.asarray(A.sum(axis=0)).ravel()  # uncovered demand each column still serves
+        chosen = []
+        available = np.ones(self.num_candidates, dtype=bool)
+        while (residual > 0).any():
+            score = np.full(self.num_candidates, np.inf)
+            ok = available & (gain > 0)
+            if not ok.any():
+                break
+            score[ok] = c[ok] / gain[ok]
+            j = int(np.argmin(score))
+            chosen.append(j)
+            available[j] = False
+            rows = At.indices[At.indptr[j]:At.indptr[j + 1]]
+            rows = rows[residual[rows] > 0]
+            residual[rows] -= 1
+            done = rows[residual[rows] == 0]
+            if done.size:
+                gain -= np.asarray(A[done].sum(axis=0)).ravel().astype(np.int64)
+            gain[j] = 0
+        return np.asarray(chosen, dtype=np.int64)
+
+    def remove_redundant(self, chosen) -> np.ndarray:
+        """Drop chosen candidates, most expensive first, while every requirement stays met."""
+        chosen = np.asarray(sorted(set(int(j) for j in chosen), key=lambda j: (-self.costs[j], j)),
+                            dtype=np.int64)
+        cnt = self.cover_counts(chosen)
+        keep = np.ones(chosen.size, dtype=bool)
+        At = self.coverage.T.tocsr()
+        for pos, j in enumerate(chosen):
+            rows = At.indices[At.indptr[j]:At.indptr[j + 1]]
+            if np.all(cnt[rows] - 1 >= self.requirement[rows]):
+                keep[pos] = False
+                cnt[rows] -= 1
+        return chosen[keep]
+
+    @method("greedy", kind="heuristic")
+    def _greedy(self, *, time_limit=None, seed=None, threads=None, **options) -> Result:
+        """Chvátal's cost-effectiveness greedy; bound = cost / H(max set size)."""
+        bad = self._infeasible_result()
+        if bad is not None:
+            return bad
+        chosen = self.greedy_cover()
+        cost = float(self.costs[chosen].sum())
+        d = int(np.diff(self.coverage.T.tocsr().indptr).max())
+        H = harmonic_number(d)
+        return Result(Status.FEASIBLE, solution=self._solution(chosen), bound=cost / H,
+                      message=f"greedy: {chosen.size} candidates, H({d}) = {H:.4f}")
+
+    @method("local_search", kind="heuristic")
+    def _local_search(self, *, time_limit=None, seed=None, threads=None, iterations: int = 50,
+                      noise: float = 0.3, **options) -> Result:
+        """Greedy + redundancy removal, then re-greedy on randomly perturbed costs (seeded), keeping
+        the cheapest cover found (``iterations`` restarts or until ``time_limit``)."""
+        bad = self._infeasible_result()
+        if bad is not None:
+            return bad
+        t0 = time.perf_counter()
+        rng = np.random.default_rng(seed if seed is not None else 0)
+        best = self.remove_redundant(self.greedy_cover())
+        best_cost = float(self.costs[best].sum())
+        done = 0
+        for _ in range(int(iterations)):
+            if time_limit is not None and time.perf_counter() - t0 > time_limit:
+                break
+            perturbed = self.costs * rng.uniform(1 - noise, 1 + noise, self.num_candidates)
+            cand = self.remove_redundant(self.greedy_cover(perturbed))
+            cost = float(self.costs[cand].sum())
+            done += 1
+            if cost < best_cost - 1e-12:
+                best, best_cost = cand, cost
+        d = int(np.diff(self.coverage.T.tocsr().indptr).max())
+        return Result(Status.FEASIBLE, solution=self._solution(best),
+                      bound=float(self.costs[self.greedy_cover()].sum()) / harmonic_number(d),
+                      message=f"greedy + redundancy removal, {done} perturbed restarts")
+
+    @method("lp_rounding", kind="bound")
+    def _lp_rounding(self, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs",
+                     **options) -> Result:
+        """LP relaxation (bound) on an LP back-end; its support, redundancy-pruned, is a feasible cover."""
+        from solvers import solve
+
+        bad = self._infeasible_result()
+        if bad is not None:
+            return bad
+        lp, _ = self.compile(LinearProgram)
+        r = solve(lp.relaxation(), lp_method, time_limit=time_limit, threads=threads)
+        if r.status is not Status.OPTIMAL:
+            return Result(r.status if r.status is not Status.FEASIBLE else Status.NO_SOLUTION,
+                          message=f"LP relaxation: {r.message}")
+        chosen = self.remove_redundant(np.flatnonzero(r.solution > 1e-9))
+        return Result(Status.FEASIBLE, solution=self._solution(chosen), bound=float(r.objective),
+                      message=f"LP relaxation {r.objective:.6g}; support rounding")
