@@ -525,6 +525,21 @@ class MultiRobotAssignment(Model):
         routes = mtsp_routes(RG, GG, RR, seed=seed, tour_method=tour_method)
         return self._result([[self.goals[g] for g in r] for r in routes], "mtsp (SMACOF + K-means + TSP)")
 
+    @method("ortools", kind="heuristic", applies=lambda p: TourProblem in p.forms())
+    def _ortools(self, *, time_limit=None, seed=None, threads=None, **options):
+        """OR-Tools routing on the :class:`TourProblem` compile (a global span cost for min-max).
+
+        Registered on the model so that ``"ortools"`` means routing here, not OR-Tools' MILP
+        back-end on the :class:`LinearProgram` compile (``"ortools:SCIP"`` still reaches that one).
+        """
+        from solvers import solve
+
+        tp, decode = self._compile_tour()
+        r = solve(tp, "ortools", time_limit=time_limit, seed=seed, threads=threads, **options)
+        if not r.status.has_solution:
+            return Result(r.status, message=r.message)
+        return Result(Status.FEASIBLE, solution=decode(r.solution), message=r.message, raw=r.raw)
+
     @method("subset-dp", kind="exact", applies=lambda p: p.n <= SUBSET_DP_LIMIT)
     def _subset_dp(self, *, time_limit=None, seed=None, threads=None, **options):
         """Exact dynamic programme: Held–Karp per robot, then the best split of the goal set.
@@ -608,6 +623,8 @@ class MultiRobotAssignment(Model):
         share = None if time_limit is None else max(0.5 * time_limit, 0.1)
         kw = {"time_limit": share if share is not None else max(1.0, self.n / 25)} if start == "ortools" else {}
         first = solve(self, start, seed=seed, **kw)
+        if not first.status.has_solution and start != "iterative":  # e.g. no routing solution in time
+            start, first = "iterative", solve(self, "iterative")
         if not first.status.has_solution:
             return Result(first.status, message=f"local-search: start {start!r} gave {first.status.name}")
         deadline = None if time_limit is None else t0 + time_limit

@@ -34,7 +34,7 @@ SINGLE_ROBOT_STRATEGIES = ("greedy", "tsp-cost")
 ASSIGNMENT_STRATEGIES = ("greedy", "iterative", "hungarian", "mtsp")
 
 #: open paths through at most this many goals are solved exactly by Held–Karp
-EXACT_PATH_LIMIT = 9
+EXACT_PATH_LIMIT = 7
 
 
 def open_path_length(start_dist, goal_dist, order) -> float:

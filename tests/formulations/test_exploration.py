@@ -143,3 +143,18 @@ def test_geodesics_forbid_corner_cutting():
     free = np.array([[1, 0], [0, 1]], dtype=bool)
     d = geodesic_distances(free_space_graph(free), [0])
     assert np.isinf(d[0, 3])
+
+
+def test_paired_a9_sweep_and_tables():
+    from formulations.exploration import experiments as X
+
+    g = office_map(2, 1, room_size=6, seed=1)
+    starts = X.perturbed_starts(g, (9, 2), 3, seed=4)
+    assert len(set(starts)) == 3 and all(g.free[s] for s in starts)
+    df = X.a9_sweep({"office": g}, ranges_m=(2.0,), runs=2)
+    assert len(df) == 4 and set(df.strategy) == {"greedy", "tsp-cost"} and df.complete.all()
+    table = X.a9_table(df)
+    assert table.count("\n") == 2 and "| 2 | 2 |" in table and "84.4–88.7" in table
+    df10 = X.a10_sweep(g, team_sizes=(2,), runs=2, record_snapshots=True)
+    assert len(df10) == 8 and df10.complete.all()
+    assert "| 2 | 3 | 2 |" in X.a10_table(df10.assign(rho_m=3.0))
