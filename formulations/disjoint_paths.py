@@ -246,19 +246,12 @@ class KDisjointPaths(Model):
         g = nx.DiGraph()
         g.add_node(ORIGIN)
         g.add_node(GOAL)
-        order = np.argsort(W.start, kind="stable")
-        starts = W.start[order]
-        for u in range(W.m):
-            g.add_node(u, weight=float(self.window_weights[u]), landmark=W.landmark[u])
-        for u in range(W.m):
-            hi = np.searchsorted(starts, W.end[u], side="right")
-            vs = order[:hi]
-            vs = vs[W.end[vs] > W.end[u]]
-            g.add_edges_from((u, int(v)) for v in vs)
-            if W.start[u] <= 0:
-                g.add_edge(ORIGIN, u)
-            if W.end[u] >= W.length:
-                g.add_edge(u, GOAL)
+        g.add_nodes_from((u, {"weight": float(self.window_weights[u]), "landmark": W.landmark[u]})
+                         for u in range(W.m))
+        tails, heads = W.overlap_arcs()
+        g.add_edges_from(zip(tails.tolist(), heads.tolist()))
+        g.add_edges_from((ORIGIN, int(u)) for u in np.flatnonzero(W.start <= 0))
+        g.add_edges_from((int(u), GOAL) for u in np.flatnonzero(W.end >= W.length))
         return g
 
     # ------------------------------------------------------------------ compile
@@ -369,6 +362,8 @@ class KDisjointPaths(Model):
         paths = getattr(solution, "paths", None)
         if paths is None:
             return Verdict(False, None, ("solution has no paths",))
+        if self.windows is not None:
+            return self._verify_windows(paths)
         if len(paths) != self.k:
             v.append(f"{len(paths)} paths given, k = {self.k} required")
         seen: dict[Hashable, int] = {}
@@ -390,6 +385,39 @@ class KDisjointPaths(Model):
         except (KeyError, IndexError, TypeError):
             objective = None
             v.append("a path uses a vertex that does not exist")
+        return Verdict(not v, objective, tuple(v))
+
+    def _verify_windows(self, paths) -> Verdict:
+        """Vectorised :meth:`verify` for window instances."""
+        W = self.windows
+        v: list[str] = []
+        if len(paths) != self.k:
+            v.append(f"{len(paths)} paths given, k = {self.k} required")
+        chains = []
+        for i, p in enumerate(paths):
+            inner = list(p[1:-1])
+            if len(p) < 3 or p[0] != ORIGIN or p[-1] != GOAL:
+                v.append(f"path {i} does not run from {ORIGIN!r} through windows to {GOAL!r}")
+                continue
+            if not all(_is_window(x, W.m) for x in inner):
+                v.append(f"path {i} uses a vertex that is not a window index")
+                continue
+            ch = np.asarray(inner, dtype=np.int64)
+            if W.start[ch[0]] > 0:
+                v.append(f"path {i}: no arc 'origin' -> {int(ch[0])} (window starts at {W.start[ch[0]]})")
+            if W.end[ch[-1]] < W.length:
+                v.append(f"path {i}: no arc {int(ch[-1])} -> 'goal' (window ends at {W.end[ch[-1]]})")
+            a, b = ch[:-1], ch[1:]
+            bad = np.flatnonzero(~((W.start[b] <= W.end[a]) & (W.end[a] < W.end[b])))
+            if bad.size:
+                j = int(bad[0])
+                v.append(f"path {i}: no arc {int(a[j])} -> {int(b[j])} (windows do not overlap forward)")
+            chains.append(ch)
+        used = np.concatenate(chains) if chains else np.zeros(0, dtype=np.int64)
+        uniq, counts = np.unique(used, return_counts=True)
+        if (counts > 1).any():
+            v.append(f"vertex {int(uniq[counts > 1][0])} is used twice")
+        objective = float(self.window_weights[uniq].sum())
         return Verdict(not v, objective, tuple(v))
 
     def _has_arc(self, a, b) -> bool:

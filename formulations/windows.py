@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Hashable, Iterable, Sequence
 
 import numpy as np
@@ -186,6 +187,28 @@ class WindowIntervals:
         """Indices of the windows that contain ``point`` (closed intervals)."""
         return np.flatnonzero((self.start <= point) & (self.end >= point))
 
+    def overlap_arcs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Arcs ``u → v`` of the interval graph: ``v`` overlaps ``u`` and ends later
+        (``start_v <= end_u < end_v``), found by one sweep in O(m log m + arcs)."""
+        by_start = np.argsort(self.start, kind="stable").tolist()
+        by_end = np.argsort(self.end, kind="stable").tolist()
+        start, end = self.start.tolist(), self.end.tolist()
+        active: dict[int, None] = {}
+        tails: list[int] = []
+        heads: list[int] = []
+        ptr, m = 0, self.m
+        for u in by_end:
+            t = end[u]
+            while ptr < m and start[by_start[ptr]] <= t:
+                active[by_start[ptr]] = None
+                ptr += 1
+            del active[u]
+            for v in active:
+                if end[v] > t:
+                    tails.append(u)
+                    heads.append(v)
+        return np.array(tails, dtype=np.int64), np.array(heads, dtype=np.int64)
+
     # ------------------------------------------------------------------ GREEDY
     def greedy(self, k: int, subset: np.ndarray | None = None) -> list[list[int]] | None:
         """The paper's GREEDY (§3): ``k`` chains of windows covering ``[0, L]``, or None.
@@ -267,21 +290,15 @@ class WindowIntervals:
 
     def schedule(self, chains: Sequence[Sequence[int]]) -> "Schedule":
         """The schedule of ``chains``: window ``j`` of a chain is tracked from the end of the
-        previous window (0 for the first) to its own end (clipped at ``L``)."""
-        pieces = []
-        for c, chain in enumerate(chains):
-            prev = 0.0
-            for j in chain:
-                hi = min(float(self.end[j]), self.length)
-                pieces.append((prev, hi, c, int(j)))
-                prev = hi
-        cuts = sorted({p[0] for p in pieces} | {p[1] for p in pieces})
-        stretches = []
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            mid = 0.5 * (a + b)
-            active = sorted((p[2], p[3]) for p in pieces if p[0] <= mid <= p[1])
-            stretches.append((a, b, tuple(self.landmark[j] for _, j in active), tuple(j for _, j in active)))
-        return Schedule(tuple(stretches), self)
+        previous window (0 for the first) to its own end (clipped at ``L``).  O(k · n log n)."""
+        ends = [np.minimum(self.end[np.asarray(ch, dtype=np.int64)], self.length) for ch in chains]
+        cuts = np.unique(np.concatenate([[0.0]] + ends))
+        mids = 0.5 * (cuts[:-1] + cuts[1:])
+        # the piece of chain c active at each mid: the first window whose (clipped) end is >= mid
+        active = [np.asarray(ch, dtype=np.int64)[np.minimum(np.searchsorted(e, mids), len(ch) - 1)]
+                  for ch, e in zip(chains, ends) if len(ch)]
+        per_stretch = np.stack(active, axis=1) if active else np.zeros((mids.size, 0), dtype=np.int64)
+        return Schedule(cuts, per_stretch, self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,15 +307,24 @@ class Schedule:
 
     Attributes
     ----------
-    stretches : tuple of (start, end, landmarks, windows)
-        Consecutive stretches covering ``[0, L]``; ``landmarks`` are tracked on the stretch through
-        the window indices ``windows``.
+    breaks : numpy.ndarray, shape (n + 1,)
+        Stretch boundaries ``0 = x_0 < ... < x_n = L``.
+    tracked : numpy.ndarray of int, shape (n, k)
+        ``tracked[r]`` are the window indices tracked on ``[x_r, x_{r+1}]`` (one per chain).
     windows : WindowIntervals
         The windows the schedule refers to.
     """
 
-    stretches: tuple
+    breaks: np.ndarray
+    tracked: np.ndarray
     windows: WindowIntervals
+
+    @cached_property
+    def stretches(self) -> tuple:
+        """``(start, end, landmarks, window indices)`` for each stretch."""
+        labels = self.windows.landmark[self.tracked].tolist() if self.tracked.size else [()] * (self.breaks.size - 1)
+        return tuple(zip(self.breaks[:-1].tolist(), self.breaks[1:].tolist(), map(tuple, labels),
+                         map(tuple, self.tracked.tolist())))
 
     def __str__(self) -> str:
         lines = [f"{'from':>10} {'to':>10}  landmarks"]
