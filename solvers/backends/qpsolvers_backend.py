@@ -2,7 +2,7 @@
 solver qpsolvers has installed (``"qpsolvers:<name>"``).
 
 OSQP's defaults (1e-3 absolute and relative) are loose; this back-end asks for 1e-7 with polishing
-unless the caller passes its own ``eps_abs`` / ``eps_rel``.
+unless the caller passes its own ``eps_abs`` / ``eps_rel`` (polishing is off: it prints to stdout).
 """
 
 from __future__ import annotations
@@ -77,7 +77,7 @@ def solve_qp(qp: QuadraticProgram, *, time_limit=None, seed=None, threads=None, 
     if solver == "osqp":
         kw.setdefault("eps_abs", 1e-7)
         kw.setdefault("eps_rel", 1e-7)
-        kw.setdefault("polish", True)
+        kw.setdefault("polish", False)  # polishing prints to stdout; 1e-7 tolerances suffice
         kw.setdefault("max_iter", 200000)
         if time_limit is not None:
             kw["time_limit"] = float(time_limit)
