@@ -19,6 +19,7 @@ from .model import Model, method
 from .registry import Backend, all_backends, backend_names, backends_for
 from .result import Result, Status, Verdict, relative_gap
 from .solving import solve
+from .compare import compare  # noqa: E402  (eager: a lazy attribute would be shadowed by the submodule)
 
 __all__ = [
     "BackendUnavailable", "SolverError", "UnsupportedForm", "VerificationError",
@@ -27,10 +28,3 @@ __all__ = [
     "Result", "Status", "Verdict", "relative_gap", "solve", "compare",
 ]
 
-
-def __getattr__(name):
-    if name == "compare":
-        from .compare import compare
-
-        return compare
-    raise AttributeError(name)
