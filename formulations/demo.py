@@ -1,0 +1,62 @@
+"""``navopt demo`` — the main job that ``make demo`` runs.
+
+Generates instances here (seeded), runs every installed method of each model on them through
+:func:`solvers.compare`, verifies every answer, and prints one table per model family.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pandas as pd
+
+from solvers import compare
+
+COLUMNS = ["instance", "method", "status", "objective", "bound", "gap_to_best", "seconds"]
+
+
+def _print_table(title: str, df: pd.DataFrame) -> None:
+    cols = [c for c in COLUMNS if c in df.columns]
+    with pd.option_context("display.max_rows", 200, "display.width", 160, "display.float_format", "{:.4g}".format):
+        print(f"\n=== {title} ===")
+        print(df[cols].to_string(index=False))
+
+
+def section_disjoint_paths(quick: bool) -> pd.DataFrame:
+    """Uniform landmark selection (Deng et al. §3): window instances and a grid graph."""
+    import networkx as nx
+    import numpy as np
+
+    from .disjoint_paths import KDisjointPaths
+    from .windows import random_windows
+
+    sizes = [300, 3000] if quick else [1000, 10000, 100000]
+    problems = {}
+    for m in sizes:
+        w = random_windows(m, seed=m)
+        for k in (1, 2, 3):
+            problems[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
+    g = nx.grid_2d_graph(8, 12)
+    rng = np.random.default_rng(0)
+    nx.set_node_attributes(g, {v: float(rng.integers(1, 10)) for v in g}, "weight")
+    problems["grid 8x12 k=2"] = KDisjointPaths(g, (0, 0), (7, 11), 2)
+    problems["grid 8x12 k=3 (corner has 2 neighbours: infeasible)"] = KDisjointPaths(g, (0, 0), (7, 11), 3)
+    fast = ["greedy", "ssp", "highs", "ortools", "scipy"]
+    return compare(problems, fast, time_limit=60, progress=False)
+
+
+SECTIONS = [
+    ("k vertex-disjoint paths / uniform landmark selection (paper 000 §3)", section_disjoint_paths),
+]
+
+
+def main(quick: bool = False) -> int:
+    """Run every section and print its table; returns 0 when every answer verified."""
+    t0 = time.perf_counter()
+    bad = 0
+    for title, fn in SECTIONS:
+        df = fn(quick)
+        _print_table(title, df)
+        bad += int((df["status"] == "ERROR").sum())
+    print(f"\nall answers verified by each model's verify(); {bad} errors; {time.perf_counter() - t0:.1f} s")
+    return 1 if bad else 0
