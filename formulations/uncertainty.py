@@ -61,22 +61,28 @@ def wrap_angle(a):
 
 
 def _inv3_last(M: np.ndarray) -> np.ndarray:
-    """Inverse of 3 × 3 matrices stored as (3, 3, batch) (cofactors on contiguous rows)."""
-    a, b, c = M[0]
-    d, e, f = M[1]
-    g, h, i = M[2]
-    A_ = e * i - f * h
-    B_ = f * g - d * i
-    C_ = d * h - e * g
-    det = a * A_ + b * B_ + c * C_
-    return np.array([[A_, c * h - b * i, b * f - c * e], [B_, a * i - c * g, c * d - a * f],
-                     [C_, b * g - a * h, a * e - b * d]]) / det
+    """Inverse of symmetric 3 × 3 matrices stored as (3, 3, batch) (six cofactors on contiguous rows)."""
+    a, b, c = M[0, 0], M[0, 1], M[0, 2]
+    e, f, i = M[1, 1], M[1, 2], M[2, 2]
+    A_ = e * i - f * f
+    B_ = c * f - b * i
+    C_ = b * f - c * e
+    inv_det = 1.0 / (a * A_ + b * B_ + c * C_)
+    out = np.empty_like(M)
+    out[0, 0] = A_ * inv_det
+    out[0, 1] = out[1, 0] = B_ * inv_det
+    out[0, 2] = out[2, 0] = C_ * inv_det
+    out[1, 1] = (a * i - c * c) * inv_det
+    out[1, 2] = out[2, 1] = (b * c - a * f) * inv_det
+    out[2, 2] = (a * e - b * b) * inv_det
+    return out
 
 
 def _sandwich(a: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """:math:`a M a^\top` for a (3, 3) matrix and a stack (3, 3, batch)."""
-    X = np.tensordot(a, M, 1)
-    return np.tensordot(X, a, axes=([1], [1])).transpose(0, 2, 1)
+    """:math:`a M a^\\top` for a (3, 3) matrix and a stack (3, 3, batch) of symmetric matrices."""
+    nb = M.shape[2]
+    X = (a @ M.reshape(3, -1)).reshape(3, 3, nb)
+    return (a @ X.transpose(1, 0, 2).reshape(3, -1)).reshape(3, 3, nb)
 
 
 def _check_spd(name: str, M) -> np.ndarray:
