@@ -304,8 +304,10 @@ def _worker_main() -> None:  # pragma: no cover - runs in the child interpreter
     except Exception:
         pass
     proto_out = os.fdopen(os.dup(1), "wb")
-    os.dup2(2, 1)  # solver chatter on stdout goes to the worker's stderr, never into the protocol
-    sys.stdout = sys.stderr
+    os.dup2(2, 1)  # solver chatter on fd 1 (sys.stdout too) goes to the worker's stderr, never into the protocol
+    import faulthandler
+
+    faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=False)  # where a hung run is stuck
     proto_in = sys.stdin.buffer
     import solvers  # noqa: F401  (warm the imports once)
 
@@ -399,13 +401,13 @@ class WorkerProcess:
     def _alive(self) -> bool:
         return self._proc is not None and self._proc.poll() is None
 
-    def _stderr_tail(self, start: int) -> str:
+    def _stderr_tail(self, start: int, keep: int | None = 600) -> str:
         try:
             self._stderr.seek(0, 2)
             end = self._stderr.tell()
-            self._stderr.seek(max(start, end - 1500))
-            text = self._stderr.read().decode("utf-8", "replace")
-            return " ".join(text.split())[-600:]
+            self._stderr.seek(start if keep is None else max(start, end - 2 * keep))
+            text = " ".join(self._stderr.read().decode("utf-8", "replace").split())
+            return text if keep is None else text[-keep:]
         except (OSError, ValueError):
             return ""
 
@@ -424,6 +426,21 @@ class WorkerProcess:
                 raise EOFError
             buf += chunk
         return bytes(buf)
+
+    def _traceback_of_hung_run(self, err_start: int) -> str:
+        """Ask the hung worker for its Python traceback (faulthandler on SIGUSR1); '' if none comes."""
+        try:
+            os.kill(self._proc.pid, signal.SIGUSR1)
+        except OSError:
+            return ""
+        for _ in range(20):
+            time.sleep(0.05)
+            text = self._stderr_tail(err_start, keep=None)
+            if "most recent call first" in text:
+                dump = text[text.rindex("most recent call first"):]
+                frames = [f.strip() for f in dump.split("File ")[1:4]]
+                return "; stuck in: " + " <- ".join(frames) if frames else ""
+        return ""
 
     def _receive(self, deadline: float | None):
         (n,) = _HEADER.unpack(self._read(_HEADER.size, deadline))
@@ -459,12 +476,14 @@ class WorkerProcess:
             deadline = None if limit is None else t0 + 1.1 * limit + grace
             return self._receive(deadline)
         except _Timeout:
+            where = self._traceback_of_hung_run(err_start)
             self.kill()
             if phase == "start":
                 return error_row(task, f"killed: the worker did not start within {STARTUP_TIMEOUT:g} s",
                                  time.monotonic() - t0, worker)
             return error_row(task, f"killed after {time.monotonic() - t0:.1f} s: no answer within the time "
-                                   f"limit {limit:g} s plus grace {grace:g} s", time.monotonic() - t0, worker)
+                                   f"limit {limit:g} s plus grace {grace:g} s" + where, time.monotonic() - t0,
+                             worker)
         except (EOFError, OSError, pickle.UnpicklingError) as exc:
             try:
                 code = self._proc.wait(timeout=5)

@@ -95,6 +95,7 @@ def test_isolation_hang_segfault_exit_become_error_rows_and_the_sweep_goes_on(tm
         assert by[name, "cheapest"].status == "OPTIMAL"
         hang = by[name, "hang"]
         assert hang.status == "ERROR" and "killed after" in hang.message and "time limit 0.5" in hang.message
+        assert "stuck in" in hang.message and "_hang" in hang.message  # where it hung, from faulthandler
         seg = by[name, "segfault"]
         assert seg.status == "ERROR" and "SIGSEGV" in seg.message and "died" in seg.message
         ex = by[name, "exit"]
