@@ -10,7 +10,10 @@ and deletion (A2 Algorithm 1, §3 and §4.4).
   node with identical weights is created and is the winner; (6) otherwise ``ν`` wins.
 * **Adaptation**: along ``S(ν, g)`` by ``β|S(ν, g)|``, ``β = μ f(σ, l)``; neighbours only when
   ``β > 10⁻⁵`` (β-condition).
-* **Deletion**: nodes not moved in the last ``s = 8`` epochs are removed.
+* **Deletion**: nodes not moved in the last ``s = 8`` epochs are removed.  We count a node as
+  moved when it was a winner: with ``σ₀ = 10`` every node within the neighbourhood limit moves a
+  little at every presentation, so the literal reading never deletes and the ring grew to ~20n
+  nodes on ``potholes_2`` (the thesis reports ~2.3n).
 * **Parameters** (§4.4): ``σ₀ = 10``, ``μ = 0.6``, ``f = 8``, neighbourhood ``δ = m/f`` (A2 prints
   ``δ = mf``; digest §13 item 4: we read ``m/f``, consistent with ``δ_max = 2n/8``), after epoch
   ``k``: ``σ ← σ(1 − 0.001k)``, ``δ ← 0.99^k · min{m/f, 2n/f}``; stop when the winner error is below
@@ -142,14 +145,14 @@ def inspection_som(problem, *, time_limit=None, seed=None, refinement: str = "pa
             gains[gains <= P["beta_min"]] = 0.0
             gains[w] = mu
             ring.adapt(w, g, gains)
-            last_moved[gains > 0] = epoch
+            last_moved[w] = epoch
             inhibited[w] = True
             winner_id[g] = ids[w]
         position = {int(i): k for k, i in enumerate(ids)}
         best.offer(order_by_winners([position[int(i)] for i in winner_id]), epoch, ring.nodes)
         if snapshots is not None:
             snapshots.append((epoch, ring.nodes.copy()))
-        # deletion of nodes not moved in the last s epochs (never below n + 1 nodes)
+        # deletion of nodes that did not win in the last s epochs (never below n + 1 nodes)
         stale = last_moved <= epoch - P["deletion_steps"]
         if stale.any() and ring.m - stale.sum() > n:
             ring.delete(stale)

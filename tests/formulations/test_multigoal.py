@@ -169,3 +169,14 @@ def test_potholes_soms_against_exact(shared_instances):
     for method in SOMS:
         r = solve(p, method, seed=0)
         assert r.verdict.feasible and r.objective >= opt.objective - 1e-9
+
+
+@pytest.mark.parametrize("method", ["mtz", "2opt", "oropt", "lkh", "ortools"])
+def test_tour_backends_through_the_model(small, method):
+    if not has_backend(method):
+        pytest.skip(f"the {method!r} tour back-end is not available")
+    opt = brute_force_optimum(small.distances)
+    r = solve(small, method, seed=0, time_limit=2)
+    assert r.verdict.feasible and r.objective >= opt - 1e-6
+    if method == "mtz":
+        assert r.status is Status.OPTIMAL and np.isclose(r.objective, opt)
