@@ -26,6 +26,7 @@ Examples
 
 from __future__ import annotations
 
+import time
 import warnings
 
 import numpy as np
@@ -180,11 +181,16 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
             kwargs[key] = {**kwargs[key], **value}
         else:
             kwargs[key] = value
+    t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():  # "Solution may be inaccurate": carried by the status instead
             warnings.simplefilter("ignore", UserWarning)
             problem.solve(solver=solver, verbose=False, **kwargs)
     except cp.error.SolverError as exc:
+        # cvxpy's SCIP and SciPy interfaces raise "Solver failed" when a limit stops them without a
+        # solution; a failure once the time limit has passed is that limit.
+        if time_limit is not None and time.perf_counter() - t0 >= time_limit:
+            return Result(Status.NO_SOLUTION, message=f"cvxpy:{solver}: time limit {time_limit} s hit ({exc})")
         return Result(Status.ERROR, message=f"cvxpy:{solver}: {exc}")
     native = problem.status
     values = None if x.value is None else np.asarray(x.value, dtype=float).ravel()

@@ -17,6 +17,11 @@ feasible the status is ``UNBOUNDED``.
 solve runs in a forked child process that is killed when the limit passes (status
 ``NO_SOLUTION``); without a limit it runs in-process.
 
+The module also gives ``"ortools"`` for :class:`~solvers.forms.LinearProgram` through OR-Tools'
+``model_builder``, filled in one vectorised call (``fill_model_from_sparse_data``): GLOP for LPs and
+SCIP for MILPs by default, or ``"ortools:sat"`` (CP-SAT, all-integer programs only) /
+``"ortools:pdlp"`` (first-order, approximate) / ``"ortools:scip"`` / ``"ortools:glop"``.
+
 Examples
 --------
 >>> from solvers import FlowNetwork, solve
@@ -34,16 +39,19 @@ import time
 
 import numpy as np
 
-from ..forms import FlowNetwork
+from ..errors import UnsupportedForm
+from ..forms import FlowNetwork, LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from .networkx_flow import IntegerFlowData, integer_flow_data, scaled_input
 
-__all__ = ["solve_flow", "has_negative_infinite_cycle", "STATUS_TABLE"]
+__all__ = ["solve_flow", "solve_lp", "has_negative_infinite_cycle", "STATUS_TABLE", "LP_STATUS_TABLE"]
 
 BACKENDS = [
     Backend("ortools", FlowNetwork, "solvers.backends.ortools_flow:solve_flow", ("ortools",), "ortools", "exact",
             "OR-Tools SimpleMinCostFlow (cost scaling, integer-scaled data)"),
+    Backend("ortools", LinearProgram, "solvers.backends.ortools_flow:solve_lp", ("ortools",), "ortools", "exact",
+            "OR-Tools model_builder: GLOP for LP, SCIP for MILP (ortools:sat, ortools:pdlp)"),
 ]
 
 #: ``SimpleMinCostFlow.Status`` name → :class:`Status`
@@ -170,3 +178,117 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     return Result(status, objective=objective, bound=objective if status is Status.OPTIMAL else None,
                   solution=flow, message=f"ortools: {name} (flow scale {data.flow_scale}, "
                                          f"cost scale {data.cost_scale})")
+
+
+#: ``model_builder.SolveStatus`` name → :class:`Status` (``"limit"`` resolved by the solution)
+LP_STATUS_TABLE = {
+    "OPTIMAL": Status.OPTIMAL,
+    "FEASIBLE": "limit",                 # stopped (time limit) with a solution
+    "INFEASIBLE": Status.INFEASIBLE,
+    "UNBOUNDED": Status.UNBOUNDED,
+    "CANCELLED_BY_USER": "limit",
+    "NOT_SOLVED": "limit",
+    "ABNORMAL": Status.ERROR,
+    "UNKNOWN_STATUS": Status.ERROR,
+    "MODEL_IS_VALID": Status.ERROR,
+    "MODEL_INVALID": Status.ERROR,
+    "INVALID_SOLVER_PARAMETERS": Status.ERROR,
+    "SOLVER_TYPE_UNAVAILABLE": Status.ERROR,
+    "INCOMPATIBLE_OPTIONS": Status.ERROR,
+}
+
+#: inner solvers that ignore integrality, and the one that rounds continuous columns (CP-SAT)
+_LP_ONLY = {"glop", "pdlp"}
+#: inner solver → ``(seed, threads) -> solver-specific parameter text``
+_PARAMETERS = {
+    "scip": lambda s, n: f"randomization/randomseedshift = {s}" if s is not None else "",
+    "glop": lambda s, n: f"random_seed: {s}" if s is not None else "",
+    "sat": lambda s, n: " ".join(([f"random_seed: {s}"] if s is not None else [])
+                                 + ([f"num_workers: {n}"] if n is not None else [])),
+}
+
+
+def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+    """Solve an LP/MILP with OR-Tools' ``model_builder``.
+
+    Parameters
+    ----------
+    lp : LinearProgram
+    time_limit : float, optional
+        ``set_time_limit_in_seconds``; a limit that is hit gives ``FEASIBLE`` (with SCIP's / CP-SAT's
+        bound) or ``NO_SOLUTION``.
+    seed, threads
+        Passed as solver-specific parameters where the solver has them (SCIP, GLOP, CP-SAT).
+    inner : str, optional
+        ``"glop"`` (default for LPs), ``"scip"`` (default for MILPs), ``"sat"``, ``"pdlp"``, ...
+    **options
+        ``parameters`` (str): extra solver-specific parameter text.
+
+    Raises
+    ------
+    BackendUnavailable
+        The inner solver is not in this OR-Tools build.
+    UnsupportedForm
+        A MILP for GLOP/PDLP, or continuous columns for CP-SAT (which would round them).
+    """
+    from ortools.linear_solver.python import model_builder as mb
+
+    from ..errors import BackendUnavailable
+    from .scipy_backend import resolve_limit, solve_without_columns
+
+    solver_name = (inner or ("scip" if lp.is_mip else "glop")).lower()
+    if lp.is_mip and solver_name in _LP_ONLY:
+        raise UnsupportedForm(f"ortools:{solver_name} ignores integrality; use ortools:scip or ortools:sat")
+    if solver_name == "sat" and not lp.integrality.all():
+        raise UnsupportedForm("ortools:sat (CP-SAT) needs every column integer; it would round continuous ones")
+    unknown = set(options) - {"parameters"}
+    if unknown:
+        raise TypeError(f"ortools back-end: unknown options {sorted(unknown)}")
+    if not mb.Solver(solver_name).solver_is_supported():
+        raise BackendUnavailable(f"OR-Tools solver {solver_name!r} is not available in this OR-Tools build")
+    if lp.num_cols == 0:
+        return solve_without_columns(lp, f"ortools:{solver_name}")
+    text = " ".join(t for t in (_PARAMETERS.get(solver_name, lambda s, n: "")(seed, threads),
+                                options.get("parameters", "")) if t)
+
+    def run(cost):
+        model = mb.Model()
+        model.helper.fill_model_from_sparse_data(lp.col_lower, lp.col_upper, cost, lp.row_lower, lp.row_upper,
+                                                 lp.A)
+        for j in np.flatnonzero(lp.integrality).tolist():
+            model.helper.set_var_integrality(j, True)
+        model.helper.set_objective_offset(lp.c0)
+        run_solver = mb.Solver(solver_name)
+        if time_limit is not None:
+            run_solver.set_time_limit_in_seconds(float(time_limit))
+        if text:
+            run_solver.set_solver_specific_parameters(text)
+        return run_solver, model, run_solver.solve(model).name
+
+    solver, model, native = run(lp.c)
+    status = LP_STATUS_TABLE.get(native, Status.ERROR)
+    x = None
+    if native in ("OPTIMAL", "FEASIBLE"):
+        x = np.asarray(solver.values(model.get_variables()).to_numpy(), dtype=float)
+        if not np.isfinite(x).all():
+            x = None
+    status = resolve_limit(status, x is not None)
+    if status is Status.INFEASIBLE and lp.c.any():
+        # OR-Tools' MPSolver response has no "infeasible or unbounded": GLOP and SCIP say INFEASIBLE for
+        # unbounded programs.  The same constraints with a zero objective cannot be unbounded.
+        _, _, check = run(np.zeros_like(lp.c))
+        status = {"INFEASIBLE": Status.INFEASIBLE, "OPTIMAL": Status.UNBOUNDED,
+                  "FEASIBLE": Status.UNBOUNDED}.get(check, Status.INFEASIBLE_OR_UNBOUNDED)
+        native = f"{native}; zero-objective check: {check}"
+    if x is None or not status.has_solution:
+        return Result(status if not status.has_solution else Status.ERROR, message=f"ortools:{solver_name}: {native}")
+    if lp.is_mip:
+        x = np.where(lp.integrality, np.round(x), x)
+    objective = lp.objective(x)
+    bound = None
+    if lp.is_mip:
+        native_bound = float(solver.best_objective_bound)
+        bound = native_bound if np.isfinite(native_bound) else None
+    elif status is Status.OPTIMAL:
+        bound = objective
+    return Result(status, objective=objective, bound=bound, solution=x, message=f"ortools:{solver_name}: {native}")

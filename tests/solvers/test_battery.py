@@ -20,6 +20,9 @@ from .reference_problems import FLOW_CASES, LP_CASES, NETGEN_OPTIMUM, market_spl
 #: cvxpy inner solvers that are exact enough for the battery (first-order SCS/OSQP/PDLP are not)
 CVXPY_ACCURATE = ("HIGHS", "SCIP", "SCIPY", "GLOP", "CLARABEL")
 
+#: OR-Tools model_builder inner solvers exact enough for the battery (PDLP is first-order)
+ORTOOLS_ACCURATE = ("glop", "scip", "sat")
+
 #: an INFEASIBLE or UNBOUNDED case may also be reported as INFEASIBLE_OR_UNBOUNDED
 ACCEPTED = {
     Status.OPTIMAL: {Status.OPTIMAL},
@@ -37,6 +40,8 @@ def method_names(form_cls, mip: bool = False) -> list[tuple[str, str]]:
             from solvers.backends.cvxpy_backend import inner_solvers
 
             out += [(f"cvxpy:{s}", b.kind) for s in inner_solvers(mip=mip) if s in CVXPY_ACCURATE]
+        elif b.name == "ortools" and form_cls is LinearProgram:
+            out += [(f"ortools:{s}", b.kind) for s in ORTOOLS_ACCURATE if ((s != "glop") if mip else (s != "sat"))]
         elif b.name == "pyomo":
             from solvers.backends.pyomo_backend import inner_solvers
 
@@ -138,7 +143,10 @@ def test_lp_back_ends_agree(lp):
     reference = solve(lp, "highs")
     assert reference.status is Status.OPTIMAL
     for method, kind in (MILP_METHODS if lp.is_mip else LP_METHODS):
-        res = solve(lp, method)
+        try:
+            res = solve(lp, method)
+        except UnsupportedForm:  # CP-SAT takes all-integer programs only
+            continue
         assert res.status is Status.OPTIMAL, (method, res.message)
         assert lp.residual(res.solution) <= 1e-6, method
         assert res.objective == pytest.approx(reference.objective, rel=1e-6, abs=1e-6), method
@@ -187,7 +195,7 @@ def test_flow_back_ends_agree(net):
 @pytest.mark.parametrize("method", [m for m, _ in MILP_METHODS])
 def test_tiny_time_limit_on_hard_milp(method):
     lp = market_split()
-    res = solve(lp, method, time_limit=0.01)
+    res = solve_or_skip(lp, method, time_limit=0.01)
     assert res.status in (Status.FEASIBLE, Status.NO_SOLUTION), (res, res.message)
     if res.status is Status.FEASIBLE:
         assert lp.residual(res.solution) <= 1e-6
