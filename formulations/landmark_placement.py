@@ -337,7 +337,7 @@ class RobustLandmarkPlacement(Model):
 
     # --------------------------------------------------------------------------- methods
     @method("greedy", kind="heuristic")
-    def _greedy(self, *, time_limit=None, seed=None, threads=None, lazy: bool = True, batch: int = 8,
+    def _greedy(self, *, time_limit=None, seed=None, threads=None, lazy: bool = True, batch: int = 16,
                 **options) -> Result:
         """Algorithm 1 with lazy evaluations on F(k, ε, A) of eqs. 7-12; bound from Wolsey (eq. 14)."""
         bad = self._infeasible()
@@ -366,7 +366,9 @@ class RobustLandmarkPlacement(Model):
                         best = heapq.heappop(heap)
                         break
                     take = []
-                    while heap and len(take) < max(1, batch) and heap[0][1] not in fresh:
+                    # never-evaluated candidates (bound +inf) are evaluated together in one batch
+                    width = len(heap) if heap[0][0] == -math.inf else max(1, batch)
+                    while heap and len(take) < width and heap[0][1] not in fresh:
                         take.append(heapq.heappop(heap)[1])
                     vals = obj.values_with(A, take)
                     for v, j in zip(vals, take):
@@ -489,6 +491,37 @@ class RobustLandmarkPlacement(Model):
         if not isinstance(size, (int, np.integer)) or size < 1:
             raise ValueError(f"size must be a positive integer, got {size!r}")
         return int(size)
+
+    # --------------------------------------------------------------------------- Monte-Carlo check
+    def monte_carlo_check(self, chosen, *, runs: int = 1000, missing: str | int = "all", controller=None,
+                          seed: int | None = 0) -> list[dict]:
+        """Simulate the non-linear robot (EKF, :func:`formulations.uncertainty.monte_carlo`) with every
+        subset of exactly ``min(k, |A|)`` landmarks hidden (paper §VI-A), or with only the ``missing``
+        worst ones by linearised trace when ``missing`` is an integer.
+
+        Returns one row per hidden subset: ``hidden``, ``linearised_max_trace``, ``mc_max_trace``,
+        ``deviation_q99`` (99 % quantile of the per-run maximum translational deviation, m), and whether the
+        simulated traces stayed below ``epsilon`` at every step.
+        """
+        from .uncertainty import monte_carlo
+
+        chosen = tuple(sorted(int(j) for j in chosen))
+        kk = min(self.k, len(chosen))
+        hidden_sets = list(itertools.combinations(chosen, kk))
+        keeps = [tuple(j for j in chosen if j not in h) for h in hidden_sets]
+        lin = self.traces(keeps)
+        worst = lin.max(axis=0)
+        order = np.argsort(-worst, kind="stable")
+        if missing != "all":
+            order = order[:int(missing)]
+        rows = []
+        for b in order:
+            mc = monte_carlo(self.system, chosen, runs=runs, hidden=hidden_sets[b], obstacles=self.obstacles,
+                             controller=controller, seed=seed, occlusion=(self.mounting == "wall"))
+            rows.append({"hidden": hidden_sets[b], "linearised_max_trace": float(worst[b]),
+                         "mc_max_trace": mc.max_trace, "deviation_q99": mc.deviation_quantile(0.99),
+                         "below_epsilon": bool((mc.traces <= self.epsilon).all())})
+        return rows
 
     # --------------------------------------------------------------------------- serialisation
     def to_dict(self) -> dict:
