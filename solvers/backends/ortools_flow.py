@@ -15,7 +15,8 @@ feasible the status is ``UNBOUNDED``.
 
 ``SimpleMinCostFlow.solve`` holds the GIL and cannot be interrupted, so with a ``time_limit`` the
 solve runs in a forked child process that is killed when the limit passes (status
-``NO_SOLUTION``); without a limit it runs in-process.
+``NO_SOLUTION``); without a limit it runs in-process (and in daemonic worker processes, which may
+not fork, a run that overran the limit is reported as ``NO_SOLUTION``).
 
 The module also gives ``"ortools"`` for :class:`~solvers.forms.LinearProgram` through OR-Tools'
 ``model_builder``, filled in one vectorised call (``fill_model_from_sparse_data``): GLOP for LPs and
@@ -128,7 +129,15 @@ def _child(conn, data, num_nodes):  # pragma: no cover - runs in the forked chil
 
 
 def _run_with_deadline(data: IntegerFlowData, num_nodes: int, time_limit: float):
-    """Run :func:`_min_cost_flow` in a forked child; ``None`` when the limit passes first."""
+    """Run :func:`_min_cost_flow` in a forked child; ``None`` when the limit passes first.
+
+    A daemonic process (a Dask worker, a ``multiprocessing.Pool`` worker) may not have children:
+    there the solve runs in-process and a run that overran the limit counts as not finished.
+    """
+    if multiprocessing.current_process().daemon:
+        t0 = time.perf_counter()
+        out = _min_cost_flow(data, num_nodes)
+        return out if time.perf_counter() - t0 <= time_limit else None
     ctx = multiprocessing.get_context("fork")
     receiver, sender = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_child, args=(sender, data, num_nodes), daemon=True)

@@ -267,3 +267,23 @@ def test_netgen_instance(method):
     assert res.status is Status.OPTIMAL, res.message
     assert res.objective == NETGEN_OPTIMUM
     assert net.residual(res.solution) <= 1e-6
+
+
+def _ortools_in_daemon(queue):  # runs in a daemonic child, which may not fork again
+    from tests.solvers.reference_problems import FLOW_CASES as cases
+
+    r = solve(cases[0].form, "ortools", time_limit=30)
+    queue.put((r.status.name, r.objective))
+
+
+@pytest.mark.skipif(not any(m == "ortools" for m, _ in FLOW_METHODS), reason="ortools is not installed")
+def test_ortools_time_limit_inside_a_daemonic_worker():
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    proc = ctx.Process(target=_ortools_in_daemon, args=(queue,), daemon=True)
+    proc.start()
+    status, objective = queue.get(timeout=60)
+    proc.join(10)
+    assert (status, objective) == ("OPTIMAL", FLOW_CASES[0].objective)
