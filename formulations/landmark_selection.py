@@ -588,7 +588,7 @@ class LandmarkSelection(Model):
             return self.flow_network()
         if form is LinearProgram:
             net, decode = self.flow_network()
-            return flow_to_lp(net, integral=True), decode
+            return flow_to_lp(net), decode
         raise TypeError(f"LandmarkSelection does not compile to {form.__name__}")
 
     def flow_network(self, switch_arcs: str | None = None) -> tuple[FlowNetwork, Callable]:

@@ -1,0 +1,182 @@
+"""Benchmark: weighted landmark selection (paper 000 §4–§7).
+
+Three tables, all measured in the same run:
+
+1. interval generation — seconds of :func:`formulations.geometry.windows.window_intervals` on random
+   scenes (landmarks × obstacle edges);
+2. methods — for random window instances with m = 10², 10³, 10⁴ windows (about 8 windows over a
+   point) and k = 1, 2, 3, the total seconds (model build + compile + solve + decode + verify) of the
+   §4 sweep (k = 1), the §5 combination shortest path, every installed flow back-end and every
+   LP/MILP back-end on the §6 network; the anchor is a raw OR-Tools ``SimpleMinCostFlow`` call on
+   the same network arrays, and ratios are total seconds over the anchor of the same (m, k);
+   ``--full`` adds m = 10⁵ for the fastest exact methods (sweep, ssp);
+3. graph sizes — the §5 combination graph against k (exponential) and the §6 network (polynomial).
+
+Costs are integers and the tracking cost is charged per primitive interval (the §7 convention), so
+every flow back-end accepts the data.  A method slower than ``SLOW_AFTER`` seconds once is not run
+again at that or a larger size.
+
+Usage: ``python benchmarks/bench_landmark_selection.py [--quick] [--full]``; writes
+``benchmarks/results/landmark_selection.md`` (not in quick mode).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from formulations.geometry.windows import random_scene, window_intervals
+from formulations.landmark_selection import LandmarkSelection
+from formulations.windows import random_windows
+from solvers import FlowNetwork, LinearProgram, Status, backends_for, solve
+
+RESULTS = Path(__file__).resolve().parent / "results" / "landmark_selection.md"
+SLOW_AFTER = 10.0
+COMBINATION_MAX_VERTICES = 500_000
+
+
+def instance(m: int, k: int, seed: int = 1) -> LandmarkSelection:
+    w = random_windows(m, length=1000.0, coverage=8.0, min_coverage=3, seed=seed)
+    labels = list(dict.fromkeys(w.landmark.tolist()))
+    rng = np.random.default_rng(seed)
+    det = rng.integers(1, 20, len(labels)).astype(float)
+    trk = rng.integers(0, 4, len(labels)).astype(float)
+    return LandmarkSelection(w, k, det, trk, "interval", landmarks=tuple(labels))
+
+
+def anchor_ortools(p: LandmarkSelection):
+    """A raw ``SimpleMinCostFlow`` on the §6 network's arrays (built outside the timing)."""
+    from ortools.graph.python import min_cost_flow
+
+    net, _ = p.flow_network()
+    tail, head = net.tail.astype(np.int64), net.head.astype(np.int64)
+    cap, cost = net.capacity.astype(np.int64), np.round(net.weight).astype(np.int64)
+    supply = np.round(net.supply).astype(np.int64)
+    t0 = time.perf_counter()
+    smcf = min_cost_flow.SimpleMinCostFlow()
+    smcf.add_arcs_with_capacity_and_unit_cost(tail, head, cap, cost)
+    smcf.set_nodes_supplies(np.arange(net.num_nodes), supply)
+    status = smcf.solve()
+    dt = time.perf_counter() - t0
+    return dt, (float(smcf.optimal_cost()) if status == smcf.OPTIMAL else None)
+
+
+def generation_table(quick: bool) -> list[str]:
+    sizes = [(100, 17), (1000, 17), (1000, 170)] if quick else [(100, 17), (1000, 17), (1000, 170), (3000, 170)]
+    lines = ["| landmarks | obstacles | obstacle edges | path segments | windows | seconds |",
+             "|---:|---:|---:|---:|---:|---:|"]
+    for n, n_obs in sizes:
+        path, landmarks, obstacles = random_scene(n, n_obs, path_vertices=20, seed=n + n_obs)
+        edges = sum(len(o.exterior.coords) - 1 for o in obstacles)
+        t0 = time.perf_counter()
+        w = window_intervals(path, landmarks, obstacles)
+        dt = time.perf_counter() - t0
+        lines.append(f"| {n:,} | {len(obstacles)} | {edges:,} | {len(path) - 1} | {w.m:,} | {dt:.2f} |")
+        print(lines[-1], flush=True)
+    return lines
+
+
+def methods_table(quick: bool, full: bool, time_limit: float) -> list[str]:
+    sizes = [10 ** 2, 10 ** 3] if quick else [10 ** 2, 10 ** 3, 10 ** 4]
+    flow = [b.name for b in backends_for(FlowNetwork)]
+    lp = [b.name for b in backends_for(LinearProgram) if b.name not in flow]
+    methods = ["sweep", "combination"] + flow + lp
+    too_slow: set[str] = set()
+    rows = []
+    for m in sizes + ([10 ** 5] if full else []):
+        for k in (1, 2, 3):
+            p = instance(m, k)
+            run_anchor = "anchor" not in too_slow and m <= 10 ** 4
+            a_t, a_opt = anchor_ortools(p) if run_anchor else (None, None)
+            if a_t is not None and a_t > SLOW_AFTER:
+                too_slow.add("anchor")
+            rows.append(dict(m=m, k=k, method="anchor: raw OR-Tools SimpleMinCostFlow",
+                             status="OPTIMAL" if a_opt is not None else "–", objective=a_opt,
+                             compile=None, solve=a_t, total=a_t, anchor=a_t))
+            for meth in methods:
+                if meth in too_slow or (m == 10 ** 5 and meth not in ("sweep", "ssp")):
+                    continue
+                if meth == "sweep" and k != 1:
+                    continue
+                t0 = time.perf_counter()
+                q = instance(m, k)
+                if meth == "combination" and q.combination_graph_size()[0] > COMBINATION_MAX_VERTICES:
+                    rows.append(dict(m=m, k=k, method=meth, status="skipped (graph too large)", objective=None,
+                                     compile=None, solve=None, total=None, anchor=a_t))
+                    continue
+                try:
+                    r = solve(q, meth, time_limit=time_limit)
+                except Exception as exc:  # a back-end refusing the data is a row, not a crash
+                    rows.append(dict(m=m, k=k, method=meth, status=type(exc).__name__, objective=None,
+                                     compile=None, solve=None, total=None, anchor=a_t))
+                    continue
+                total = time.perf_counter() - t0
+                if total > SLOW_AFTER:
+                    too_slow.add(meth)
+                rows.append(dict(m=m, k=k, method=meth, status=r.status.name, objective=r.objective,
+                                 compile=r.timings.get("compile", 0.0), solve=r.timings.get("solve"),
+                                 total=total, anchor=a_t))
+                if a_opt is not None and r.status is Status.OPTIMAL:
+                    assert abs(r.objective - a_opt) < 1e-6, (meth, m, k, r.objective, a_opt)
+            print(f"m={m} k={k} done", flush=True)
+
+    def f(x, nd=3):
+        return "–" if x is None else f"{x:.{nd}f}"
+
+    lines = ["| m | k | method | status | objective | compile s | solve s | total s | × anchor |",
+             "|---:|---:|---|---|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        ratio = None if (r["anchor"] is None or r["total"] is None) else r["total"] / r["anchor"]
+        obj = "–" if r["objective"] is None else f"{r['objective']:.0f}"
+        lines.append(f"| {r['m']:,} | {r['k']} | {r['method']} | {r['status']} | {obj} | {f(r['compile'])} | "
+                     f"{f(r['solve'])} | {f(r['total'])} | {f(ratio, 2)} |")
+    return lines
+
+
+def size_table(quick: bool) -> list[str]:
+    m = 10 ** 3
+    lines = ["| m | k | combination vertices | combination edges | flow nodes | flow arcs |",
+             "|---:|---:|---:|---:|---:|---:|"]
+    for k in (1, 2, 3, 4):
+        p = instance(m, k)
+        v, e = p.combination_graph_size()
+        net, _ = p.flow_network()
+        lines.append(f"| {m:,} | {k} | {v:,} | {e:,} | {net.num_nodes:,} | {net.num_arcs:,} |")
+    return lines
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes only")
+    ap.add_argument("--full", action="store_true", help="also m = 10^5 for sweep and ssp")
+    ap.add_argument("--time-limit", type=float, default=60.0)
+    args = ap.parse_args(argv)
+    gen = generation_table(args.quick)
+    meth = methods_table(args.quick, args.full, args.time_limit)
+    sizes = size_table(args.quick)
+    header = (f"Weighted landmark selection; {platform.processor() or platform.machine()}, "
+              f"{time.strftime('%Y-%m-%d')} (2 cores shared with other jobs: absolute seconds are noisy, "
+              f"ratios are measured in the same run).")
+    text = "\n\n".join([
+        header,
+        "**Interval generation** (exact window intervals from a scene):\n\n" + "\n".join(gen),
+        "**Methods** on random window instances (about 8 windows over a point, integer costs, tracking per "
+        f"primitive interval); 'total' includes building and compiling the model; methods slower than "
+        f"{SLOW_AFTER:.0f} s once are not run again at that or a larger size; × anchor = total / raw "
+        "OR-Tools SimpleMinCostFlow on the same network:\n\n" + "\n".join(meth),
+        "**Graph sizes**: the §5 combination graph grows exponentially in k, the §6 flow network not at all "
+        "(only its capacities change):\n\n" + "\n".join(sizes),
+    ]) + "\n"
+    print(text)
+    if not args.quick:
+        RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        RESULTS.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
