@@ -324,6 +324,7 @@ def _worker_main() -> None:  # pragma: no cover - runs in the child interpreter
         except BaseException as exc:  # noqa: BLE001
             _send(proto_out, error_row(task, f"the problem could not be unpickled: {type(exc).__name__}: {exc}"))
             continue
+        _warm_up(task.get("method_name") or task["method"])
         _send(proto_out, _STARTED)
         try:
             row = run_task(task, problem)
@@ -336,6 +337,23 @@ def _worker_main() -> None:  # pragma: no cover - runs in the child interpreter
 
 
 _STARTED = "started"
+
+
+def _warm_up(method: str) -> None:
+    """Import the back-end of ``method`` and its native packages (pyomo takes seconds): import time is
+    not the run's time."""
+    import importlib
+
+    from .registry import all_backends, split_method
+
+    base, _ = split_method(method)
+    for b in all_backends():
+        if b.name == base and b.installed:
+            try:
+                for mod in (*b.requires, b.function.split(":")[0]):
+                    importlib.import_module(mod)
+            except Exception:  # the run itself reports what is wrong
+                pass
 
 
 def _send(out, obj) -> None:

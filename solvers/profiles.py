@@ -122,12 +122,20 @@ def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str |
         _, ax = plt.subplots(figsize=(6, 4))
     r = performance_ratios(df, measure)
     finite = r.values[np.isfinite(r.values)]
-    top = max(2.0, float(finite.max()) * 1.25 if finite.size else 2.0)
+    worst = float(finite.max()) if finite.size else 1.0
+    if measure == "quality" and worst < 1.5:  # gaps of a few percent: a linear axis shows them
+        top, log_axis = max(1.01, 1.0 + 1.1 * (worst - 1.0)), False
+    else:
+        top, log_axis = max(2.0, worst * 1.25), True
     taus = np.unique(np.concatenate([[1.0], finite, [top]]))
     prof = performance_profile(df, measure, taus)
-    for s in prof.columns:
-        ax.step(prof.index, prof[s], where="post", label=s, linewidth=1.8)
-    ax.set_xscale("log", base=2)
+    colours = plt.get_cmap("tab20" if prof.shape[1] > 10 else "tab10").colors
+    styles = ("-", "--", ":", "-.")
+    for i, s in enumerate(prof.columns):
+        ax.step(prof.index, prof[s], where="post", label=s, linewidth=1.8, color=colours[i % len(colours)],
+                linestyle=styles[(i // len(colours)) % len(styles)] if prof.shape[1] <= 20 else styles[i % 4])
+    if log_axis:
+        ax.set_xscale("log", base=2)
     ax.set_xlim(1.0, top)
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlabel(r"$\tau$ (within a factor $\tau$ of the best" + (" time)" if measure == "seconds"
@@ -136,7 +144,10 @@ def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str |
     ax.set_title(title or ("Performance profile: time" if measure == "seconds" else
                            "Performance profile: solution quality"))
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    if prof.shape[1] > 5:
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    else:
+        ax.legend(fontsize=8, loc="lower right")
     return ax
 
 

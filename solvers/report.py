@@ -90,7 +90,7 @@ def _png(fig) -> str:
     import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
     plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
@@ -111,6 +111,15 @@ def _figures(df) -> list[tuple[str, str, str]]:
     fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * df.instance.nunique() + 3), 4))
     plot_gap_bars(df, ax=ax)
     figs.append(("gap-bars", "Heuristics against the exact optimum", _png(fig)))
+    if "problem_type" in df and df.problem_type.nunique() > 1:  # one family at a time: which method for it?
+        for kind, part in df.groupby("problem_type"):
+            if part.method.nunique() < 2:
+                continue
+            for measure, word in (("seconds", "time"), ("quality", "quality")):
+                fig, ax = plt.subplots(figsize=(6, 4))
+                title = f"{kind}: {word}"
+                plot_performance_profile(part, measure, ax=ax, title=title)
+                figs.append((f"profile-{word}-{kind}", title, _png(fig)))
     return figs
 
 
