@@ -229,10 +229,15 @@ class MultiGoalTour(Model):
 
     # ---- compile / decode / verify ---------------------------------------------------------------
     def forms(self):
-        return (TourProblem,)
+        """``TourProblem`` (every tour back-end), then the MTZ ``LinearProgram`` for the generic
+        MILP back-ends (small n: a cross-check)."""
+        from solvers import LinearProgram
+
+        return (TourProblem, LinearProgram)
 
     def compile(self, form=TourProblem):
-        """The :class:`TourProblem` on the geodesic distance matrix; decode builds the polyline.
+        """The :class:`TourProblem` on the geodesic distance matrix (or its MTZ MILP for
+        ``LinearProgram``, :func:`solvers.tours.tour_problem_to_mtz`); decode builds the polyline.
 
         Raises
         ------
@@ -240,12 +245,20 @@ class MultiGoalTour(Model):
             When a goal is unreachable (the tour problem would have infinite distances); the model's
             own methods report this as ``Status.INFEASIBLE`` instead.
         """
-        if form is not TourProblem:
-            raise TypeError(f"MultiGoalTour compiles to TourProblem, not {getattr(form, '__name__', form)}")
+        from solvers import LinearProgram
+
+        if form not in (TourProblem, LinearProgram):
+            raise TypeError(f"MultiGoalTour compiles to TourProblem or LinearProgram, not "
+                            f"{getattr(form, '__name__', form)}")
         bad = self.infeasible_result()
         if bad is not None:
             raise ValueError(f"the multi-goal tour is infeasible: {bad.message}")
         ir = TourProblem(self.distances, closed=True)
+        if form is LinearProgram:
+            from solvers.tours import tour_problem_to_mtz
+
+            lp, to_order = tour_problem_to_mtz(ir)
+            return lp, lambda x: self.solution_from_order(to_order(x))
         return ir, self.solution_from_order
 
     def solution_from_order(self, order, ring=None) -> MultiGoalTourSolution:
@@ -298,35 +311,48 @@ class MultiGoalTour(Model):
         return Verdict(not violations, objective, tuple(violations))
 
     # ---- the thesis's self-organising maps (formulations.som) --------------------------------
+    def _run_som(self, fn, polish: bool = False, **kw) -> Result:
+        """Run a SOM; with ``polish=True`` improve its tour by 2-opt and Or-opt on the geodesic
+        matrix (:func:`solvers.tours.polish`), a polish step that never lengthens the tour."""
+        res = fn(self, **kw)
+        if polish and res.status.has_solution:
+            from solvers.tours import polish as polish_order
+
+            order = polish_order(TourProblem(self.distances), res.solution.order)
+            res.solution = self.solution_from_order(order, ring=res.solution.ring)
+            res.objective = self.tour_length(order)
+            res.message += "; polished by 2-opt/Or-opt"
+        return res
+
     @method("som", kind="heuristic")
     def _som(self, *, time_limit=None, seed=None, threads=None, **options):
         """Somhom's SME in W, as in the thesis's original variant (A1 §4.1, Table 9)."""
         from .som import sme
-        return sme(self, variant="original", time_limit=time_limit, seed=seed, **options)
+        return self._run_som(sme, variant="original", time_limit=time_limit, seed=seed, **options)
 
     @method("som-modified", kind="heuristic")
     def _som_modified(self, *, time_limit=None, seed=None, threads=None, **options):
         """Modified SME: hull initialisation, informed winner, beta-condition, Zhang-Bai-Hu rules (A1 Table 9)."""
         from .som import sme
-        return sme(self, variant="modified", time_limit=time_limit, seed=seed, **options)
+        return self._run_som(sme, variant="modified", time_limit=time_limit, seed=seed, **options)
 
     @method("coadaptive", kind="heuristic")
     def _coadaptive(self, *, time_limit=None, seed=None, threads=None, **options):
         """Cochrane and Beasley's co-adaptive net in W, original parameters (A1 §4.2, Table 9)."""
         from .som import coadaptive_net
-        return coadaptive_net(self, variant="original", time_limit=time_limit, seed=seed, **options)
+        return self._run_som(coadaptive_net, variant="original", time_limit=time_limit, seed=seed, **options)
 
     @method("coadaptive-modified", kind="heuristic")
     def _coadaptive_modified(self, *, time_limit=None, seed=None, threads=None, **options):
         """Modified co-adaptive net: center init, informed winner, beta-condition, MSNF, alpha = 0.1 (A1 Table 9)."""
         from .som import coadaptive_net
-        return coadaptive_net(self, variant="modified", time_limit=time_limit, seed=seed, **options)
+        return self._run_som(coadaptive_net, variant="modified", time_limit=time_limit, seed=seed, **options)
 
     @method("som-inspection", kind="heuristic")
     def _som_inspection(self, *, time_limit=None, seed=None, threads=None, **options):
         """A2's schema: segment-based winner selection with node creation and deletion (A2 Algorithm 1)."""
         from .som import inspection_som
-        return inspection_som(self, time_limit=time_limit, seed=seed, **options)
+        return self._run_som(inspection_som, time_limit=time_limit, seed=seed, **options)
 
     # ---- serialisation -----------------------------------------------------------------------
     def to_dict(self) -> dict:

@@ -180,3 +180,24 @@ def test_tour_backends_through_the_model(small, method):
     assert r.verdict.feasible and r.objective >= opt - 1e-6
     if method == "mtz":
         assert r.status is Status.OPTIMAL and np.isclose(r.objective, opt)
+
+
+@pytest.mark.parametrize("method", ["highs", "scipy"])
+def test_mtz_milp_on_generic_lp_backends(method):
+    from solvers import LinearProgram
+
+    m = rooms_map()
+    p = F.MultiGoalTour(m, m.random_free_points(6, seed=12))
+    lp, decode = p.compile(LinearProgram)
+    assert isinstance(lp, LinearProgram)
+    r = solve(lp, method, time_limit=30)
+    assert r.status is Status.OPTIMAL
+    sol = decode(r.solution)
+    v = p.verify(sol)
+    assert v.feasible and np.isclose(v.objective, brute_force_optimum(p.distances))
+
+
+def test_polish_never_lengthens(small):
+    a = solve(small, "coadaptive-modified", seed=1)
+    b = solve(small, "coadaptive-modified", seed=1, polish=True)
+    assert b.verdict.feasible and b.objective <= a.objective + 1e-9 and "polished" in b.message
