@@ -176,9 +176,16 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         STATUS_TABLE.update(_status_table())
     key = (inner or "highs").lower()
     name, install, seed_option = SOLVER_NAMES.get(key, (key, f"a Pyomo solver plugin named {key!r}", None))
-    trivial, _ = nonempty_rows(lp, f"pyomo:{key}")
+    trivial, rows = nonempty_rows(lp, f"pyomo:{key}")
     if trivial is not None:
         return trivial
+    if rows.size == 0 and not lp.c.any():  # an empty Pyomo model: solvers answer "unknown"
+        x = np.clip(0.0, lp.col_lower, lp.col_upper)
+        x = np.where(lp.integrality & (x > 0), np.ceil(x), np.where(lp.integrality, np.floor(x), x))
+        if lp.residual(x) > 0:
+            return Result(Status.INFEASIBLE, message=f"pyomo:{key}: an integer column's bounds hold no integer")
+        return Result(Status.OPTIMAL, objective=lp.c0, bound=lp.c0, solution=x,
+                      message=f"pyomo:{key}: nothing to optimise (no rows, zero objective)")
     try:
         opt = pyo.SolverFactory(name)
         available = opt.available(exception_flag=False)

@@ -64,6 +64,12 @@ LP_CASES = [
     # a column in no row and no objective (solvers may leave it unset): min x with x >= 1.
     _lp("lp_unused_column", Status.OPTIMAL, 1.0, c=[1, 0], A=[[1, 0]], row_lower=[1], row_upper=[INF],
         col_lower=[0, -1], col_upper=[INF, 4]),
+    # bounds only, no rows: x in [-1, 2], y in [0, 3], min x - y = -1 - 3 = -4.
+    _lp("lp_bounds_only", Status.OPTIMAL, -4.0, c=[1, -1], A=np.zeros((0, 2)), row_lower=np.zeros(0),
+        row_upper=np.zeros(0), col_lower=[-1, 0], col_upper=[2, 3]),
+    # nothing to optimise: zero objective, one empty row 0 in [-1, 1]; any point of the box will do.
+    _lp("lp_zero_objective_empty_row", Status.OPTIMAL, 0.0, c=[0, 0], A=np.zeros((1, 2)), row_lower=[-1],
+        row_upper=[1], col_lower=[1, -2], col_upper=[2, -1]),
     # the classic: max x + y s.t. -x + y <= 1, 3x + 2y <= 12, 2x + 3y <= 12. LP optimum (2.4, 2.4) = 4.8,
     # integer optimum 4 (e.g. (2, 2)).
     _lp("milp_differs_from_lp", Status.OPTIMAL, -4.0, c=[-1, -1], A=[[-1, 1], [3, 2], [2, 3]],

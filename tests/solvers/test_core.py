@@ -14,7 +14,7 @@ from tests.conftest import installed
 from .reference_problems import FLOW_CASES, LP_CASES
 
 LP = LP_CASES[0].form          # lp_two_rows, optimum -2.8
-MILP = LP_CASES[9].form        # milp_differs_from_lp, optimum -4
+MILP = next(c.form for c in LP_CASES if c.name == "milp_differs_from_lp")  # optimum -4
 NET = FLOW_CASES[0].form       # flow_two_paths, optimum 7
 
 
