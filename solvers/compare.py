@@ -39,7 +39,6 @@ from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Sequence
 
 from .executors import DEFAULT_GRACE, machine_info, make_executor, make_task
-from .result import relative_gap
 from .store import ResultStore, open_store
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
@@ -182,6 +181,7 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     ValueError
         Bad ``repeats``/``seeds``/``time_limit``, or a method that applies to no instance.
     """
+    from .forms import Form
     from .model import Model
     from .registry import split_method
 
@@ -199,8 +199,14 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     items = _instances(problems)
     common = dict(options or {})
     tasks, notes, used = [], [], set()
+    form_methods: dict[type, dict[str, str]] = {}  # registry look-ups once per form type
     for it in items:
-        app = applicable_methods(it.problem)
+        if isinstance(it.problem, Form):
+            if type(it.problem) not in form_methods:
+                form_methods[type(it.problem)] = applicable_methods(it.problem)
+            app = form_methods[type(it.problem)]
+        else:
+            app = applicable_methods(it.problem)
         blob = pickle.dumps(it.problem)
         sense = getattr(it.problem, "sense", "min")
         sense = sense if sense in ("min", "max") else "min"
@@ -227,26 +233,36 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     return tasks, notes
 
 
+def _relative_gaps(objective, reference):
+    """:func:`solvers.relative_gap` on arrays (NaN where either side is missing or not finite)."""
+    import numpy as np
+
+    o, b = np.asarray(objective, dtype=float), np.asarray(reference, dtype=float)
+    with np.errstate(invalid="ignore"):
+        diff = np.abs(o - b)
+        gap = np.where(diff <= 1e-12 * np.maximum(1.0, np.abs(o)), 0.0, diff / np.maximum(np.abs(o), 1e-9))
+    return np.where(np.isfinite(o) & np.isfinite(b), gap, np.nan)
+
+
 def add_gaps(df):
     """Add ``gap_to_best`` and ``gap_to_known`` to a table of rows (in place; returns it).
 
-    ``gap_to_best`` is the relative gap of each objective to the instance's best proven optimum: the
-    best objective of an ``OPTIMAL`` row on that instance (smallest, or largest for ``sense = max``).
+    ``gap_to_best`` is the relative gap (:func:`solvers.relative_gap`) of each objective to the
+    instance's best proven optimum: the best objective of an ``OPTIMAL`` row on that instance
+    (smallest, or largest for ``sense = max``).
     """
     import numpy as np
 
-    best: dict[str, float] = {}
-    opt = df[(df.status == "OPTIMAL") & df.objective.notna()]
-    for name, g in opt.groupby("instance"):
-        maximise = (g.sense == "max").any()
-        best[name] = float(g.objective.max() if maximise else g.objective.min())
-    has = df.status.isin(["OPTIMAL", "FEASIBLE"]) & df.objective.notna()
-    df["gap_to_best"] = [relative_gap(o, best.get(i)) if h else np.nan
-                         for i, o, h in zip(df.instance, df.objective, has)]
-    df["gap_to_known"] = [relative_gap(o, k) if h and k == k and k is not None else np.nan
-                          for o, k, h in zip(df.objective, df.known_optimum, has)]
-    df["gap_to_best"] = df["gap_to_best"].astype(float)
-    df["gap_to_known"] = df["gap_to_known"].astype(float)
+    obj = df.objective.astype(float)
+    proven = obj.where(df.status == "OPTIMAL")
+    maximise = df.groupby("instance").sense.transform(lambda s: (s == "max").any()) if "sense" in df \
+        else np.zeros(len(df), bool)
+    by = proven.groupby(df.instance)
+    best = np.where(maximise, by.transform("max"), by.transform("min")) if len(df) else np.array([])
+    answered = (df.status.isin(["OPTIMAL", "FEASIBLE"]) & obj.notna()).to_numpy()
+    df["gap_to_best"] = np.where(answered, _relative_gaps(obj, best), np.nan)
+    known = df.known_optimum.astype(float) if "known_optimum" in df else np.full(len(df), np.nan)
+    df["gap_to_known"] = np.where(answered, _relative_gaps(obj, known), np.nan)
     return df
 
 
