@@ -136,6 +136,10 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     Options are HiGHS option names (``mip_rel_gap``, ``presolve``, ``solver`` ...), set verbatim.
     The returned ``bound`` is the MIP dual bound for MILPs and the objective for solved LPs.
     """
+    if lp.num_cols == 0:  # HiGHS calls any model without columns "empty" = optimal, even 1 <= 0
+        from .scipy_backend import solve_without_columns
+
+        return solve_without_columns(lp, "highs")
     h = new_highs()
     if time_limit is not None:
         h.setOptionValue("time_limit", float(time_limit))

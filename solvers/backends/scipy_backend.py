@@ -89,8 +89,15 @@ def nonempty_rows(lp: LinearProgram, backend: str) -> tuple[Result | None, np.nd
     >>> lp = LinearProgram(c=[1], A=[[0], [1]], row_lower=[1, 0], row_upper=[2, 1])
     >>> nonempty_rows(lp, "demo")[0].status.name
     'INFEASIBLE'
+    >>> import scipy.sparse as sp  # a self-loop's +1 and -1 sum to an explicit zero
+    >>> lp = LinearProgram(c=[1], A=sp.csr_matrix(([1.0, -1.0], ([0, 0], [0, 0])), shape=(1, 1)),
+    ...                    row_lower=[0], row_upper=[0])
+    >>> lp.A.nnz, nonempty_rows(lp, "demo")[1].tolist()
+    (1, [])
     """
-    empty = np.diff(lp.A.indptr) == 0
+    A = lp.A
+    row_of_entry = np.repeat(np.arange(lp.num_rows), np.diff(A.indptr))
+    empty = np.bincount(row_of_entry[A.data != 0], minlength=lp.num_rows) == 0  # explicit zeros do not count
     bad = empty & ((lp.row_lower > 0) | (lp.row_upper < 0))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])

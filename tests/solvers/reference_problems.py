@@ -61,6 +61,9 @@ LP_CASES = [
     # no columns, no rows: the optimum is the offset.
     _lp("lp_empty", Status.OPTIMAL, 3.0, c=np.zeros(0), A=np.zeros((0, 0)), row_lower=np.zeros(0),
         row_upper=np.zeros(0), c0=3.0),
+    # no columns, but a row 1 <= 0 <= 2 that the empty sum violates.
+    _lp("lp_no_columns_infeasible_row", Status.INFEASIBLE, c=np.zeros(0), A=np.zeros((1, 0)), row_lower=[1],
+        row_upper=[2]),
     # a column in no row and no objective (solvers may leave it unset): min x with x >= 1.
     _lp("lp_unused_column", Status.OPTIMAL, 1.0, c=[1, 0], A=[[1, 0]], row_lower=[1], row_upper=[INF],
         col_lower=[0, -1], col_upper=[INF, 4]),
@@ -120,6 +123,9 @@ FLOW_CASES = [
     # a negative self-loop of capacity 3 (cost -2) fills up: -6, plus 1 unit 0 -> 1 at cost 4: -2.
     _flow("flow_self_loop", Status.OPTIMAL, -2.0, num_nodes=2, tail=[0, 0], head=[0, 1], capacity=[3, INF],
           weight=[-2, 4], supply=[1, -1]),
+    # node 2's only arc is a self-loop (its LP row holds just an explicit zero); it stays empty: 4.
+    _flow("flow_lone_self_loop", Status.OPTIMAL, 4.0, num_nodes=3, tail=[0, 2], head=[1, 2], capacity=[1, 2],
+          weight=[4, 1], supply=[1, -1, 0]),
     # rational data: 0.5 units over an arc of capacity 1.5 and cost 0.1 plus an arc of cost 1/4 and
     # capacity 0.25 that is dearer: 0.05.
     _flow("flow_rational_data", Status.OPTIMAL, 0.05, num_nodes=2, tail=[0, 0], head=[1, 1], capacity=[1.5, 0.25],

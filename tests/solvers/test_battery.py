@@ -188,6 +188,12 @@ def test_flow_back_ends_agree(net):
         assert res.status is Status.OPTIMAL, (method, res.message)
         assert net.residual(res.solution) <= 1e-9, method
         assert res.objective == pytest.approx(reference.objective, abs=1e-6), method
+    lp = flow_to_lp(net)
+    for method, kind in LP_METHODS:
+        res = solve(lp, method)
+        assert res.status is Status.OPTIMAL, (method, res.message)
+        assert net.residual(res.solution) <= 1e-6, method
+        assert res.objective == pytest.approx(reference.objective, abs=1e-6), method
 
 
 # --- time limits -------------------------------------------------------------------------------------
