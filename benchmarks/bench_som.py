@@ -10,13 +10,15 @@ optimum proven by ``"highs-bc"`` on the geodesic distance matrix, measured in th
 Table 2 runs the SOMs on Euclidean TSPLIB instances (the empty map), each tour evaluated with
 TSPLIB's rounding against the proven optimum of ``bestSolutions.txt``.
 
-Runs per variant: 20 on ``potholes`` (as in the thesis), 5 on ``potholes_2``, 2 on ``potholes_1``
+Runs per variant (``--runs R``, default 20 as in the thesis): R on ``potholes``, R/4 on ``potholes_2``, R/10 on ``potholes_1``
 and 2 on TSPLIB (fewer than the thesis's 20 to keep the run within minutes on a shared machine); the
 original SME, the original co-adaptive net and A2's schema are skipped above 200 goals (minutes per
 run in Python).
 
 PDM = (mean length − optimum)/optimum · 100 %, PDB the same for the best run; T = mean seconds per
-run, excluding the one-off geodesic precomputation (``T_init``, reported per instance).
+run, excluding the one-off geodesic precomputation (``T_init``, printed per instance).  All times are
+**CPU seconds** of this process (``time.process_time``; HiGHS runs with one thread): the machine is
+shared and wall-clock times were 4–10× larger and erratic under its load.
 
 Usage: ``python benchmarks/bench_som.py [--quick] [--runs N]``; writes ``benchmarks/results/som.md``.
 """
@@ -64,11 +66,12 @@ def potholes_instances(quick: bool):
 
 
 def run_variant(problem, method, runs, evaluate, time_limit):
+    """Lengths, mean CPU seconds per run, and how many runs hit the time limit."""
     lengths, times, limited = [], [], 0
     for seed in range(runs):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         r = solve(problem, method, seed=seed, time_limit=time_limit)
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
         assert r.status is Status.FEASIBLE and r.verdict.feasible, (method, r)
         limited += "time limit" in r.message
         lengths.append(evaluate(r))
@@ -84,13 +87,16 @@ def pdev(length, opt):
 def potholes_table(quick: bool, runs_small: int, runs_mid: int, runs_large: int, time_limit: float):
     rows = []
     for name, p in potholes_instances(quick):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         p.distances
         oracle_for(p, "pa")
-        t_init = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        ex = solve(p, "highs-bc", time_limit=600)
-        t_exact = time.perf_counter() - t0
+        t_init = time.process_time() - t0
+        t0 = time.process_time()
+        ex = solve(p, "highs-bc", time_limit=600, threads=1)
+        t_exact = time.process_time() - t0
+        if not ex.status.has_solution:
+            print(f"{name}: highs-bc found no tour in its limit ({ex.status.name}); skipped", flush=True)
+            continue
         opt = ex.objective
         proven = ex.status is Status.OPTIMAL
         print(f"{name}: n = {p.n}, exact {ex.status.name} {opt:.3f} in {t_exact:.1f} s, T_init {t_init:.2f} s",
@@ -106,7 +112,7 @@ def potholes_table(quick: bool, runs_small: int, runs_mid: int, runs_large: int,
                         f"{method} | {runs}{' (' + str(limited) + ' hit limit)' if limited else ''} | {pdm:.2f} | "
                         f"{pdb:.2f} | {t:.2f} | {t / t_exact:.2f} | {th[0]:.2f} | {th[1]:.2f} |")
             print(rows[-1], flush=True)
-    head = ["| instance | n (thesis n) | L_opt [m] | T exact [s] | method | runs | PDM % | PDB % | T [s] | "
+    head = ["| instance | n (thesis n) | L_opt [m] | T exact [s CPU] | method | runs | PDM % | PDB % | T [s CPU] | "
             "T / T exact | thesis PDM % | thesis PDB % |", "|" + "---|" * 12]
     return head + rows
 
@@ -135,7 +141,7 @@ def tsplib_table(quick: bool, runs: int, time_limit: float):
             rows.append(f"| {name} | {inst.n} | {opt} | {method} | {runs}"
                         f"{' (' + str(limited) + ' hit limit)' if limited else ''} | {pdm:.2f} | {pdb:.2f} | {t:.2f} |")
             print(rows[-1], flush=True)
-    head = ["| instance | n | optimum | method | runs | PDM % | PDB % | T [s] |", "|" + "---|" * 8]
+    head = ["| instance | n | optimum | method | runs | PDM % | PDB % | T [s CPU] |", "|" + "---|" * 8]
     return head + rows
 
 
@@ -178,7 +184,7 @@ def main(argv=None):
             "Exact optimum by `highs-bc` on the geodesic matrix (`*`: not proven within its limit). Our goal sets are "
             "not the thesis's (uniform 17 goals; sensing locations at ρ = 2 m, 1 m give other n), so compare PDMs, "
             "not lengths. `T` is the mean SOM time per run without the one-off geodesic precomputation; "
-            "`T / T exact` is its ratio to the exact solve time of the same run. Runs: seeds 0..runs−1; a run "
+            "`T / T exact` is its ratio to the exact solve time of the same run; times are CPU seconds (one thread). Runs: seeds 0..runs−1; a run "
             f"stops at {limit:.0f} s with its best tour. Measured by `bench_som.py{' --quick' if quick else ''} "
             f"--part potholes` in {time.perf_counter() - t0:.0f} s on a shared 2-core machine.", ""] + t1 + [""]
     t0 = time.perf_counter()
