@@ -35,7 +35,7 @@ from formulations.windows import random_windows
 from solvers import FlowNetwork, LinearProgram, Status, backends_for, solve
 
 RESULTS = Path(__file__).resolve().parent / "results" / "landmark_selection.md"
-SLOW_AFTER = 10.0
+SLOW_AFTER = 5.0
 COMBINATION_MAX_VERTICES = 500_000
 
 
@@ -153,7 +153,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes only")
     ap.add_argument("--full", action="store_true", help="also m = 10^5 for sweep and ssp")
-    ap.add_argument("--time-limit", type=float, default=60.0)
+    ap.add_argument("--time-limit", type=float, default=20.0)
     args = ap.parse_args(argv)
     gen = generation_table(args.quick)
     meth = methods_table(args.quick, args.full, args.time_limit)

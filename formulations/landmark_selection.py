@@ -582,8 +582,9 @@ class LandmarkSelection(Model):
         return (FlowNetwork, LinearProgram)
 
     def compile(self, form):
-        """Compile to the §6 min-cost flow network (:meth:`flow_network`) or to its LP with integer
-        flows (every LP/MILP back-end)."""
+        """Compile to the §6 min-cost flow network (:meth:`flow_network`) or to its LP (every LP/MILP
+        back-end).  The LP has no integrality marks: its matrix is a node–arc incidence matrix,
+        totally unimodular, so the vertex solutions simplex codes return are integral."""
         if form is FlowNetwork:
             return self.flow_network()
         if form is LinearProgram:

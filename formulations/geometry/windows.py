@@ -181,44 +181,73 @@ def _cross(u, v):
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def _edge_shadows(Q, Ea, Eb, A, D, cum, seglen, on_boundary):
-    """Open shadow stretches ``(landmark, lo, hi)`` in path distance, for all landmarks.
+def _blocking_pairs(Q, polys, on_boundary):
+    """``(landmark, a, b)``: segments whose open shadows from the landmark make up its shadow.
 
-    Edges are oriented with the obstacle on their left, so a sight line entering an obstacle
-    crosses an edge that has the landmark strictly on its right ("front-facing"); only those
-    (landmark, edge) pairs are kept — except for a landmark on an obstacle boundary, whose sight
-    lines can enter an obstacle at the landmark itself: it keeps every edge.
+    * a convex obstacle seen from a landmark off its boundary: one *silhouette chord* between the
+      two vertices of extreme bearing (the chord lies inside the obstacle, so a sight line crosses it
+      exactly when it passes through the obstacle);
+    * any other obstacle: its boundary edges that face the landmark (a sight line entering an
+      obstacle crosses such an edge); a landmark on the boundary keeps every edge, since its sight
+      lines may enter at the landmark itself.
     """
-    out_l, out_lo, out_hi = [], [], []
-    E, S = len(Ea), len(A)
-    if E == 0:
-        return out_l, out_lo, out_hi
-    chunk = max(1, int(1_000_000 // max(E * S, 1)))
-    edge_dir = Eb - Ea
-    edge_len = np.linalg.norm(edge_dir, axis=1)
-    for c0 in range(0, len(Q), chunk):
-        q = Q[c0:c0 + chunk]
-        side = _cross(edge_dir[None], q[:, None, :] - Ea[None])          # (c, E): < 0 right of the edge
-        dist = np.linalg.norm(q[:, None, :] - Ea[None], axis=-1) * edge_len[None]
-        tiny = 1e-12 * np.maximum(dist, 1e-300)
-        ci, ei = np.nonzero((side < -tiny) | (on_boundary[c0:c0 + chunk, None] & (side > tiny)))
-        if ci.size == 0:
+    n = len(Q)
+    ls, as_, bs = [], [], []
+    for k, poly in enumerate(polys):
+        hull = poly.convex_hull
+        convex = not poly.interiors and abs(hull.area - poly.area) <= 1e-12 * hull.area
+        touch = on_boundary[:, k]
+        if convex:
+            V = np.asarray(poly.exterior.coords, dtype=float)[:-1, :2]
+            c = V.mean(axis=0)
+            free = np.flatnonzero(~touch)
+            if free.size:
+                q = Q[free]
+                u = c - q                                            # (f, 2) towards the obstacle
+                v = V[None] - q[:, None]                             # (f, V, 2)
+                ang = np.arctan2(_cross(u[:, None], v), np.einsum("fi,fvi->fv", u, v))
+                ls.append(free), as_.append(V[np.argmin(ang, 1)]), bs.append(V[np.argmax(ang, 1)])
+        Ea, Eb = _edges([poly])
+        d = Eb - Ea
+        rows = np.flatnonzero(touch) if convex else np.arange(n)
+        if rows.size == 0:
             continue
-        qq = q[ci]
-        a = Ea[ei] - qq                                    # (p, 2) relative to the landmark
-        b = Eb[ei] - qq
+        side = _cross(d[None], Q[rows, None] - Ea[None])             # < 0: landmark right of a -> b
+        tiny = 1e-12 * np.linalg.norm(Q[rows, None] - Ea[None], axis=-1) * np.linalg.norm(d, axis=1)[None]
+        keep = (side < -tiny) | (touch[rows, None] & (side > tiny))
+        ri, ei = np.nonzero(keep)
+        ls.append(rows[ri]), as_.append(Ea[ei]), bs.append(Eb[ei])
+    if not ls:
+        return np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 2))
+    return np.concatenate(ls), np.concatenate(as_), np.concatenate(bs)
+
+
+def _segment_shadows(Q, pl, pa, pb, A, D, cum, seglen):
+    """Open shadow stretches ``(landmark, lo, hi)`` in path distance of the blocking segments
+    ``pa[i] pb[i]`` seen from landmark ``pl[i]``: the path points strictly inside the wedge
+    ``pa q pb`` and strictly beyond the segment's line, clipped on every path segment."""
+    out_l, out_lo, out_hi = [], [], []
+    S = len(A)
+    chunk = max(1, int(1_000_000 // max(S, 1)))
+    for c0 in range(0, pl.size, chunk):
+        ci = pl[c0:c0 + chunk]
+        qq = Q[ci]
+        a = pa[c0:c0 + chunk] - qq                          # (p, 2) relative to the landmark
+        b = pb[c0:c0 + chunk] - qq
         ab = b - a
-        sg = np.sign(side[ci, ei])[:, None]                 # orientation of (q, a, b): cross(a, b)
-        n1 = sg * np.stack([-a[:, 1], a[:, 0]], -1)       # strictly inside the wedge, side a
-        n2 = sg * np.stack([b[:, 1], -b[:, 0]], -1)       # strictly inside the wedge, side b
-        n3 = -sg * np.stack([-ab[:, 1], ab[:, 0]], -1)    # strictly beyond the edge line
+        area = _cross(a, b)
+        scale = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+        sg = (np.sign(area) * (np.abs(area) > 1e-12 * scale))[:, None]   # 0: landmark on the line
+        n1 = sg * np.stack([-a[:, 1], a[:, 0]], -1)         # strictly inside the wedge, side a
+        n2 = sg * np.stack([b[:, 1], -b[:, 0]], -1)         # strictly inside the wedge, side b
+        n3 = -sg * np.stack([-ab[:, 1], ab[:, 0]], -1)      # strictly beyond the segment's line
         h3 = -sg[:, 0] * _cross(ab, a)
-        Ar = A[None, :, :] - qq[:, None, :]                # (p, S, 2)
+        Ar = A[None, :, :] - qq[:, None, :]                  # (p, S, 2)
         lo = np.zeros((ci.size, S))
-        hi = np.ones((ci.size, S))
+        hi = np.where(sg != 0, 1.0, -1.0) * np.ones((1, S))
         for n, h in ((n1, None), (n2, None), (n3, h3)):
             nA = n[:, None, 0] * Ar[..., 0] + n[:, None, 1] * Ar[..., 1]
-            nD = n @ D.T                                   # (p, S)
+            nD = n @ D.T                                     # (p, S)
             num = -nA if h is None else h[:, None] - nA
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = num / nD
@@ -227,7 +256,7 @@ def _edge_shadows(Q, Ea, Eb, A, D, cum, seglen, on_boundary):
             hi = np.where((nD == 0) & (num >= 0), -1.0, hi)
         keep = hi > lo
         pi, si = np.nonzero(keep)
-        out_l.append(ci[pi] + c0)
+        out_l.append(ci[pi])
         out_lo.append(cum[si] + lo[keep] * seglen[si])
         out_hi.append(cum[si] + hi[keep] * seglen[si])
     return out_l, out_lo, out_hi
@@ -305,15 +334,13 @@ def window_intervals(path: Any, landmarks: Any, obstacles: Any = (), sensor_rang
     seglen = np.linalg.norm(D, axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seglen)])
     L = float(cum[-1])
-    Ea, Eb = _edges(polys)
-    if len(Ea):
+    if polys:
         import shapely
 
         pts = shapely.points(Q)
-        on_boundary = np.zeros(n, dtype=bool)
-        for poly in polys:
-            on_boundary |= shapely.dwithin(poly.boundary, pts, 1e-9 * max(L, 1.0))
-        parts = _edge_shadows(Q, Ea, Eb, A, D, cum, seglen, on_boundary)
+        on_boundary = np.stack([shapely.dwithin(poly.boundary, pts, 1e-9 * max(L, 1.0)) for poly in polys], 1)
+        pl, pa, pb = _blocking_pairs(Q, polys, on_boundary)
+        parts = _segment_shadows(Q, pl, pa, pb, A, D, cum, seglen)
     else:
         parts = ([], [], [])
     if R is not None:

@@ -109,3 +109,24 @@ def test_three_dimensional_path_with_a_sensor_range():
 def test_bad_scenes_are_rejected_with_clear_errors(path, landmarks, obstacles, rng, match):
     with pytest.raises(ValueError, match=match):
         validate_scene(path, landmarks, obstacles, rng)
+
+
+def test_non_convex_obstacles_match_sampled_visibility():
+    # an L-shaped obstacle and a comb: the shadows come from the facing edges, not a chord
+    ell = Polygon([(20, 10), (60, 10), (60, 20), (30, 20), (30, 40), (20, 40)])
+    comb = Polygon([(70, -40), (90, -40), (90, -10), (85, -10), (85, -30), (80, -30), (80, -10), (75, -10),
+                    (75, -30), (70, -30)])
+    path = np.array([[0, 0], [50, 5], [100, 0]])
+    rng = np.random.default_rng(4)
+    landmarks = np.concatenate([rng.uniform([0, 25], [100, 60], (8, 2)), rng.uniform([0, -60], [100, -5], (8, 2)),
+                                [[30, 30], [82.5, -20]]])      # one in the L's notch, one between teeth
+    landmarks = np.array([q for q in landmarks if not ell.contains(shapely_point(q)) and
+                          not comb.contains(shapely_point(q))])
+    w = window_intervals(path, landmarks, [ell, comb])
+    assert disagreements(path, landmarks, [ell, comb], w) == 0
+
+
+def shapely_point(q):
+    from shapely.geometry import Point
+
+    return Point(q)
