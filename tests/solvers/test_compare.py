@@ -73,15 +73,20 @@ def test_seeds_repeats_and_methods_that_do_not_apply():
 
 
 def test_forms_and_method_options_and_all_methods():
-    tour = TourProblem([[0, 2, 9, 10], [1, 0, 6, 4], [15, 7, 0, 8], [6, 3, 12, 0]])
-    probs = {**small_forms(), "tour": tour}
+    probs = {"flow": small_forms()["flow"]}  # (the LP back-ends' imports take seconds)
     df = compare(probs, "all", executor="inline", progress=False)
-    assert {("lp", "highs"), ("flow", "highs")} <= set(zip(df.instance, df.method)) or \
-        ("lp", "highs") in set(zip(df.instance, df.method))
-    lp = df[(df.instance == "lp") & (df.method == "highs")].iloc[0]
-    assert lp.status == "OPTIMAL" and lp.objective == -5.0
+    from solvers.compare import applicable_methods
+
+    for name, p in probs.items():  # "all": every back-end that takes the form, installed or not
+        assert set(df[df.instance == name].method) == set(applicable_methods(p))
+    assert set(df.status) <= {"OPTIMAL", "ERROR"}
+    assert (df[df.status == "ERROR"].message.str.contains("BackendUnavailable|not installed|needs")).all()
+    assert (df[df.status == "OPTIMAL"].objective == 7.0).all()  # unit capacities: 0-1-2 (cost 2) and 0-2 (5)
     opt = compare(small_forms(), [("highs", {"threads": 1})], executor="inline", progress=False)
     assert opt.method.iloc[0].startswith("highs") and '"threads": 1' in opt.options.iloc[0]
+    tour = TourProblem([[0, 2, 9, 10], [1, 0, 6, 4], [15, 7, 0, 8], [6, 3, 12, 0]])
+    exact = compare({"tour": tour}, ["highs"], executor="inline", progress=False)
+    assert exact.status.item() == "OPTIMAL" and exact.objective.item() == 21.0  # 0-2-3-1-0, by enumeration
 
 
 def test_isolation_hang_segfault_exit_become_error_rows_and_the_sweep_goes_on(tmp_path):

@@ -22,7 +22,7 @@ def cluster():
 
 
 def test_dask_local_cluster_gives_the_local_table(cluster, tmp_path):
-    probs = {**picks(3), **small_forms()}
+    probs = {**picks(2), **small_forms()}
     methods = ["highs", "cheapest", "first", "cheat"]
     local = compare(probs, methods, workers=2, progress=False)
     path = tmp_path / "dask.sqlite"

@@ -77,7 +77,11 @@ def test_tsplib_small_carries_the_published_optima(shared_instances):
         pytest.skip("tsplib-small needs ../shared/instances/tsplib and instances.tsplib")
     suite = [i for i in load_suite("tsplib-small", quick=True) if i.name == "burma14"]
     assert suite and suite[0].known_optimum == 3323
-    df = compare(suite, ["highs", "2opt"], time_limit=60, executor="inline", progress=False)
+    from solvers.compare import applicable_methods
+
+    kinds = applicable_methods(suite[0].problem)
+    exact = next(m for m in ("highs-bc", "gtsp", "highs") if kinds.get(m) == "exact")
+    df = compare(suite, [exact, "2opt"], time_limit=60, executor="inline", progress=False)
     by = dict(zip(df.method, df.itertuples()))
-    assert by["highs"].status == "OPTIMAL" and by["highs"].objective == 3323 and by["highs"].gap_to_known == 0
+    assert by[exact].status == "OPTIMAL" and by[exact].objective == 3323 and by[exact].gap_to_known == 0
     assert by["2opt"].objective >= 3323
