@@ -63,7 +63,8 @@ STATUS_TABLE = {
 
 #: solvers whose "infeasible" may mean "infeasible or unbounded" (OR-Tools' linear-solver wrapper
 #: reports GLOP's/PDLP's presolve verdict "primal infeasible or unbounded" as MPSOLVER_INFEASIBLE;
-#: an unbounded LP came back "infeasible" in the battery)
+#: an unbounded LP came back "infeasible" in the battery).  Their verdict is checked by solving the
+#: same constraints with a zero objective.
 AMBIGUOUS_INFEASIBLE = {"GLOP", "PDLP"}
 
 #: inner solver → function ``(time_limit, seed, threads) -> solver keyword arguments``, in the
@@ -196,7 +197,19 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     values = None if x.value is None else np.asarray(x.value, dtype=float).ravel()
     status = resolve_limit(STATUS_TABLE.get(native, Status.ERROR), values is not None)
     if status is Status.INFEASIBLE and solver in AMBIGUOUS_INFEASIBLE:
-        status = Status.INFEASIBLE_OR_UNBOUNDED
+        # the same constraints with a zero objective cannot be unbounded: their verdict decides
+        # (x keeps its bounds; with no rows the bounds alone are feasible by construction)
+        check = cp.Problem(cp.Minimize(0), constraints)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            try:
+                check.solve(solver=solver, verbose=False, **kwargs)
+                verdict = check.status
+            except (cp.error.SolverError, ValueError) as exc:
+                verdict = f"failed ({exc})"
+        status = {"infeasible": Status.INFEASIBLE, "optimal": Status.UNBOUNDED}.get(
+            verdict, Status.INFEASIBLE_OR_UNBOUNDED)
+        native = f"{native}; zero-objective check: {verdict}"
     if not status.has_solution:
         return Result(status, message=f"cvxpy:{solver}: {native}", raw=problem)
     if lp.is_mip:
