@@ -280,7 +280,12 @@ class _Progress:
         self.counts: dict[str, Counter] = defaultdict(Counter)
         self.bar = None
         if enabled and total:
-            from tqdm.auto import tqdm
+            import importlib.util
+
+            if importlib.util.find_spec("ipywidgets") is not None:
+                from tqdm.auto import tqdm
+            else:  # tqdm.auto warns in notebooks without ipywidgets; the text bar works everywhere
+                from tqdm.std import tqdm
 
             self.bar = tqdm(total=total, initial=initial, desc="compare", unit="run", dynamic_ncols=True)
 
