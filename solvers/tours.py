@@ -10,6 +10,7 @@ and every tour-building model uses these pieces, so each is written once:
 * :func:`violated_subtours` separates subtour-elimination constraints: connected components of the
   support graph, and on a connected fractional point the phase cuts of Stoer–Wagner's minimum-cut
   algorithm (Padberg & Rinaldi's shrinking of ``x_e = 1`` edges first);
+* :func:`violated_blossoms` separates blossom inequalities (Padberg & Hong's odd-component heuristic);
 * :func:`nearest_neighbour_tour`, :func:`two_opt`, :func:`or_opt` and :func:`polish` are the local
   search (numpy-vectorised over the second move index, valid for asymmetric matrices);
 * :func:`tour_problem_to_mtz` is the Miller–Tucker–Zemlin MILP of a :class:`TourProblem`, for the
@@ -39,6 +40,7 @@ from .forms import LinearProgram
 from .tour import TourProblem
 
 __all__ = ["ClosedReduction", "reduce_to_closed", "tour_from_edges", "edge_components", "violated_subtours",
+           "violated_blossoms",
            "stoer_wagner_phase_cuts", "nearest_neighbour_tour", "two_opt", "or_opt", "polish",
            "tour_problem_to_mtz", "integer_matrix", "fixed_edge_penalty", "tour_edges"]
 
@@ -296,6 +298,58 @@ def violated_subtours(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: 
         out.append(node_mask)
         if len(out) >= max_cuts:
             break
+    return out
+
+
+def violated_blossoms(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: float = 1e-6):
+    r"""Violated blossom (2-matching comb) inequalities at ``x``, by Padberg & Hong's heuristic.
+
+    Handles are the connected components ``H`` of the fractional edges (:math:`0 < x_e < 1`); teeth
+    are the edges with :math:`x_e = 1` leaving ``H``.  With an odd number :math:`t \ge 3` of teeth
+    (disjoint), the blossom :math:`x(E(H)) + \sum_i x(T_i) \le |H| + (t - 1)/2` holds for every tour;
+    it is returned when ``x`` violates it.
+
+    Returns
+    -------
+    list of (ndarray of bool, ndarray of int, int)
+        ``(handle mask over nodes, teeth edge indices, right-hand side)`` per violated inequality.
+
+    Examples
+    --------
+    >>> # two triangles {0,1,2}, {3,4,5} at x = 1/2 joined by three edges at x = 1 (Petersen-like point)
+    >>> u = np.array([0, 1, 0, 3, 4, 3, 0, 1, 2])
+    >>> v = np.array([1, 2, 2, 4, 5, 5, 3, 4, 5])
+    >>> x = np.array([.5, .5, .5, .5, .5, .5, 1, 1, 1])
+    >>> [(np.flatnonzero(h).tolist(), t.tolist(), r) for h, t, r in violated_blossoms(6, u, v, x)]
+    [([0, 1, 2], [6, 7, 8], 4), ([3, 4, 5], [6, 7, 8], 4)]
+    """
+    x = np.asarray(x, dtype=float)
+    frac = (x > tol) & (x < 1 - tol)
+    if not frac.any():
+        return []
+    count, labels = edge_components(n, u[frac], v[frac])
+    size = np.bincount(labels, minlength=count)
+    touched = np.zeros(n, dtype=bool)
+    touched[u[frac]] = True
+    touched[v[frac]] = True
+    one = np.flatnonzero(x >= 1 - tol)
+    out = []
+    for c in np.unique(labels[touched]):
+        if size[c] < 2:
+            continue
+        H = labels == c
+        teeth = one[H[u[one]] != H[v[one]]]
+        t = teeth.size
+        if t < 3 or t % 2 == 0:
+            continue
+        outside = np.where(H[u[teeth]], v[teeth], u[teeth])
+        if np.unique(outside).size != t:
+            continue
+        inside = np.flatnonzero(H[u] & H[v])
+        lhs = x[inside].sum() + x[teeth].sum()
+        rhs = int(H.sum()) + (t - 1) // 2
+        if lhs > rhs + tol:
+            out.append((H, teeth, rhs))
     return out
 
 

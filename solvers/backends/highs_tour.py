@@ -11,14 +11,21 @@ symmetric transformation of Jonker & Volgenant, with each node's in/out edge fix
 
 1. *Cutting-plane phase*: the LP with the degree rows is solved and subtour constraints are
    separated (:func:`solvers.tours.violated_subtours`: components, then Stoer–Wagner phase cuts on the
-   shrunk support graph) and added in rounds until none is violated: the subtour bound.
+   shrunk support graph), then blossoms (:func:`solvers.tours.violated_blossoms`), in rounds until
+   none is found: the root bound.
 2. *Pruning*: an upper bound comes from a heuristic tour (LKH through elkai when installed, else
-   nearest neighbour + 2-opt + Or-opt); edges whose LP reduced cost exceeds ``UB - LB`` cannot be
-   in a better tour and are fixed to 0.  When ``LB`` (rounded up for integral data) reaches ``UB``
-   the heuristic tour is optimal.
-3. *Branch-and-cut on the rest*: HiGHS's MIP solves the remaining model with the heuristic tour as
-   incumbent; an integer answer with subtours gets their constraints and the MIP is solved again,
-   until the answer is one tour or the MIP bound proves the incumbent optimal.
+   nearest neighbour + 2-opt + Or-opt); edges whose LP reduced cost exceeds ``UB - LB`` (``UB - 1 -
+   LB`` for integral data, where only strictly better tours matter) cannot be in a better tour and
+   are fixed to 0.  When ``LB`` (rounded up for integral data) reaches ``UB`` the tour is optimal.
+3. *Search* (``search=``):
+
+   * ``"branch"``: the project's own best-first branch-and-cut on the same HiGHS LP
+     (warm-started dual simplex): subtour and blossom separation at every node, cuts kept as global
+     rows, branching on the edge closest to 1/2, pruning by the incumbent;
+   * ``"mip"`` (default; faster on the hard cases here, pr76 and kroB150, thanks to HiGHS's own
+     cuts and branching): HiGHS's MIP solver on the remaining model with the heuristic tour as incumbent
+     (``mip_rel_gap = 0``); an integer point with subtours (seen by HiGHS's improving-solution
+     callback, which interrupts the search) gets its subtour constraints and the MIP is solved again.
 
 The result carries the proven bound (``OPTIMAL`` with gap 0, or ``FEASIBLE`` with the bound so far
 when ``time_limit`` is hit).
@@ -44,7 +51,7 @@ from ..registry import Backend
 from ..result import Result, Status
 from ..tour import TourProblem
 from ..tours import (fixed_edge_penalty, integer_matrix, nearest_neighbour_tour, reduce_to_closed, tour_from_edges,
-                     tour_problem_to_mtz, violated_subtours, edge_components, _local_search)
+                     tour_problem_to_mtz, violated_blossoms, violated_subtours, edge_components, _local_search)
 
 BACKENDS = [
     Backend("highs-bc", TourProblem, "solvers.backends.highs_tour:solve_branch_and_cut", ("highspy",), "highs",
@@ -175,6 +182,19 @@ def _sec_rows(masks, u, v, m_cols):
     return A, np.array(rhs)
 
 
+def _blossom_rows(combs, u, v, m_cols):
+    """Rows ``x(E(H)) + x(teeth) <= rhs`` for the blossoms of :func:`solvers.tours.violated_blossoms`."""
+    rows, cols, rhs = [], [], []
+    for r, (H, teeth, b) in enumerate(combs):
+        idx = np.concatenate([np.flatnonzero(H[u] & H[v]), teeth])
+        rows.append(np.full(idx.size, r))
+        cols.append(idx)
+        rhs.append(float(b))
+    A = sp.csr_matrix((np.ones(sum(c.size for c in cols)), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(len(combs), m_cols))
+    return A, np.array(rhs)
+
+
 def _add_rows(h, A, rhs):
     import highspy
 
@@ -184,7 +204,8 @@ def _add_rows(h, A, rhs):
 
 
 def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
-                         upper_bound: str = "auto", max_lp_rounds: int = 1000, **options) -> Result:
+                         upper_bound: str = "auto", max_lp_rounds: int = 1000, blossoms: bool = True,
+                         interrupt_on_subtour: bool = True, search: str = "mip", **options) -> Result:
     """Exact branch-and-cut for a single-salesman :class:`TourProblem` on HiGHS (see the module doc).
 
     Parameters
@@ -196,6 +217,12 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         bound so far.
     upper_bound : {"auto", "lkh", "local", "none"}
         Heuristic for the initial tour (``"auto"``: LKH when installed).
+    search : {"mip", "branch"}
+        The search after the root (see the module doc).
+    blossoms : bool
+        Separate blossom inequalities as well as subtour constraints.
+    interrupt_on_subtour : bool
+        With ``search="mip"``: stop HiGHS at the first improving integer point with subtours.
     **options
         HiGHS options passed verbatim to the LP/MIP solves.
 
@@ -231,6 +258,11 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         return Result(Status.OPTIMAL, solution=order, objective=tp.length(order), bound=tp.length(order),
                       message="enumerated")
     integral = bool(np.array_equal(D, np.round(D)))
+    off = D + np.diag(np.full(red.n, np.inf))
+    if red.symmetric:  # every tour uses two edges at each node: half the two cheapest per node
+        trivial_lb = 0.5 * float(np.sort(off, axis=1)[:, :2].sum())
+    else:
+        trivial_lb = max(float(off.min(axis=1).sum()), float(off.min(axis=0).sum()))
     N, u, v, cost, fixed, to_order, from_order = _edge_set(red)
     E = u.size
 
@@ -313,7 +345,8 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         return True
 
     n_cuts = 0
-    lb = None
+    n_blossoms = 0
+    lb = trivial_lb
     rounds = 0
     M = h.getModelStatus
     MS = highspy.HighsModelStatus
@@ -329,11 +362,17 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         x = np.asarray(h.getSolution().col_value)
         lb = float(h.getInfo().objective_function_value)
         cuts = violated_subtours(N, u, v, x)
-        if not cuts:
+        if cuts:
+            A, rhs = _sec_rows(cuts, u, v, E)
+            _add_rows(h, A, rhs)
+            n_cuts += len(cuts)
+            continue
+        combs = violated_blossoms(N, u, v, x) if blossoms else []
+        if not combs:
             break
-        A, rhs = _sec_rows(cuts, u, v, E)
+        A, rhs = _blossom_rows(combs, u, v, E)
         _add_rows(h, A, rhs)
-        n_cuts += len(cuts)
+        n_blossoms += len(combs)
     lb_r = np.ceil(lb - 1e-6) if integral else lb
     sel = x > 0.5
     if np.all((x < 1e-9) | (x > 1 - 1e-9)):
@@ -354,19 +393,54 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
             idx = np.flatnonzero(drop).astype(np.int32)
             h.changeColsBounds(idx.size, idx, np.zeros(idx.size), np.zeros(idx.size))
             n_fixed = int(idx.size)
+    if search == "branch":
+        return _branch_and_bound(h, run, remaining, N, u, v, cost, integral, fixed, ub_x, lb, blossoms, result,
+                                 n_cuts + n_blossoms, n_fixed)
     # -- MIP rounds
     h.changeColsIntegrality(E, np.arange(E, dtype=np.int32), np.full(E, highspy.HighsVarType.kInteger))
+    h.setOptionValue("mip_rel_gap", 0.0)  # HiGHS's default 1e-4 would stop short of a proof
+    h.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if integral else 1e-9 * max(1.0, abs(lb)))
     best_x = ub_x
     mip_rounds = 0
     bound = lb
+    found: list[np.ndarray] = []  # integer points with subtours seen by the callback this round
+    tours_found: list[np.ndarray] = []
+    interrupted = [False]
+
+    def on_improving(e):
+        xs = np.round(np.asarray(e.data_out.mip_solution)[:E])
+        sel_ = xs > 0.5
+        if tour_from_edges(N, u[sel_], v[sel_]) is None:
+            found.append(xs)
+            if interrupt_on_subtour:
+                interrupted[0] = True
+        else:
+            tours_found.append(xs)
+
+    def on_interrupt(e):
+        e.data_in.user_interrupt = bool(interrupted[0])
+
+    h.cbMipImprovingSolution.subscribe(on_improving)
+    h.cbMipInterrupt.subscribe(on_interrupt)
+
+    def incumbent_value():
+        return np.inf if best_x is None else float(cost @ best_x)
+
     while True:
         mip_rounds += 1
+        found.clear()
+        interrupted[0] = False
         if best_x is not None:
             sol = highspy.HighsSolution()
             sol.col_value = list(best_x)
             sol.value_valid = True
             h.setSolution(sol)
-        if not run():
+        ran = run()
+        for xs in tours_found:
+            if float(cost @ xs) < incumbent_value() - 1e-9:
+                best_x = xs
+        tours_found.clear()
+        if not ran:
             return result(Status.FEASIBLE, best_x, bound, f"time limit in MIP round {mip_rounds}")
         st = M()
         info = h.getInfo()
@@ -374,34 +448,155 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         mb = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
         if mb is not None:
             bound = max(bound, mb)
+        done = (f"{n_cuts} subtour cuts, {n_blossoms} blossoms, {n_fixed} edges fixed by reduced cost, "
+                f"{mip_rounds} MIP rounds")
         if st == MS.kInfeasible:
             if best_x is not None:  # everything better than the incumbent was pruned
-                return result(Status.OPTIMAL, best_x, ub, f"MIP proves the incumbent; {n_cuts} cuts")
+                return result(Status.OPTIMAL, best_x, ub, done)
             return Result(Status.INFEASIBLE, message="no tour satisfies the fixed edges")
-        if not has:
+        if interrupted[0] and found:
+            pass  # a subtour point: cut it off and solve again
+        elif not has:
             return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
                           f"MIP stopped: {h.modelStatusToString(st)}")
-        x = np.round(np.asarray(h.getSolution().col_value))
-        sel = x > 0.5
-        closed = tour_from_edges(N, u[sel], v[sel])
-        if closed is not None:
-            val = float(cost @ x)
-            if best_x is None or val < float(cost @ best_x) - 1e-9:
-                best_x = x
-            if st == MS.kOptimal:
-                return result(Status.OPTIMAL, best_x, bound,
-                              f"{n_cuts} subtour cuts, {n_fixed} edges fixed by reduced cost, {mip_rounds} MIP rounds")
-            return result(Status.FEASIBLE, best_x, bound, f"MIP stopped: {h.modelStatusToString(st)}")
-        if st == MS.kOptimal and best_x is not None:
-            bnd = float(cost @ x)
-            bnd = np.ceil(bnd - 1e-6) if integral else bnd
-            if bnd >= float(cost @ best_x) - 1e-6 * max(1.0, abs(ub)):
-                return result(Status.OPTIMAL, best_x, bnd, f"MIP relaxation meets the incumbent; {n_cuts} cuts")
-        count, labels = edge_components(N, u[sel], v[sel])
-        masks = [labels == c for c in range(count)]
+        else:
+            x = np.round(np.asarray(h.getSolution().col_value))
+            sel = x > 0.5
+            if tour_from_edges(N, u[sel], v[sel]) is not None:
+                if float(cost @ x) < incumbent_value() - 1e-9:
+                    best_x = x
+                if st == MS.kOptimal:
+                    return result(Status.OPTIMAL, best_x, bound, done)
+                return result(Status.FEASIBLE, best_x, bound, f"MIP stopped: {h.modelStatusToString(st)}")
+            if st == MS.kOptimal and best_x is not None:
+                bnd = float(cost @ x)
+                bnd = np.ceil(bnd - 1e-6) if integral else bnd
+                if bnd >= incumbent_value() - 1e-6 * max(1.0, abs(ub)):
+                    return result(Status.OPTIMAL, best_x, bnd, done)
+            if st != MS.kOptimal:
+                return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
+                              f"MIP stopped: {h.modelStatusToString(st)}")
+            found.append(x)
+        masks = []
+        for xs in found:
+            sel_ = xs > 0.5
+            count, labels = edge_components(N, u[sel_], v[sel_])
+            masks += [labels == c for c in range(count)]
         A, rhs = _sec_rows(masks, u, v, E)
         _add_rows(h, A, rhs)
         n_cuts += len(masks)
+
+
+def _separate_and_resolve(h, run, N, u, v, E, blossoms, max_rounds, ub_cut):
+    """Cutting-plane loop at a node: ``(state, x, lb, cuts added)``, state ``"ok"``, ``"infeasible"``,
+    ``"pruned"`` (bound reaches ``ub_cut``), ``"time"`` or ``"error"``."""
+    import highspy
+
+    MS = highspy.HighsModelStatus
+    added = 0
+    x = lb = None
+    last = -np.inf
+    for _ in range(max_rounds):
+        if not run():
+            return "time", x, lb, added
+        st = h.getModelStatus()
+        if st == MS.kInfeasible:
+            return "infeasible", None, None, added
+        if st == MS.kTimeLimit:
+            return "time", x, lb, added
         if st != MS.kOptimal:
-            return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
-                          f"MIP stopped: {h.modelStatusToString(st)}")
+            return "error", None, None, added
+        x = np.asarray(h.getSolution().col_value)
+        lb = float(h.getInfo().objective_function_value)
+        if lb >= ub_cut:
+            return "pruned", x, lb, added
+        cuts = violated_subtours(N, u, v, x)
+        if cuts:
+            A, rhs = _sec_rows(cuts, u, v, E)
+        else:
+            combs = violated_blossoms(N, u, v, x) if blossoms else []
+            if not combs:
+                return "ok", x, lb, added
+            A, rhs = _blossom_rows(combs, u, v, E)
+        _add_rows(h, A, rhs)
+        added += A.shape[0]
+        if lb - last < 1e-9 * max(1.0, abs(lb)) and not cuts:
+            return "ok", x, lb, added  # tailing off on blossoms: branch instead
+        last = lb
+    return "ok", x, lb, added
+
+
+def _branch_and_bound(h, run, remaining, N, u, v, cost, integral, fixed, ub_x, root_lb, blossoms, result,
+                      n_cuts, n_fixed):
+    """Best-first branch-and-cut over the LP kept in ``h`` (cuts are global rows; branching changes
+    column bounds): subtour and blossom separation at every node, pruning by the incumbent."""
+    import heapq
+
+    E = u.size
+    lp = h.getLp()
+    base_lo = np.asarray(lp.col_lower_, dtype=float).copy()
+    base_hi = np.asarray(lp.col_upper_, dtype=float).copy()
+    best_x = ub_x
+    best = np.inf if ub_x is None else float(cost @ ub_x)
+
+    def cutoff():
+        if not np.isfinite(best):
+            return np.inf
+        return best - 1 + 1e-6 if integral else best - 1e-9 * max(1.0, abs(best))
+
+    heap = [(root_lb, 0, ())]
+    counter = 1
+    nodes = 0
+    current: dict[int, float] = {}
+    global_lb = root_lb
+    while heap:
+        node_lb, _, fixes = heapq.heappop(heap)
+        global_lb = node_lb
+        if node_lb >= cutoff():
+            continue
+        rem = remaining()
+        if rem is not None and rem <= 0:
+            heap.append((node_lb, 0, fixes))
+            break
+        nodes += 1
+        # move the bounds from the current node's fixings to this node's
+        want = dict(fixes)
+        changed = set(current) | set(want)
+        if changed:
+            idx = np.array(sorted(changed), dtype=np.int32)
+            lo = np.array([want.get(int(k), base_lo[k]) for k in idx], dtype=float)
+            hi = np.array([want.get(int(k), base_hi[k]) for k in idx], dtype=float)
+            h.changeColsBounds(idx.size, idx, lo, hi)
+        current = want
+        state, x, lb, added = _separate_and_resolve(h, run, N, u, v, E, blossoms, 50, cutoff())
+        n_cuts += added
+        if state == "time":
+            heap.append((node_lb, 0, fixes))
+            break
+        if state in ("infeasible", "pruned"):
+            continue
+        if state == "error":
+            return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x,
+                          min(n[0] for n in heap + [(node_lb,)]), "LP error inside branch-and-cut")
+        frac = np.abs(x - np.round(x))
+        if frac.max() < 1e-6:
+            xi = np.round(x)
+            sel = xi > 0.5
+            if tour_from_edges(N, u[sel], v[sel]) is not None and float(cost @ xi) < best - 1e-9:
+                best, best_x = float(cost @ xi), xi
+            continue
+        score = np.where(frac > 1e-6, -np.abs(x - 0.5), -np.inf)
+        j = int(np.argmax(score))
+        for val in (1.0, 0.0):
+            heapq.heappush(heap, (lb, counter, fixes + ((j, val),)))
+            counter += 1
+    if heap:
+        bound = min(n[0] for n in heap)
+        if integral:
+            bound = float(np.ceil(bound - 1e-6))
+        return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
+                      f"time limit in branch-and-cut after {nodes} nodes")
+    if best_x is None:
+        return Result(Status.INFEASIBLE, message="no tour satisfies the fixed edges")
+    return result(Status.OPTIMAL, best_x, best,
+                  f"{n_cuts} cuts, {n_fixed} edges fixed by reduced cost, {nodes} branch-and-cut nodes")

@@ -58,7 +58,7 @@ def test_exact_backends_equal_brute_force(kw, asym):
     for method in HEURISTICS:
         if method == "ortools" and kw.get("fixed_edges"):
             continue
-        r = solve(tp, method, seed=1, time_limit=1)
+        r = solve(tp, method, seed=1, time_limit=0.2)
         assert r.status is Status.FEASIBLE
         assert not tp.violations(r.solution)
         assert r.objective >= opt - 1e-9
@@ -72,9 +72,11 @@ def test_branch_and_cut_equals_mtz_on_random_instances(n, seed, asym, integral):
         d = d + np.random.default_rng(seed + 1).random(d.shape) * 300
     tp = TourProblem(d)
     bc = solve(tp, "highs-bc")
+    mip = solve(tp, "highs-bc", search="branch", upper_bound="local")
     mtz = solve(tp, "mtz")
-    assert bc.status is Status.OPTIMAL and mtz.status is Status.OPTIMAL
+    assert bc.status is Status.OPTIMAL and mtz.status is Status.OPTIMAL and mip.status is Status.OPTIMAL
     assert bc.objective == pytest.approx(mtz.objective, rel=1e-7)
+    assert mip.objective == pytest.approx(mtz.objective, rel=1e-7)
     for method in ("2opt", "oropt"):
         assert solve(tp, method, seed=seed).objective >= bc.objective - 1e-7
 
@@ -84,8 +86,11 @@ def test_branch_and_cut_mid_size_and_heuristics_never_below(n):
     tp = TourProblem(euclid(n, n))
     r = solve(tp, "highs-bc", seed=0)
     assert r.status is Status.OPTIMAL and r.bound == pytest.approx(r.objective)
+    # without the heuristic upper bound, and with HiGHS's MIP as the search, the same optimum
+    for kw in (dict(upper_bound="none"), dict(search="branch", upper_bound="local")):
+        assert solve(tp, "highs-bc", **kw).objective == pytest.approx(r.objective), kw
     for method in HEURISTICS:
-        h = solve(tp, method, seed=2, time_limit=1)
+        h = solve(tp, method, seed=2, time_limit=0.3)
         assert not tp.violations(h.solution)
         assert h.objective >= r.objective - 1e-9
 
@@ -113,10 +118,11 @@ def test_time_limit_gives_feasible_with_bound_or_no_solution():
 def test_seeded_heuristics_are_deterministic():
     tp = TourProblem(euclid(60, 5, integral=False))
     for method in HEURISTICS:
-        a = solve(tp, method, seed=3, time_limit=0.5)
-        b = solve(tp, method, seed=3, time_limit=0.5)
-        if method != "ortools":  # OR-Tools' time-limited search may stop at different points
-            assert a.solution == b.solution, method
+        if method == "ortools":  # deterministic search, but a time-limited one may stop at different points
+            continue
+        a = solve(tp, method, seed=3)
+        b = solve(tp, method, seed=3)
+        assert a.solution == b.solution, method
 
 
 @pytest.mark.skipif(not installed("ortools"), reason="ortools not installed")
@@ -173,6 +179,24 @@ def test_violated_subtours_on_a_fractional_point():
     x = np.array([1, 1, 0.5, 1, 1, 0.5, 0.5, 0.5])
     cuts = violated_subtours(6, u, v, x)
     assert any(set(np.flatnonzero(c)) in ({0, 1, 2}, {3, 4, 5}) for c in cuts)
+
+
+def test_blossom_cuts_off_the_two_triangle_point_and_holds_for_tours():
+    from solvers.tours import violated_blossoms
+
+    u = np.array([0, 1, 0, 3, 4, 3, 0, 1, 2])
+    v = np.array([1, 2, 2, 4, 5, 5, 3, 4, 5])
+    x = np.array([.5, .5, .5, .5, .5, .5, 1, 1, 1])
+    (H, teeth, rhs), _ = violated_blossoms(6, u, v, x)
+    inside = H[u] & H[v]
+    assert x[inside].sum() + x[teeth].sum() > rhs
+    # every Hamiltonian cycle on these 9 edges satisfies it
+    for k in itertools.combinations(range(9), 6):
+        k = np.array(k)
+        if tour_from_edges(6, u[k], v[k]) is not None:
+            xt = np.zeros(9)
+            xt[k] = 1
+            assert xt[inside].sum() + xt[teeth].sum() <= rhs
 
 
 def test_tour_from_edges_and_nearest_neighbour():
@@ -241,5 +265,5 @@ def test_exact_backends_reject_several_salesmen():
 def test_two_nodes():
     tp = TourProblem([[0, 3], [4, 0]])
     for method in ["highs-bc", "mtz"] + HEURISTICS:
-        r = solve(tp, method, time_limit=1)
+        r = solve(tp, method, time_limit=0.2)
         assert r.objective == pytest.approx(7.0), method
