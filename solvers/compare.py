@@ -180,6 +180,14 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     ------
     ValueError
         Bad ``repeats``/``seeds``/``time_limit``, or a method that applies to no instance.
+
+    Examples
+    --------
+    >>> from solvers import LinearProgram
+    >>> lp = LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0])
+    >>> tasks, notes = plan_runs({"tiny": lp}, ["highs"], repeats=2)
+    >>> [(t["instance"], t["method"], t["seed"]) for t in tasks], notes
+    ([('tiny', 'highs', 0), ('tiny', 'highs', 1)], [])
     """
     from .forms import Form
     from .model import Model
@@ -250,6 +258,14 @@ def add_gaps(df):
     ``gap_to_best`` is the relative gap (:func:`solvers.relative_gap`) of each objective to the
     instance's best proven optimum: the best objective of an ``OPTIMAL`` row on that instance
     (smallest, or largest for ``sense = max``).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"instance": ["a", "a"], "status": ["OPTIMAL", "FEASIBLE"], "objective": [8.0, 10.0],
+    ...                    "known_optimum": [8.0, 8.0], "sense": ["min", "min"]})
+    >>> add_gaps(df)[["gap_to_best", "gap_to_known"]].values.tolist()
+    [[0.0, 0.0], [0.2, 0.2]]
     """
     import numpy as np
 

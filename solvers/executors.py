@@ -734,6 +734,11 @@ def make_executor(executor: Any = None, workers: int | None = None):
     ``"inline"`` → :class:`InlineExecutor`; a ``"tcp://..."`` / ``"tls://..."`` address, a
     ``distributed.Client`` or a cluster object → :class:`DaskExecutor`; an object with a ``map``
     method is used as it is.
+
+    Examples
+    --------
+    >>> make_executor("inline"), make_executor(None, workers=2), make_executor("tcp://scheduler:8786")
+    (InlineExecutor(), LocalExecutor(workers=2), DaskExecutor('tcp://scheduler:8786'))
     """
     if executor is None or executor == "local":
         return LocalExecutor(workers)

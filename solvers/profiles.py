@@ -115,7 +115,17 @@ def performance_profile(df, measure: str = "seconds", taus=None):
 
 
 def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str | None = None):
-    """Draw the performance profile (step curves on a log₂ τ axis); returns the axes."""
+    """Draw the performance profile (step curves on a log₂ τ axis); returns the axes.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"instance": ["a", "a"], "method": ["x", "y"], "status": ["OPTIMAL"] * 2,
+    ...                    "seconds": [1.0, 3.0], "objective": [5.0, 5.0]})
+    >>> ax = plot_performance_profile(df, "seconds")
+    >>> [line.get_label() for line in ax.get_lines()]
+    ['x', 'y']
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -157,6 +167,14 @@ def plot_gap_bars(df, ax=None, kinds=("heuristic",), title: str | None = None):
     The gap is ``gap_to_known`` where the instance has a published optimum, else ``gap_to_best`` (to
     the best proven optimum of the comparison); the median over seeds is drawn.  Instances without any
     proven optimum are left out.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"instance": ["a", "a"], "method": ["exact", "greedy"], "status": ["OPTIMAL", "FEASIBLE"],
+    ...                    "objective": [8.0, 10.0], "method_kind": ["exact", "heuristic"]})
+    >>> [round(float(p.get_height()), 1) for p in plot_gap_bars(df).patches]
+    [20.0]
     """
     import matplotlib.pyplot as plt
 
