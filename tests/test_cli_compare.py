@@ -64,6 +64,7 @@ def test_cli_errors_are_reported_not_raised(tmp_path, capsys):
 
 @pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (Debian: apt-get install chromium)")
 def test_report_opens_in_headless_chromium_without_console_errors(compared):
+    pytest.importorskip("tornado", reason="the DevTools client uses tornado's websocket")
     d, _, _ = compared
     console, images = open_in_chromium(d / "report.html")
     assert console == []
