@@ -46,7 +46,7 @@ from ..registry import Backend
 from ..result import Result, Status
 from .networkx_flow import IntegerFlowData, integer_flow_data, scaled_input
 
-__all__ = ["solve_flow", "solve_lp", "has_negative_infinite_cycle", "STATUS_TABLE", "LP_STATUS_TABLE"]
+__all__ = ["solve_flow", "solve_lp", "model_builder_of", "write_model", "has_negative_infinite_cycle", "STATUS_TABLE", "LP_STATUS_TABLE"]
 
 BACKENDS = [
     Backend("ortools", FlowNetwork, "solvers.backends.ortools_flow:solve_flow", ("ortools",), "ortools", "exact",
@@ -217,6 +217,38 @@ _PARAMETERS = {
 }
 
 
+def model_builder_of(lp: LinearProgram, cost=None):
+    """The OR-Tools ``model_builder.Model`` of ``lp`` (objective ``cost`` instead of ``lp.c`` if given),
+    filled in one vectorised call."""
+    from ortools.linear_solver.python import model_builder as mb
+
+    model = mb.Model()
+    model.helper.fill_model_from_sparse_data(lp.col_lower, lp.col_upper, lp.c if cost is None else cost,
+                                             lp.row_lower, lp.row_upper, lp.A)
+    for j in np.flatnonzero(lp.integrality).tolist():
+        model.helper.set_var_integrality(j, True)
+    model.helper.set_objective_offset(lp.c0)
+    return model
+
+
+def write_model(lp: LinearProgram, path: str) -> None:
+    """Write ``lp`` with OR-Tools' exporter (``.lp`` or ``.mps``, by extension): a writer independent of
+    HiGHS's :meth:`LinearProgram.write`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "tiny.mps")
+    >>> write_model(LinearProgram(c=[1, 2], A=[[1, 1]], row_lower=[1], row_upper=[1]), path)
+    >>> "ROWS" in open(path).read()
+    True
+    """
+    model = model_builder_of(lp)
+    text = model.export_to_mps_string() if str(path).endswith(".mps") else model.export_to_lp_string()
+    with open(path, "w") as f:
+        f.write(text)
+
+
 def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
     """Solve an LP/MILP with OR-Tools' ``model_builder``.
 
@@ -261,12 +293,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
                                 options.get("parameters", "")) if t)
 
     def run(cost):
-        model = mb.Model()
-        model.helper.fill_model_from_sparse_data(lp.col_lower, lp.col_upper, cost, lp.row_lower, lp.row_upper,
-                                                 lp.A)
-        for j in np.flatnonzero(lp.integrality).tolist():
-            model.helper.set_var_integrality(j, True)
-        model.helper.set_objective_offset(lp.c0)
+        model = model_builder_of(lp, cost)
         run_solver = mb.Solver(solver_name)
         if time_limit is not None:
             run_solver.set_time_limit_in_seconds(float(time_limit))

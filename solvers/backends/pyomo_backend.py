@@ -34,7 +34,7 @@ from ..registry import Backend
 from ..result import Result, Status
 from .scipy_backend import nonempty_rows, resolve_limit
 
-__all__ = ["solve_lp", "build_model", "inner_solvers", "STATUS_TABLE", "SOLVER_NAMES"]
+__all__ = ["solve_lp", "build_model", "write_model", "inner_solvers", "STATUS_TABLE", "SOLVER_NAMES"]
 
 BACKENDS = [
     Backend("pyomo", LinearProgram, "solvers.backends.pyomo_backend:solve_lp", ("pyomo", "highspy"), "pyomo",
@@ -142,9 +142,25 @@ def build_model(lp: LinearProgram):
 
     m.rows = pyo.Constraint(range(lp.num_rows), rule=row_rule)
     nz = np.flatnonzero(lp.c)
-    m.cost = pyo.Objective(expr=LinearExpression(constant=0.0, linear_coefs=lp.c[nz].tolist(),
+    m.cost = pyo.Objective(expr=LinearExpression(constant=lp.c0, linear_coefs=lp.c[nz].tolist(),
                                                  linear_vars=[x[j] for j in nz]), sense=pyo.minimize)
     return m
+
+
+def write_model(lp: LinearProgram, path: str) -> None:
+    """Write ``lp`` with Pyomo's own writers (``.lp`` CPLEX LP, ``.mps`` free MPS, by extension): a
+    second writer, independent of HiGHS's :meth:`LinearProgram.write`, to hand a model to any solver.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "tiny.lp")
+    >>> write_model(LinearProgram(c=[1, 2], A=[[1, 1]], row_lower=[1], row_upper=[1]), path)
+    >>> "x(0)" in open(path).read()
+    True
+    """
+    options = {"symbolic_solver_labels": True} if str(path).endswith(".lp") else {}
+    build_model(lp).write(str(path), io_options=options)
 
 
 def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
@@ -232,7 +248,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     if lp.is_mip:
         native_bound = results.problem.lower_bound
         if native_bound is not None and np.isfinite(float(native_bound)):
-            bound = float(native_bound) + lp.c0
+            bound = float(native_bound)  # the objective carries c0
     elif status is Status.OPTIMAL:
         bound = objective
     return Result(status, objective=objective, bound=bound, solution=x, message=message, raw=results)

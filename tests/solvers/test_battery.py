@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from solvers import FlowNetwork, LinearProgram, Status, UnsupportedForm, flow_to_lp, solve
 from solvers.registry import backends_for
-from tests.conftest import QUICK
+from tests.conftest import QUICK, installed
 
 from .reference_problems import FLOW_CASES, LP_CASES, NETGEN_OPTIMUM, market_split, netgen_network
 
@@ -242,19 +242,35 @@ def test_ortools_time_limit_kills_the_child():
 
 # --- files, refusals, NETGEN -------------------------------------------------------------------------
 
+def _writers():
+    out = [("highs", lambda lp, path: lp.write(path))]
+    if installed("pyomo"):
+        from solvers.backends.pyomo_backend import write_model as pyomo_write
+
+        out.append(("pyomo", pyomo_write))
+    if installed("ortools"):
+        from solvers.backends.ortools_flow import write_model as ortools_write
+
+        out.append(("ortools", ortools_write))
+    return out
+
+
+@pytest.mark.parametrize("writer", _writers(), ids=lambda w: w[0])
 @pytest.mark.parametrize("suffix", [".mps", ".lp"])
 @pytest.mark.parametrize("case", [c for c in LP_CASES if c.status is Status.OPTIMAL and c.form.num_cols],
                          ids=lambda c: c.name)
-def test_written_file_read_back_by_highs(case, suffix, tmp_path):
+def test_written_file_read_back_by_highs(case, suffix, writer, tmp_path):
     path = tmp_path / f"{case.name}{suffix}"
-    case.form.write(str(path))
+    writer[1](case.form, str(path))
     text = path.read_text()
     assert text.strip()
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
-    assert h.readModel(str(path)) == highspy.HighsStatus.kOk
+    # Pyomo's MPS writes an integer column's infinite upper bound as 10E20: HiGHS reads it as infinite
+    # with a warning.  OR-Tools' LP writer leaves out columns used nowhere: HiGHS then sees an empty model.
+    assert h.readModel(str(path)) in (highspy.HighsStatus.kOk, highspy.HighsStatus.kWarning)
     h.run()
-    assert h.getModelStatus() == highspy.HighsModelStatus.kOptimal
+    assert h.getModelStatus() in (highspy.HighsModelStatus.kOptimal, highspy.HighsModelStatus.kModelEmpty)
     assert h.getInfo().objective_function_value == pytest.approx(case.objective, abs=1e-6)
 
 
