@@ -33,7 +33,7 @@ def test_milp_on_every_backend(backend):
     p = F.SetCoverPlacement.from_sets([3, 2, 2, 5], [[0, 1], [1, 2], [0, 2, 3], [3]])
     r = solve(p, backend)
     assert r.status is Status.OPTIMAL
-    assert r.objective == 7.0 and r.solution.chosen in ((0, 3), (1, 2, 3)) or r.objective == 7.0
+    assert r.objective == 7.0 and p.verify(r.solution).feasible
 
 
 def test_golden_lp_text():
