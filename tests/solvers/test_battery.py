@@ -232,8 +232,15 @@ def test_networkx_time_limit_stops_the_worker():
 
 @pytest.mark.skipif(not any(m == "ortools" for m, _ in FLOW_METHODS), reason="ortools is not installed")
 def test_ortools_time_limit_kills_the_child():
-    net = _large_random_flow(200_000 if not QUICK else 100_000)
-    res = solve(net, "ortools", time_limit=0.001)
+    import multiprocessing
+
+    from solvers.backends.networkx_flow import integer_flow_data
+    from solvers.backends.ortools_flow import _run_with_deadline
+
+    net = _large_random_flow(100_000)  # ~0.3 s for SimpleMinCostFlow
+    assert _run_with_deadline(integer_flow_data(net), net.num_nodes, 0.005) is None
+    assert not multiprocessing.active_children()  # the child was killed and reaped
+    res = solve(net, "ortools", time_limit=0.005)
     assert res.status is Status.NO_SOLUTION
     small = FLOW_CASES[0]
     res = solve(small.form, "ortools", time_limit=30)  # the child-process path returns the optimum
