@@ -76,8 +76,9 @@ def integer_scale(values: np.ndarray, name: str, max_denominator: int = MAX_DENO
     Raises
     ------
     UnsupportedForm
-        A value is not a rational with denominator dividing ``max_denominator``-sized ``D``, or a scaled
-        value leaves the exact-integer range.
+        The values are not rationals whose common denominator is at most ``max_denominator`` (to
+        ~45 ulps: ``sqrt(2)`` is refused, ``0.1`` and ``1/3`` are not), or a scaled value leaves the
+        exact-integer range of a double.
 
     Examples
     --------
