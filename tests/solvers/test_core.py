@@ -171,3 +171,11 @@ def test_flow_back_ends_refuse_unknown_options():
     for method in ("networkx", "ortools"):
         with pytest.raises(TypeError, match="unknown options"):
             solve(NET, method, pivot_rule="dantzig")
+
+
+def test_flow_back_ends_refuse_costs_that_would_overflow():
+    net = FlowNetwork(2, tail=[0], head=[1], capacity=[1e6], weight=[1e15], supply=[1e6, -1e6])
+    for method in ("networkx", "ortools"):
+        with pytest.raises(UnsupportedForm, match="overflow"):
+            solve(net, method)
+    assert solve(flow_to_lp(net), "highs").objective == pytest.approx(1e21)
