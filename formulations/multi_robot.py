@@ -668,45 +668,63 @@ class MultiRobotAssignment(Model):
         return routes
 
     def _relocate(self, routes: list[list[int]], deadline) -> list[list[int]]:
+        """Move single goals between routes (best insertion, then 2-opt of both routes) while it pays.
+
+        Min-sum: accept a move that shortens the two routes together.  Min-max: accept a move out of
+        a longest route that leaves both routes shorter than it was; the longest route never grows.
+        At most ``100 (n + 1)`` moves.
+        """
         import time
 
         D = self.distances
         minmax = self.objective == "minmax"
         lengths = self.route_lengths(routes)
+        tol = 1e-9 * max(1.0, float(lengths.max(initial=0.0)))
 
-        def insertion(k, g):
-            seq = [self.robots[k], *routes[k]]
-            s = np.asarray(seq)
-            nxt = np.append(s[1:], self.robots[k] if self.closed else -1)
-            add = D[s, g] + np.where(nxt >= 0, D[g, np.maximum(nxt, 0)], 0.0) - np.where(
-                nxt >= 0, D[s, np.maximum(nxt, 0)], 0.0)
-            pos = int(np.argmin(add))
-            return float(add[pos]), pos
+        def nodes(k):
+            s = self.robots[k]
+            return np.asarray([s, *routes[k]] + ([s] if self.closed else []), dtype=np.int64)
 
         improved = True
-        while improved and (deadline is None or time.perf_counter() < deadline):
+        moves = 0
+        while improved and moves < 100 * (self.n + 1) and (deadline is None or time.perf_counter() < deadline):
             improved = False
-            donors = [int(np.argmax(lengths))] if minmax else list(range(self.m))
-            for L in donors:
-                for g in list(routes[L]):
-                    without = [v for v in routes[L] if v != g]
-                    new_L = self.route_lengths(self._single(L, without))[L]
-                    for k in range(self.m):
-                        if k == L:
-                            continue
-                        add, pos = insertion(k, g)
-                        new_k = lengths[k] + add
-                        if minmax:
-                            ok = max(new_L, new_k) < lengths[L] - 1e-9
-                        else:
-                            ok = new_L + new_k < lengths[L] + lengths[k] - 1e-9
-                        if ok:
-                            routes[L] = self._polish_route(L, without)
-                            routes[k] = self._polish_route(k, routes[k][:pos] + [g] + routes[k][pos:])
-                            lengths = self.route_lengths(routes)
-                            improved = True
-                            break
-                    if improved:
+            moves += 1
+            top = float(lengths.max())
+            for L in np.argsort(-lengths, kind="stable"):
+                if not routes[L]:
+                    continue
+                sL = nodes(L)
+                g = sL[1:1 + len(routes[L])]
+                prev = sL[:len(g)]
+                nxt = sL[2:2 + len(g)]
+                drop = D[prev, g].copy()
+                if nxt.size:
+                    drop[:nxt.size] += D[g[:nxt.size], nxt] - D[prev[:nxt.size], nxt]
+                new_L = lengths[L] - drop
+                for k in range(self.m):
+                    if k == L:
+                        continue
+                    sk = nodes(k)
+                    a, b = sk[:-1], sk[1:]
+                    add = D[np.ix_(a, g)].T + D[np.ix_(g, b)] - D[a, b][None, :]       # (len g, positions)
+                    if not self.closed:                                                # or at the end
+                        add = np.hstack([add, D[sk[-1], g][:, None]]) if add.size else D[sk[-1], g][:, None]
+                    pos = np.argmin(add, axis=1)
+                    new_k = lengths[k] + add[np.arange(len(g)), pos]
+                    if minmax:
+                        pair = max(lengths[L], lengths[k])
+                        ok = (np.maximum(new_L, new_k) < pair - tol) & (pair >= top - tol)
+                    else:
+                        ok = new_L + new_k < lengths[L] + lengths[k] - tol
+                    if ok.any():
+                        i = int(np.flatnonzero(ok)[0])
+                        goal, at = int(g[i]), int(pos[i])
+                        without = [v for v in routes[L] if v != goal]
+                        routes[L] = self._polish_route(L, without)
+                        routes[k] = self._polish_route(k, routes[k][:at] + [goal] + routes[k][at:])
+                        lengths = self.route_lengths(routes)
+                        improved = True
                         break
                 if improved:
                     break

@@ -288,6 +288,7 @@ def mtsp_table(df) -> str:
         ls = r["local-search"] if r["local-search"] is not None else float("nan")
         bk = r["best_known"]
         gap = 100 * (ls - bk) / bk if bk else float("nan")
+        gap = 0.0 if abs(gap) < 0.005 else gap          # 112.0714 vs the printed 112.072
         matched = "✓" if r["optimal"] and abs(ls - bk) <= 1e-3 else ("✗" if r["optimal"] else "—")
         lines.append(f"| {r['instance']} | {r['salesmen']} | {bk:.3f} | {'yes' if r['optimal'] else 'no'} | "
                      f"{r['lower_bound']:.3f} | {r['ortools']:.3f} | {ls:.3f} | {gap:.2f} | "

@@ -158,3 +158,12 @@ def test_paired_a9_sweep_and_tables():
     df10 = X.a10_sweep(g, team_sizes=(2,), runs=2, record_snapshots=True)
     assert len(df10) == 8 and df10.complete.all()
     assert "| 2 | 3 | 2 |" in X.a10_table(df10.assign(rho_m=3.0))
+
+
+def test_cells_per_step_moves_faster():
+    g = office_map(3, 1, room_size=8, seed=2)
+    one = explore(g, [_free_start(g)], "greedy", sensor_range=4, cells_per_step=1)
+    three = explore(g, [_free_start(g)], "greedy", sensor_range=4, cells_per_step=3)
+    assert one.complete and three.complete
+    assert three.steps < 0.8 * one.steps      # goals are often nearer than 3 cells, so not 1/3
+    assert max(np.abs(np.diff(three.trajectories[0], axis=0)).max(), 0) <= 1   # still one cell per move
