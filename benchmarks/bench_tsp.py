@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from instances.tsplib import read_tsplib, tsplib_instances
-from solvers import Status, solve
+from solvers import Status, UnsupportedForm, solve
 
 RESULTS = Path(__file__).resolve().parent / "results" / "tsp.md"
 QUICK_EXACT = ["burma14", "ulysses16", "gr17", "bays29", "att48", "eil51", "berlin52", "st70", "kroA100", "ch150"]
@@ -88,6 +88,11 @@ def heuristic_table(files) -> str:
     rows = []
     pdm = {m: [] for m in METHODS}
     secs = {m: [] for m in METHODS}
+    ratio = {m: [] for m in METHODS}
+    lkh_cache: dict = {}
+
+    def lkh_time(inst, tp):  # the anchor: LKH's time on this instance, measured first in this run
+        return lkh_cache[inst.key]
     print(f"heuristic: {len(files)} instances", file=sys.stderr)
     for p in files:
         inst = read_tsplib(p)
@@ -96,7 +101,7 @@ def heuristic_table(files) -> str:
             continue
         tp = inst.to_tour_problem()
         cells = []
-        for m in METHODS:
+        for m in ["lkh"] + [m for m in METHODS if m != "lkh"]:
             kw = {"seed": 1}
             if m == "lkh":
                 kw.update(lkh_options(inst.n))
@@ -105,23 +110,30 @@ def heuristic_table(files) -> str:
             elif m == "oropt":
                 kw["time_limit"] = 10.0
             t0 = time.perf_counter()
-            r = solve(tp, m, **kw)
+            try:
+                r = solve(tp, m, **kw)
+            except UnsupportedForm:  # OR-Tools takes no fixed edges (linhp318)
+                continue
             s = time.perf_counter() - t0
             length = check(inst, r.solution)
+            if m == "lkh":
+                lkh_cache[inst.key] = s
             assert length >= opt, f"{m} beat the proven optimum on {inst.key}"
             d = 100.0 * (length - opt) / opt
             pdm[m].append(d)
             secs[m].append(s)
-            cells.append(f"{d:.2f} | {s:.2f}")
-        rows.append(f"| {inst.key} | {inst.n} | {opt} | " + " | ".join(cells) + " |")
+            ratio[m].append(s / max(lkh_time(inst, tp), 1e-3))
+            cells.append((m, f"{d:.2f} | {s:.2f}"))
+        cells = dict(cells)
+        rows.append(f"| {inst.key} | {inst.n} | {opt} | " + " | ".join(cells.get(m, "— | —") for m in METHODS) + " |")
         print(rows[-1], file=sys.stderr, flush=True)
     head = ["| instance | n | optimum | " + " | ".join(f"{m} PDM % | {m} s" for m in METHODS) + " |",
             "|---|---|---|" + "---|---|" * len(METHODS)]
-    lk = np.array(secs["lkh"])
     mean_row = "| **mean** | | | " + " | ".join(f"**{np.mean(pdm[m]):.2f}** | {np.mean(secs[m]):.2f}" for m in METHODS) + " |"
     ratio_row = "| time / LKH (mean of ratios) | | | " + " | ".join(
-        f" | {np.mean(np.array(secs[m]) / np.maximum(lk, 1e-3)):.2f}" for m in METHODS) + " |"
+        f" | {np.mean(ratio[m]):.2f}" for m in METHODS) + " |"
     note = (f"\nPDM = 100 (length − optimum) / optimum over {len(pdm['lkh'])} instances with a proven optimum "
+            f"(ortools: {len(pdm['ortools'])}, it takes no fixed edges) "
             "(the shared `dsj1000.tsp` declares CEIL_2D while its reference optimum is for EUC_2D: left out). "
             "Settings: 2opt/oropt from the nearest-neighbour tour (seed 1 picks the first node), oropt capped "
             "at 10 s; ortools path-cheapest-arc + guided local search for max(1, n/200) s; lkh one run "

@@ -335,12 +335,15 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = E, N
     h.passModel(lp)
 
+    mip_phase = [False]
+
     def run():
         rem = remaining()
         if rem is not None:
             if rem <= 0:
                 return False
-            h.setOptionValue("time_limit", float(h.getRunTime() + rem))
+            # HiGHS's LP solver checks the object's total run time, its MIP solver the time of this run
+            h.setOptionValue("time_limit", float(rem if mip_phase[0] else h.getRunTime() + rem))
         h.run()
         return True
 
@@ -398,6 +401,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
                                  n_cuts + n_blossoms, n_fixed)
     # -- MIP rounds
     h.changeColsIntegrality(E, np.arange(E, dtype=np.int32), np.full(E, highspy.HighsVarType.kInteger))
+    mip_phase[0] = True
     h.setOptionValue("mip_rel_gap", 0.0)  # HiGHS's default 1e-4 would stop short of a proof
     h.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if integral else 1e-9 * max(1.0, abs(lb)))
     best_x = ub_x

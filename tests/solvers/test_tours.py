@@ -105,14 +105,15 @@ def test_asymmetric_branch_and_cut_open_path():
         assert solve(tp, "lkh").objective >= r.objective - 1e-9
 
 
-def test_time_limit_gives_feasible_with_bound_or_no_solution():
+@pytest.mark.parametrize("limit", [0.5, 3.0])
+def test_time_limit_gives_feasible_with_bound_or_no_solution(limit):
     tp = TourProblem(euclid(150, 11, integral=False))
-    r = solve(tp, "highs-bc", time_limit=0.5)
+    r = solve(tp, "highs-bc", time_limit=limit)
     assert r.status in (Status.OPTIMAL, Status.FEASIBLE, Status.NO_SOLUTION)
     if r.status is Status.FEASIBLE:
         assert r.bound is not None and r.bound <= r.objective + 1e-9 and r.gap is not None
         assert not tp.violations(r.solution)
-    assert r.timings["solve"] < 30
+    assert r.timings["solve"] < limit + 3  # HiGHS's MIP clock restarts every run: the limit must follow
 
 
 def test_seeded_heuristics_are_deterministic():
