@@ -9,9 +9,11 @@ optimum when there is one).  Suites are built when asked for, from what exists a
 ``models``
     seeded generated instances of every model family present: a model class that defines the
     classmethod ``suite_examples(quick: bool) -> list[(name, model)]`` contributes those; the families
-    of the seed papers that do not are built here from their own generators (k disjoint paths on
-    window intervals, Deng et al. §3; robust landmark placement, Beinhofer et al. §VI; set-cover
-    sensor placement).  A family whose module is absent is left out.
+    of the seed papers that do not are built here from their own generators (k disjoint paths and
+    landmark selection on window intervals, Deng et al. §3–§7; robust landmark placement,
+    Beinhofer et al. §VI; set-cover sensor placement; multi-robot goal assignment, multi-goal tours
+    in a polygon map and the TSP with neighbourhoods, Faigl's thesis).  A family whose module is
+    absent or fails to build is left out with a warning.
 ``tsplib-small``
     TSPLIB instances with at most 100 cities (quick: at most 30) from ``../shared/instances/tsplib``,
     with their proven optima (needs the project's TSPLIB reader).
@@ -215,9 +217,62 @@ def _family_set_cover(quick: bool):
     return out
 
 
+def _family_landmark_selection(quick: bool):
+    from .landmark_selection import LandmarkSelection, paper_example
+    from .windows import random_windows
+
+    out = [("landmark-selection-paper-k2", paper_example(2))]
+    for s in range(1 if quick else 3):
+        w = random_windows(10 if quick else 30, length=100.0, seed=s)
+        labels = sorted(set(w.landmark.tolist()))
+        rng = np.random.default_rng(s)
+        out.append((f"landmark-selection-s{s}", LandmarkSelection(
+            w.tuples(), k=2, detection_cost={a: float(rng.integers(1, 6)) for a in labels},
+            tracking_cost={a: float(rng.integers(1, 4)) / 10 for a in labels})))
+    return out
+
+
+def _family_multi_robot(quick: bool):
+    from .multi_robot import MultiRobotAssignment
+
+    out = []
+    for s in range(2 if quick else 4):
+        pts = np.random.default_rng(s).random((2 + 5 + s, 2)) * 10
+        D = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+        out.append((f"team-s{s}", MultiRobotAssignment(D, robots=[0, 1], goals=list(range(2, len(pts))))))
+    return out
+
+
+def _family_multigoal(quick: bool):
+    from .geometry import PolygonMap
+    from .multigoal import MultiGoalTour
+
+    m = PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
+    out = []
+    for s in range(1 if quick else 3):
+        rng = np.random.default_rng(s)
+        xs = np.concatenate([rng.uniform(0.5, 3.5, 3), rng.uniform(6.5, 9.5, 3)])  # both sides of the wall
+        out.append((f"multigoal-s{s}", MultiGoalTour(m, [(float(x), float(y)) for x, y in
+                                                         zip(xs, rng.uniform(0.5, 9.5, 6))])))
+    return out
+
+
+def _family_tspn(quick: bool):
+    from .tspn import TSPN, Disk
+
+    out = []
+    for s in range(1 if quick else 3):
+        c = np.random.default_rng(s).uniform(0, 10, (5, 2))
+        out.append((f"tspn-s{s}", TSPN(regions=tuple(Disk((float(x), float(y)), 0.7) for x, y in c),
+                                       start=(0.0, 0.0))))
+    return out
+
+
 #: builders for families that define no ``suite_examples``: module → builder
 _FAMILY_BUILDERS = {"disjoint_paths": _family_disjoint_paths,
-                    "landmark_placement": _family_landmark_placement, "set_cover": _family_set_cover}
+                    "landmark_placement": _family_landmark_placement, "set_cover": _family_set_cover,
+                    "landmark_selection": _family_landmark_selection, "multi_robot": _family_multi_robot,
+                    "multigoal": _family_multigoal, "tspn": _family_tspn}
 
 
 @register_suite("models", "seeded generated instances of every model family present")

@@ -38,7 +38,7 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Sequence
 
-from .executors import DEFAULT_GRACE, machine_info, make_executor, make_task
+from .executors import DEFAULT_GRACE, SKIPPED, machine_info, make_executor, make_task
 from .store import ResultStore, open_store
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
@@ -283,7 +283,9 @@ def add_gaps(df):
 
 
 def tidy(df):
-    """Order the columns of a table of rows: :data:`TABLE_COLUMNS` first, the rest after."""
+    """The table of stored rows: ``SKIPPED`` rows (a method that refused the instance) left out, gaps
+    added, :data:`TABLE_COLUMNS` first."""
+    df = df[df.status != SKIPPED].reset_index(drop=True)
     add_gaps(df)
     rest = [c for c in df.columns if c not in TABLE_COLUMNS]
     return df[[c for c in TABLE_COLUMNS if c in df.columns] + rest]
@@ -309,7 +311,7 @@ class _Progress:
         self.counts[row["method"]][row["status"]] += 1
         if self.bar is not None:
             short = {"OPTIMAL": "opt", "FEASIBLE": "feas", "INFEASIBLE": "infeas", "ERROR": "err",
-                     "NO_SOLUTION": "none"}
+                     "NO_SOLUTION": "none", SKIPPED: "skip"}
             self.bar.set_postfix_str(" | ".join(
                 f"{m}: " + " ".join(f"{short.get(s, s.lower())} {n}" for s, n in sorted(c.items()))
                 for m, c in self.counts.items()), refresh=False)
@@ -362,7 +364,9 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
     -------
     pandas.DataFrame
         One row per (instance, method, seed) of this comparison, in plan order; the columns are
-        described in :mod:`solvers.compare`.
+        described in :mod:`solvers.compare`.  ``df.attrs["notes"]`` lists the (method, instance)
+        pairs left out because the method does not apply (found when planning, or refused by the
+        back-end with ``UnsupportedForm``).
 
     Raises
     ------
@@ -409,6 +413,8 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
             st.close()
     order = {t["key"]: i for i, t in enumerate(tasks)}
     df = df.assign(_order=df.key.map(order)).sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    notes += [f"{r.method} does not apply to {r.instance}: {r.message.removeprefix('does not apply: ')}"
+              for r in df[df.status == SKIPPED].drop_duplicates(["instance", "method"]).itertuples()]
     df = tidy(df)
     df.attrs["notes"] = notes
     return df

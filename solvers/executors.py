@@ -46,11 +46,15 @@ from datetime import datetime, timezone
 from functools import lru_cache
 from typing import Any, Iterable, Iterator
 
-__all__ = ["make_task", "run_task", "WorkerProcess", "InlineExecutor", "LocalExecutor", "DaskExecutor",
+__all__ = ["SKIPPED", "make_task", "run_task", "WorkerProcess", "InlineExecutor", "LocalExecutor", "DaskExecutor",
            "make_executor", "package_versions", "machine_info", "DEFAULT_GRACE"]
 
 #: seconds a run may exceed its time limit before its worker is killed (plus 10 % of the limit)
 DEFAULT_GRACE = 5.0
+
+#: status of a stored row whose method refused the instance (e.g. a single-salesman back-end given an
+#: mTSP): kept in the store so a resumed run skips it, left out of tables like a method that does not apply
+SKIPPED = "SKIPPED"
 
 #: seconds a fresh worker may take to import its packages and unpickle a problem
 STARTUP_TIMEOUT = 120.0
@@ -150,7 +154,7 @@ def run_task(task: dict, problem: Any = None) -> dict:
     checked against its constraints here.  An answer that fails the check becomes an ``ERROR`` row
     with the violation, never a kept result.  ``problem`` is the task's problem when already unpickled.
     """
-    from .errors import VerificationError
+    from .errors import UnsupportedForm, VerificationError
     from .forms import Form, objective_of
     from .model import Model
     from .solving import solve
@@ -186,6 +190,8 @@ def run_task(task: dict, problem: Any = None) -> dict:
                            + "; ".join(cert.violations[:3]))
         row.update(compile_seconds=res.timings.get("compile"), solve_seconds=res.timings.get("solve"),
                    verify_seconds=verify_s)
+    except UnsupportedForm as exc:  # the back-end refuses this instance of its form: not a failure
+        row.update(status=SKIPPED, message=f"does not apply: {exc}")
     except VerificationError as exc:
         row.update(status="ERROR", message=f"verify() rejected the answer: {exc}")
     except MemoryError:

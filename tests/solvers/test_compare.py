@@ -56,6 +56,14 @@ def test_failing_verify_is_an_error_row_not_a_result():
     assert (df[df.method == "cheapest"].status == "OPTIMAL").all()
 
 
+def test_a_method_that_refuses_an_instance_is_a_note_not_an_error(tmp_path):
+    probs = {"three": PickOne((3.0, 1.0, 2.0)), "four": PickOne((3.0, 1.0, 2.0, 5.0))}
+    df = compare(probs, ["refuse", "cheapest"], executor="inline", progress=False, store=tmp_path / "s.sqlite")
+    assert set(zip(df.instance, df.method)) == {("three", "refuse"), ("three", "cheapest"), ("four", "cheapest")}
+    assert any("refuse does not apply to four" in n and "at most 3" in n for n in df.attrs["notes"])
+    assert len(ResultStore(tmp_path / "s.sqlite")) == 4  # stored, so a resumed run does not retry it
+
+
 def test_seeds_repeats_and_methods_that_do_not_apply():
     probs = {**picks(1), **small_forms()}
     df = compare(probs, ["random", "highs"], repeats=3, executor="inline", progress=False)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solvers import LinearProgram, Model, Result, Status, Verdict, method
+from solvers import LinearProgram, Model, Result, Status, UnsupportedForm, Verdict, method
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +64,13 @@ class PickOne(Model):
     def _cheat(self, *, time_limit=None, seed=None, threads=None, **options):
         """Claims an item that does not exist."""
         return Result(Status.FEASIBLE, solution=len(self.costs) + 5)
+
+    @method("refuse", kind="heuristic")
+    def _refuse(self, *, time_limit=None, seed=None, threads=None, **options):
+        """Refuses instances with more than three items, as a back-end refuses a variant of its form."""
+        if len(self.costs) > 3:
+            raise UnsupportedForm("refuse takes at most 3 items")
+        return Result(Status.FEASIBLE, solution=0)
 
     @method("hang", kind="heuristic")
     def _hang(self, *, time_limit=None, seed=None, threads=None, **options):

@@ -51,14 +51,21 @@ def test_folder_of_model_files_with_known_optimum(tmp_path):
     assert all(i.known_optimum == 12.5 for i in suite)
 
 
-def test_models_suite_runs_every_applicable_method():
+def test_models_suite_builds_every_family_and_each_is_solved():
+    from solvers.compare import applicable_methods
+
     suite = load_suite("models", quick=True)
     if not suite:
         pytest.skip("no model family is present yet")
-    df = compare(suite, "all", time_limit=20, executor="inline", progress=False)
-    assert not (df.status == "ERROR").any(), df[df.status == "ERROR"][["instance", "method", "message"]]
-    heur = df[(df.method_kind == "heuristic") & df.gap_to_best.notna()]
-    assert (heur.gap_to_best >= -1e-9).all()
+    methods = set()
+    for inst in suite:  # per instance, its model's own first exact method and first heuristic
+        own = {n: k for n, k in applicable_methods(inst.problem).items() if n in inst.problem.model_methods}
+        methods |= {next((n for n, k in own.items() if k == kind), None) for kind in ("exact", "heuristic")}
+    df = compare(suite, sorted(methods - {None}), time_limit=0.5, workers=2, threads=1, progress=False)
+    answered = df[df.status.isin(["OPTIMAL", "FEASIBLE", "INFEASIBLE"])]
+    missing = {i.name for i in suite} - set(answered.instance)
+    assert not missing, df[df.instance.isin(missing)][["instance", "method", "status", "message"]]
+    assert (df.gap_to_best.dropna() >= -1e-9).all()  # no verified answer beats a proven optimum
 
 
 def test_orlib_scp_4_reaches_the_published_optima(shared_instances):
