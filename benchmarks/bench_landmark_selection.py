@@ -8,8 +8,9 @@ Three tables, all measured in the same run:
    point) and k = 1, 2, 3, the total seconds (model build + compile + solve + decode + verify) of the
    §4 sweep (k = 1), the §5 combination shortest path, every installed flow back-end and every
    LP/MILP back-end on the §6 network; the anchor is a raw OR-Tools ``SimpleMinCostFlow`` call on
-   the same network arrays, and ratios are total seconds over the anchor of the same (m, k);
-   ``--full`` adds m = 10⁵ for the fastest exact methods (sweep, ssp);
+   the same network arrays (run at m <= 10³, and with ``--full`` at 10⁴ for k = 1: it takes
+   minutes there), and ratios are total seconds over the anchor of the same (m, k); ``--full``
+   adds m = 10⁵ for the fastest exact methods (sweep, ssp);
 3. graph sizes — the §5 combination graph against k (exponential) and the §6 network (polynomial).
 
 Costs are integers and the tracking cost is charged per primitive interval (the §7 convention), so
@@ -90,10 +91,8 @@ def methods_table(quick: bool, full: bool, time_limit: float) -> list[str]:
     for m in sizes + ([10 ** 5] if full else []):
         for k in (1, 2, 3):
             p = instance(m, k)
-            run_anchor = "anchor" not in too_slow and m <= 10 ** 4
+            run_anchor = m <= 10 ** 3 or (full and m == 10 ** 4 and k == 1)
             a_t, a_opt = anchor_ortools(p) if run_anchor else (None, None)
-            if a_t is not None and a_t > SLOW_AFTER:
-                too_slow.add("anchor")
             rows.append(dict(m=m, k=k, method="anchor: raw OR-Tools SimpleMinCostFlow",
                              status="OPTIMAL" if a_opt is not None else "–", objective=a_opt,
                              compile=None, solve=a_t, total=a_t, anchor=a_t))

@@ -1060,13 +1060,15 @@ FIG6_LANDMARKS = (
     ("L7", 387, 180, 6.0, 0.6), ("L8", 410, 160, 15.0, 1.5), ("L9", 454, 74, 5.0, 0.5),
 )
 
-#: a path and four obstacles laid out like Fig. 1 (the paper does not give their coordinates)
-FIG1_PATH = ((120, 150), (190, 140), (260, 150), (300, 95), (380, 110), (470, 125))
+#: a path and four obstacles laid out like Fig. 1 (the paper does not give their coordinates): ours,
+#: picked by a seeded random search among layouts for one whose optimal k = 2 schedule, like Fig. 8,
+#: has 15 primitive intervals and tracks exactly L1, L2, L6, L7, L9
+FIG1_PATH = ((140, 155.5), (206.8, 106.5), (281, 121.4), (360.7, 138.9), (470, 168))
 FIG1_OBSTACLES = (
-    ((180, 160), (200, 160), (200, 170), (180, 170)),
-    ((225, 118), (245, 118), (250, 135), (228, 140)),
-    ((330, 75), (350, 75), (350, 90), (330, 90)),
-    ((395, 140), (420, 140), (420, 150), (395, 150)),
+    ((289, 70.2), (309, 77.1), (303.9, 91.8), (283.9, 84.9)),
+    ((207.6, 123.8), (239.4, 154.6), (224, 170.5), (192.2, 139.7)),
+    ((444.3, 110.5), (413.2, 126.3), (401.2, 102.6), (432.2, 86.8)),
+    ((357.3, 193.5), (351.6, 204.9), (331.7, 195), (337.3, 183.6)),
 )
 
 
