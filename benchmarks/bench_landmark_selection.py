@@ -9,15 +9,15 @@ Three tables, all measured in the same run:
    §4 sweep (k = 1), the §5 combination shortest path, every installed flow back-end and every
    LP/MILP back-end on the §6 network; the anchor is a raw OR-Tools ``SimpleMinCostFlow`` call on
    the same network arrays (run at m <= 10³, and with ``--full`` at 10⁴ for k = 1: it takes
-   minutes there), and ratios are total seconds over the anchor of the same (m, k); ``--full``
-   adds m = 10⁵ for the fastest exact methods (sweep, ssp);
+   minutes there), and ratios are total seconds over the anchor of the same (m, k); m = 10⁵ is
+   run for the fastest exact methods only (sweep, ssp; not in quick mode);
 3. graph sizes — the §5 combination graph against k (exponential) and the §6 network (polynomial).
 
 Costs are integers and the tracking cost is charged per primitive interval (the §7 convention), so
 every flow back-end accepts the data.  A method slower than ``SLOW_AFTER`` seconds once is not run
 again at that or a larger size.
 
-Usage: ``python benchmarks/bench_landmark_selection.py [--quick] [--full]``; writes
+Usage: ``python benchmarks/bench_landmark_selection.py [--quick] [--full] [--time-limit S]``; writes
 ``benchmarks/results/landmark_selection.md`` (not in quick mode).
 """
 
@@ -88,7 +88,7 @@ def methods_table(quick: bool, full: bool, time_limit: float) -> list[str]:
     methods = ["sweep", "combination"] + flow + lp
     too_slow: set[str] = set()
     rows = []
-    for m in sizes + ([10 ** 5] if full else []):
+    for m in sizes + ([] if quick else [10 ** 5]):
         for k in (1, 2, 3):
             p = instance(m, k)
             run_anchor = m <= 10 ** 3 or (full and m == 10 ** 4 and k == 1)
@@ -97,7 +97,10 @@ def methods_table(quick: bool, full: bool, time_limit: float) -> list[str]:
                              status="OPTIMAL" if a_opt is not None else "–", objective=a_opt,
                              compile=None, solve=a_t, total=a_t, anchor=a_t))
             for meth in methods:
-                if meth in too_slow or (m == 10 ** 5 and meth not in ("sweep", "ssp")):
+                if m == 10 ** 5:
+                    if meth not in ("sweep", "ssp"):
+                        continue
+                elif meth in too_slow:
                     continue
                 if meth == "sweep" and k != 1:
                     continue
@@ -151,8 +154,8 @@ def size_table(quick: bool) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes only")
-    ap.add_argument("--full", action="store_true", help="also m = 10^5 for sweep and ssp")
-    ap.add_argument("--time-limit", type=float, default=20.0)
+    ap.add_argument("--full", action="store_true", help="also the raw OR-Tools anchor at m = 10^4 (minutes)")
+    ap.add_argument("--time-limit", type=float, default=10.0)
     args = ap.parse_args(argv)
     gen = generation_table(args.quick)
     meth = methods_table(args.quick, args.full, args.time_limit)

@@ -782,17 +782,22 @@ class LandmarkSelection(Model):
 
 
 def _stable_columns(T: np.ndarray) -> np.ndarray:
-    """Reorder each row so a landmark stays in its column while it is tracked (Fig. 8 style)."""
+    """Reorder each row so a landmark stays in its column while it is tracked (Fig. 8 style).
+
+    Rows that track the same set as the row before copy its order; only rows where the set changes
+    (one per switch) are reordered in Python.
+    """
     if T.shape[0] == 0 or T.shape[1] == 1 or T.min(initial=0) < 0:
         return T
-    out = T.copy()
-    for r in range(1, T.shape[0]):
-        prev = out[r - 1].tolist()
-        row = T[r].tolist()
-        keep = [x if x in row else None for x in prev]
+    S = np.sort(T, axis=1)
+    changed = np.ones(S.shape[0], dtype=bool)
+    changed[1:] = (S[1:] != S[:-1]).any(axis=1)
+    rows = S[changed].tolist()
+    for i in range(1, len(rows)):
+        prev, row = rows[i - 1], rows[i]
         rest = iter([x for x in row if x not in prev])
-        out[r] = [x if x is not None else next(rest) for x in keep]
-    return out
+        rows[i] = [x if x in row else next(rest) for x in prev]
+    return np.asarray(rows, dtype=T.dtype)[np.cumsum(changed) - 1]
 
 
 # ====================================================================== §4 sweep
