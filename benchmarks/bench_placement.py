@@ -12,7 +12,9 @@ Tables (all measured in the same run):
 5. OR-Library set cover: HiGHS MILP seconds per class and whether the proven optimum is reached, with
    the greedy's and the local search's gaps (the greedy's time is the anchor).
 
-Usage: ``python benchmarks/bench_placement.py [--quick]``; writes ``benchmarks/results/placement.md``.
+Usage: ``python benchmarks/bench_placement.py [--quick | --full]``; writes ``benchmarks/results/placement.md``.
+The default run takes about 5 min of CPU; ``--full`` (2 OR-Library instances per class, 3 worst hidden
+subsets per scene) about twice that.
 The scenes are not given numerically in the paper; they are built to its description (see
 :mod:`formulations.landmark_placement`).
 """
@@ -143,11 +145,14 @@ def orlib(per_class, classes):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small run (3 trajectories, k <= 1, 200 MC runs)")
+    ap.add_argument("--full", action="store_true",
+                    help="larger run: 2 OR-Library instances per class, 3 worst hidden subsets per scene")
     args = ap.parse_args(argv)
     quick = args.quick
     seeds = range(3) if quick else range(10)
     runs = 200 if quick else 1000
-    out = [f"# Landmark placement benchmark ({'quick' if quick else 'full'} run)", "",
+    label = "quick" if quick else ("full" if args.full else "default")
+    out = [f"# Landmark placement benchmark ({label} run: `bench_placement.py{' --' + label if label != 'default' else ''}`)", "",
            f"Machine: {platform.machine()}, Python {platform.python_version()}, {os.cpu_count()} cores shared; "
            f"single-threaded numpy recursion.", ""]
 
@@ -166,7 +171,7 @@ def main(argv=None):
             table(["scene", "k", "|V|", "T", "size", "paper", "worst linearised trace", "s"], srows), ""]
     print(out[-2])
 
-    worst = 2 if quick else 3
+    worst = 3 if args.full else 2
     mrows = monte_carlo_rows(ssets, runs, worst)
     out += [f"## Monte-Carlo check ({runs} EKF runs per hidden subset, the {worst} worst subsets by linearised trace)",
             "", "Paper: all traces below 0.05, maximum 0.0439 (surveillance, k = 0).", "",
@@ -182,7 +187,7 @@ def main(argv=None):
     print(out[-2])
 
     classes = ["4", "E"] if quick else ["4", "5", "6", "A", "B", "C", "D", "E"]
-    orows = orlib(1 if quick else 2, classes)
+    orows = orlib(2 if args.full else 1, classes)
     if orows is not None:
         out += ["## OR-Library set cover (HiGHS MILP, 1 thread; anchor: the greedy's seconds)", "",
                 table(["instance", "rows×cols", "optimum", "MILP", "optimum reached", "MILP s", "greedy",
