@@ -145,3 +145,14 @@ def test_json_round_trip_and_plot():
     g = solve(m, "greedy")
     ax = g.solution.plot(highlight=g.solution.chosen[:1])
     assert ax.get_title().endswith("landmarks")
+
+
+def test_time_limit_is_a_status_and_methods_are_listed():
+    m = small_model(1, 3)
+    assert {"greedy", "exact", "random", "grid"} <= set(m.methods())
+    r = solve(m, "exact", time_limit=1e-6)
+    assert r.status in (Status.NO_SOLUTION, Status.OPTIMAL)
+    if r.status is Status.NO_SOLUTION:
+        assert r.bound is not None and r.bound >= m.k + 1
+    g = solve(m, "greedy", time_limit=1e-9)
+    assert g.status in (Status.NO_SOLUTION, Status.FEASIBLE)
