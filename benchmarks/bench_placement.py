@@ -168,7 +168,7 @@ def main(argv=None):
     ks = (0, 1) if quick else (0, 1, 2)
     srows, ssets = paper_scenes(ks)
     out += ["## Sizes on the paper's scenes (built to its description)", "",
-            table(["scene", "k", "|V|", "T", "size", "paper", "worst linearised trace", "s"], srows), ""]
+            table(["scene", "k", "candidates", "T", "size", "paper", "worst linearised trace", "s"], srows), ""]
     print(out[-2])
 
     worst = 3 if args.full else 2
