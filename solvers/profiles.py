@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["performance_costs", "performance_ratios", "performance_profile", "plot_performance_profile",
-           "plot_gap_bars", "SOLVED_STATUSES"]
+           "plot_profiles_by_family", "plot_gap_bars", "SOLVED_STATUSES"]
 
 #: statuses that count as "the method answered the problem"
 SOLVED_STATUSES = ("OPTIMAL", "FEASIBLE", "INFEASIBLE", "UNBOUNDED")
@@ -110,8 +110,8 @@ def performance_profile(df, measure: str = "seconds", taus=None):
         taus = np.unique(np.concatenate([[1.0], vals]))
     taus = np.asarray(taus, dtype=float)
     n = max(len(r), 1)
-    rho = {s: [(r[s].values <= t).sum() / n for t in taus] for s in r.columns}
-    return pd.DataFrame(rho, index=pd.Index(taus, name="tau"))
+    rho = (r.values[:, :, None] <= taus[None, None, :]).sum(axis=0).T / n  # (tau, method)
+    return pd.DataFrame(rho, index=pd.Index(taus, name="tau"), columns=r.columns)
 
 
 def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str | None = None):
@@ -145,12 +145,15 @@ def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str |
         ax.step(prof.index, prof[s], where="post", label=s, linewidth=1.8, color=colours[i % len(colours)],
                 linestyle=styles[(i // len(colours)) % len(styles)] if prof.shape[1] <= 20 else styles[i % 4])
     if log_axis:
+        from matplotlib.ticker import FuncFormatter, NullFormatter
+
         ax.set_xscale("log", base=2)
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))  # plain text: no mathtext cost
+        ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlim(1.0, top)
     ax.set_ylim(-0.02, 1.02)
-    ax.set_xlabel(r"$\tau$ (within a factor $\tau$ of the best" + (" time)" if measure == "seconds"
-                                                                    else " 1 + gap)"))
-    ax.set_ylabel(r"share of instances $\rho_s(\tau)$")
+    ax.set_xlabel("τ (within a factor τ of the best " + ("time)" if measure == "seconds" else "1 + gap)"))
+    ax.set_ylabel("share of instances ρ(τ)")
     ax.set_title(title or ("Performance profile: time" if measure == "seconds" else
                            "Performance profile: solution quality"))
     ax.grid(True, alpha=0.3)
@@ -159,6 +162,37 @@ def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str |
     else:
         ax.legend(fontsize=8, loc="lower right")
     return ax
+
+
+def plot_profiles_by_family(df, by: str = "problem_type"):
+    """One row of profiles (time, quality) per problem family with at least two methods; returns the
+    figure (None when no family has two methods).
+
+    Profiles over unlike problems mix scales; one family at a time they answer "which method for
+    this model?".
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"instance": ["a", "a"], "method": ["x", "y"], "status": ["OPTIMAL"] * 2,
+    ...                    "seconds": [1.0, 3.0], "objective": [5.0, 5.0], "problem_type": ["Tour"] * 2})
+    >>> [ax.get_title() for ax in plot_profiles_by_family(df).axes]
+    ['Tour: time', 'Tour: quality']
+    """
+    import matplotlib.pyplot as plt
+
+    families = [(k, g) for k, g in df.groupby(by) if g.method.nunique() > 1] if by in df else []
+    if not families:
+        return None
+    fig, axes = plt.subplots(len(families), 2, figsize=(12, 3.4 * len(families)), squeeze=False)
+    for (kind, part), row in zip(families, axes):
+        plot_performance_profile(part, "seconds", ax=row[0], title=f"{kind}: time")
+        plot_performance_profile(part, "quality", ax=row[1], title=f"{kind}: quality")
+        row[0].get_legend().remove()  # one legend per family (same methods, same colours)
+        row[1].set_ylabel("")
+        row[1].legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    return fig
 
 
 def plot_gap_bars(df, ax=None, kinds=("heuristic",), title: str | None = None):

@@ -101,7 +101,7 @@ def _figures(df) -> list[tuple[str, str, str]]:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .profiles import plot_gap_bars, plot_performance_profile
+    from .profiles import plot_gap_bars, plot_performance_profile, plot_profiles_by_family
 
     figs = []
     for measure, fid in (("seconds", "profile-time"), ("quality", "profile-quality")):
@@ -112,14 +112,9 @@ def _figures(df) -> list[tuple[str, str, str]]:
     plot_gap_bars(df, ax=ax)
     figs.append(("gap-bars", "Heuristics against the exact optimum", _png(fig)))
     if "problem_type" in df and df.problem_type.nunique() > 1:  # one family at a time: which method for it?
-        for kind, part in df.groupby("problem_type"):
-            if part.method.nunique() < 2:
-                continue
-            for measure, word in (("seconds", "time"), ("quality", "quality")):
-                fig, ax = plt.subplots(figsize=(6, 4))
-                title = f"{kind}: {word}"
-                plot_performance_profile(part, measure, ax=ax, title=title)
-                figs.append((f"profile-{word}-{kind}", title, _png(fig)))
+        fig = plot_profiles_by_family(df)
+        if fig is not None:
+            figs.append(("profiles-by-family", "Performance profiles per problem family", _png(fig)))
     return figs
 
 

@@ -30,7 +30,7 @@ import pandas as pd
 
 from formulations.suites import load_suite, suite_names
 from solvers.compare import compare
-from solvers.profiles import performance_ratios, plot_gap_bars, plot_performance_profile
+from solvers.profiles import performance_ratios, plot_gap_bars, plot_performance_profile, plot_profiles_by_family
 from solvers.report import summary_table, write_report
 
 QUICK = os.environ.get("NAVOPT_QUICK", "0") not in ("", "0")
@@ -81,12 +81,7 @@ fig.tight_layout()
 plt.show()""")
 md("""Profiles over all families mix unlike problems; one family at a time they answer the usual
 question "which method should I use for this model?". Time (left) and quality (right) per family:""")
-code("""families = [(k, g) for k, g in df.groupby("problem_type") if g.method.nunique() > 1]
-fig, axes = plt.subplots(len(families), 2, figsize=(13, 3.6 * len(families)), squeeze=False)
-for (kind, part), row in zip(families, axes):
-    plot_performance_profile(part, "seconds", ax=row[0], title=f"{kind}: time")
-    plot_performance_profile(part, "quality", ax=row[1], title=f"{kind}: quality")
-fig.tight_layout()
+code("""plot_profiles_by_family(df)
 plt.show()""")
 code("""tours = df[df.problem_type == "TourProblem"]
 performance_ratios(tours, "quality").round(3) if len(tours) else "no tour instances\"""")
@@ -105,8 +100,9 @@ the shell, and `navopt report FILE` redraws the HTML report from the store alone
 code("""t0 = time.perf_counter()
 again = compare(instances, "all", time_limit=TIME_LIMIT, store=store, workers=2, threads=1, progress=False)
 print(f"second call: {time.perf_counter() - t0:.2f} s, identical table: {again.equals(df)}")
-report = write_report(store, store.with_suffix(".html"))
-print("report:", report, f"({report.stat().st_size // 1024} KiB)")""")
+if not QUICK:  # the HTML report redraws every figure (quick mode: see `navopt report FILE`)
+    report = write_report(store, store.with_suffix(".html"))
+    print("report:", report, f"({report.stat().st_size // 1024} KiB)")""")
 md("""## What failed, and why
 
 A run that errs, hangs past its limit or crashes its worker is a row with status `ERROR` and the reason —
