@@ -64,7 +64,7 @@ def exact_table(files, time_limit: float) -> str:
         r = solve(tp, "highs-bc", time_limit=time_limit, seed=0)
         t_bc = time.perf_counter() - t0
         length = check(inst, r.solution) if r.solution is not None else None
-        opt = inst.known_optimum
+        opt = inst.optimal_tour_length
         ok = r.status is Status.OPTIMAL and length == opt
         proven += ok
         times.append(t_bc)
@@ -96,7 +96,7 @@ def heuristic_table(files) -> str:
     print(f"heuristic: {len(files)} instances", file=sys.stderr)
     for p in files:
         inst = read_tsplib(p)
-        opt = inst.known_optimum
+        opt = inst.optimal_tour_length
         if opt is None:
             continue
         tp = inst.to_tour_problem()
@@ -132,7 +132,9 @@ def heuristic_table(files) -> str:
     mean_row = "| **mean** | | | " + " | ".join(f"**{np.mean(pdm[m]):.2f}** | {np.mean(secs[m]):.2f}" for m in METHODS) + " |"
     ratio_row = "| time / LKH (mean of ratios) | | | " + " | ".join(
         f" | {np.mean(ratio[m]):.2f}" for m in METHODS) + " |"
-    note = (f"\nPDM = 100 (length − optimum) / optimum over {len(pdm['lkh'])} instances with a proven optimum "
+    note = ("\nlinhp318: the TSPLIB value 41345 is the Hamiltonian path, without its fixed edge (3869); the "
+            "optimum column is the tour length 45214. "
+            f"PDM = 100 (length − optimum) / optimum over {len(pdm['lkh'])} instances with a proven optimum "
             f"(ortools: {len(pdm['ortools'])}, it takes no fixed edges) "
             "(the shared `dsj1000.tsp` declares CEIL_2D while its reference optimum is for EUC_2D: left out). "
             "Settings: 2opt/oropt from the nearest-neighbour tour (seed 1 picks the first node), oropt capped "

@@ -14,6 +14,8 @@ Distances follow TSPLIB95 §2 exactly, with ``nint(x) = int(x + 0.5)``:
 * ``GEO``: degrees truncated, ``lat = π (deg + 5 (x - deg) / 3) / 180`` with ``π = 3.141592``,
   ``d = int(RRR · acos(½((1 + q1) q2 - (1 - q1) q3)) + 1)`` with ``#: reference optima computed for a different edge-weight type than some copies of the file declare
 _REFERENCE_EDGE_WEIGHT_TYPE = {"dsj1000": "EUC_2D"}
+#: reference values that are Hamiltonian-path lengths, leaving out the fixed edges' lengths
+_REFERENCE_WITHOUT_FIXED_EDGES = {"linhp318"}
 RRR = 6378.388``,
   ``q1 = cos(lon_i - lon_j)``, ``q2 = cos(lat_i - lat_j)``, ``q3 = cos(lat_i + lat_j)``.
 
@@ -67,6 +69,8 @@ _KEYS = ("NAME", "TYPE", "COMMENT", "DIMENSION", "EDGE_WEIGHT_TYPE", "EDGE_WEIGH
          "DISPLAY_DATA_TYPE", "EDGE_DATA_FORMAT", "CAPACITY")
 #: reference optima computed for a different edge-weight type than some copies of the file declare
 _REFERENCE_EDGE_WEIGHT_TYPE = {"dsj1000": "EUC_2D"}
+#: reference values that are Hamiltonian-path lengths, leaving out the fixed edges' lengths
+_REFERENCE_WITHOUT_FIXED_EDGES = {"linhp318"}
 RRR = 6378.388
 PI = 3.141592
 
@@ -202,6 +206,17 @@ class TSPLIBInstance:
         if ref_type is not None and ref_type != self.edge_weight_type:
             return None
         return known_optimum(self.key, Path(self.path).parent if self.path else None)
+
+    @property
+    def optimal_tour_length(self) -> int | None:
+        """The length of an optimal closed tour: :attr:`known_optimum`, plus the fixed edges' lengths
+        where the reference value leaves them out (``linhp318``'s 41345 is the Hamiltonian path
+        between the ends of its fixed edge, whose length 3869 it does not count: tours are 45214)."""
+        opt = self.known_optimum
+        if opt is None or self.key not in _REFERENCE_WITHOUT_FIXED_EDGES:
+            return opt
+        d = self.distance_matrix()
+        return opt + int(sum(d[a, b] for a, b in self.fixed_edges))
 
     def to_tour_problem(self):
         """The :class:`solvers.TourProblem` of this instance (fixed edges included)."""

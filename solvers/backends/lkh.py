@@ -5,8 +5,9 @@ scaled (:func:`solvers.tours.integer_matrix`, largest entry 10⁷ — LKH multip
 ``PRECISION`` of 100 in 32-bit integers) and the returned tour's length is recomputed from the
 unscaled matrix.  Open paths, a fixed start or end go through :func:`solvers.tours.reduce_to_closed`
 (zero-cost return arcs or a contraction, so no fixed edge is needed: elkai crashes on TSPLIB's
-``FIXED_EDGES_SECTION``; fixed edges of the problem itself are enforced by making every other edge
-dearer by ``n · max d + 1``, which costs precision when the matrix must be scaled).  ``seed`` is LKH's
+``FIXED_EDGES_SECTION``; fixed edges of the problem itself are enforced by making them cheaper by
+``4 max d + 1`` (negative costs; an offset on all other edges instead misleads LKH's ascent): more than a 2-opt move that brings a missing fixed edge in can cost, so
+LKH keeps them; the answer is checked and an order without them is an ``ERROR``).  ``seed`` is LKH's
 ``SEED``; ``time_limit`` is LKH's ``TIME_LIMIT`` (seconds, checked between trials; it does not
 cover LKH's preprocessing, the subgradient ascent for the candidate sets, so a run can exceed it);
 ``runs`` (default 1), ``max_trials`` and ``initial_period`` (the ascent's length, ``n / 2`` by
@@ -58,14 +59,14 @@ def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, r
     if n < 3:
         return list(range(n))
     sym = bool(np.array_equal(d, d.T))
-    if fixed_edges:  # elkai crashes on FIXED_EDGES_SECTION: make every other edge dearer by K instead
-        K = float(np.abs(d).max()) * n + 1.0
+    if fixed_edges:  # elkai crashes on FIXED_EDGES_SECTION: make the fixed edges cheaper by K instead
+        K = 4.0 * float(np.abs(d).max()) + 1.0  # > the cost of a 2-opt move that brings a fixed edge in
         keep = np.zeros_like(d, dtype=bool)
         for a, b in fixed_edges:
             keep[a, b] = True
             if sym:
                 keep[b, a] = True
-        d = np.where(keep, d, d + K)
+        d = np.where(keep, d - K, d)
         np.fill_diagonal(d, 0.0)
     D, _ = integer_matrix(d, 1e7)
     params = [f"RUNS = {int(runs)}", "PROBLEM_FILE = :stdin:", f"SEED = {int(seed) if seed is not None else 1}"]

@@ -27,7 +27,7 @@ def test_every_shared_file_parses_and_every_opt_tour_recomputes(shared_instances
         tour = p.with_name(p.stem + ".opt.tour")
         if tour.exists():
             order = read_tour(tour, inst.n)
-            assert inst.tour_length(order) == inst.known_optimum, p.name
+            assert inst.tour_length(order) == inst.optimal_tour_length == inst.known_optimum, p.name
             checked += 1
     assert checked == len(list((shared_instances / "tsplib").glob("*.opt.tour")))
 
@@ -35,6 +35,7 @@ def test_every_shared_file_parses_and_every_opt_tour_recomputes(shared_instances
 def test_traps_fixed_edges_and_dsj1000(shared_instances):
     hp = read_tsplib(shared_instances / "tsplib" / "linhp318.tsp")
     assert hp.fixed_edges == ((0, 213),) and hp.known_optimum == 41345
+    assert hp.optimal_tour_length == 41345 + 3869  # the reference is the path, without the fixed edge
     assert hp.to_tour_problem().fixed_edges == ((0, 213),)
     assert read_tsplib(shared_instances / "tsplib" / "lin318.tsp").known_optimum == 42029
     ceil = read_tsplib(shared_instances / "tsplib" / "dsj1000ceil.tsp")
