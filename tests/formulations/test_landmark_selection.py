@@ -17,7 +17,10 @@ from solvers import FlowNetwork, LinearProgram, Status, VerificationError, backe
 from tests.conftest import QUICK
 
 FLOW_BACKENDS = [b.name for b in backends_for(FlowNetwork)]
-LP_BACKENDS = [b.name for b in backends_for(LinearProgram)]
+LP_BACKENDS = [b.name for b in backends_for(LinearProgram) if b.name not in FLOW_BACKENDS]
+#: back-ends with a large fixed cost per call (model building in Python): checked on fixed instances
+SLOW_BACKENDS = {"cvxpy", "pyomo", "networkx"}
+FAST_BACKENDS = [b for b in FLOW_BACKENDS + LP_BACKENDS if b not in SLOW_BACKENDS]
 EXAMPLES = 15 if QUICK else 25
 
 
@@ -59,7 +62,7 @@ def exact(p: LandmarkSelection) -> float:
 def test_flow_lp_and_combination_agree_on_random_instances(seed, k, tracking):
     p = random_instance(seed, n=6, k=k, tracking=tracking)
     best = exact(p)
-    for name in FLOW_BACKENDS + LP_BACKENDS:
+    for name in FAST_BACKENDS:
         r = p.solve(name)
         assert r.status is Status.OPTIMAL, (name, r.message)
         assert r.objective == pytest.approx(best, abs=1e-6), name
@@ -79,6 +82,15 @@ def test_flow_lp_and_combination_agree_on_random_instances(seed, k, tracking):
     rq = q.solve("highs")
     assert rq.status is Status.OPTIMAL and rq.objective >= best - 1e-9
     assert q.solve("ssp").objective == pytest.approx(rq.objective, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", sorted(SLOW_BACKENDS & set(FLOW_BACKENDS + LP_BACKENDS)))
+@pytest.mark.parametrize("seed, k", [(1, 1), (2, 2), (3, 3)])
+def test_every_back_end_reaches_the_optimum(name, seed, k):
+    p = random_instance(seed, n=6, k=k, tracking="interval")
+    r = p.solve(name)
+    assert r.status is Status.OPTIMAL, r.message
+    assert r.objective == pytest.approx(exact(p), abs=1e-6)
 
 
 @settings(max_examples=EXAMPLES, deadline=None)
@@ -292,3 +304,13 @@ def _scene(seed, n_landmarks=10):
 
     path, landmarks, obstacles = random_scene(n_landmarks, 5, seed=seed)
     return path, obstacles, landmarks
+
+
+@pytest.mark.parametrize("name", [b.name for b in backends_for(LinearProgram)])
+def test_the_lp_of_the_network_on_every_lp_back_end(name):
+    p = random_instance(8, n=6, k=2, tracking="interval")
+    lp, decode = p.compile(LinearProgram)
+    r = solve(lp, name)
+    assert r.status is Status.OPTIMAL, r.message
+    verdict = p.verify(decode(r.solution))
+    assert verdict.feasible and verdict.objective == pytest.approx(exact(p), abs=1e-6)
