@@ -620,7 +620,7 @@ class MultiRobotAssignment(Model):
             start = "ortools" if importlib.util.find_spec("ortools") else "iterative"
         from solvers import solve
 
-        share = None if time_limit is None else max(0.5 * time_limit, 0.1)
+        share = None if time_limit is None else max(0.75 * time_limit, 0.1)
         kw = {"time_limit": share if share is not None else max(1.0, self.n / 25)} if start == "ortools" else {}
         first = solve(self, start, seed=seed, **kw)
         if not first.status.has_solution and start != "iterative":  # e.g. no routing solution in time
@@ -702,6 +702,9 @@ class MultiRobotAssignment(Model):
                 if nxt.size:
                     drop[:nxt.size] += D[g[:nxt.size], nxt] - D[prev[:nxt.size], nxt]
                 new_L = lengths[L] - drop
+                ok = np.zeros((len(g), self.m), dtype=bool)
+                score = np.full((len(g), self.m), np.inf)
+                where = np.zeros((len(g), self.m), dtype=np.int64)
                 for k in range(self.m):
                     if k == L:
                         continue
@@ -712,20 +715,23 @@ class MultiRobotAssignment(Model):
                         add = np.hstack([add, D[sk[-1], g][:, None]]) if add.size else D[sk[-1], g][:, None]
                     pos = np.argmin(add, axis=1)
                     new_k = lengths[k] + add[np.arange(len(g)), pos]
+                    where[:, k] = pos
                     if minmax:
                         pair = max(lengths[L], lengths[k])
-                        ok = (np.maximum(new_L, new_k) < pair - tol) & (pair >= top - tol)
+                        ok[:, k] = (np.maximum(new_L, new_k) < pair - tol) & (pair >= top - tol)
+                        score[:, k] = np.maximum(new_L, new_k)
                     else:
-                        ok = new_L + new_k < lengths[L] + lengths[k] - tol
-                    if ok.any():
-                        i = int(np.flatnonzero(ok)[0])
-                        goal, at = int(g[i]), int(pos[i])
-                        without = [v for v in routes[L] if v != goal]
-                        routes[L] = self._polish_route(L, without)
-                        routes[k] = self._polish_route(k, routes[k][:at] + [goal] + routes[k][at:])
-                        lengths = self.route_lengths(routes)
-                        improved = True
-                        break
+                        ok[:, k] = new_L + new_k < lengths[L] + lengths[k] - tol
+                        score[:, k] = new_L + new_k - lengths[L] - lengths[k]
+                if ok.any():
+                    i = int(np.flatnonzero(ok.any(axis=1))[0])       # first goal along the route that can move
+                    k = int(np.argmin(np.where(ok[i], score[i], np.inf)))  # to the route where it helps most
+                    goal, at = int(g[i]), int(where[i, k])
+                    without = [v for v in routes[L] if v != goal]
+                    routes[L] = self._polish_route(L, without)
+                    routes[k] = self._polish_route(k, routes[k][:at] + [goal] + routes[k][at:])
+                    lengths = self.route_lengths(routes)
+                    improved = True
                 if improved:
                     break
         return routes
