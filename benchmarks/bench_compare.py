@@ -6,9 +6,10 @@ one isolated local worker process (pickling, pipes), and on a one-worker Dask ``
 Each figure is the median over batches of (batch wall time / batch size), after a warm-up batch: the
 worker process and the Dask client are started once, as in a long sweep.
 
-Table 2 — speed-up: wall seconds of a sweep of small random MILPs (15 × 30, ~0.03 s each) (HiGHS, one thread each) on 1 and 2
-local worker processes and on a 2-worker Dask ``LocalCluster`` (cluster start-up excluded, worker
-process start-up included); ratios against the 1-process sweep measured in the same run.
+Table 2 — speed-up: wall seconds of a sweep of small random MILPs (15 × 30, ~0.03 s each, HiGHS with
+one thread) on 1 and 2 local worker processes and on a 2-worker Dask ``LocalCluster`` (cluster start-up
+excluded, worker process start-up included); medians of three interleaved repetitions, ratios against
+the 1-process sweep measured in the same run.
 
 Usage: ``python benchmarks/bench_compare.py [--quick]``; writes ``benchmarks/results/compare.md``.
 """
@@ -79,21 +80,25 @@ def overhead_table(quick: bool, cluster) -> list[tuple[str, float]]:
     return rows
 
 
-def speedup_table(quick: bool, cluster2) -> tuple[int, list[tuple[str, float]]]:
-    count = 40 if quick else 200
+def speedup_table(quick: bool, cluster2) -> tuple[int, list[tuple[str, float, float]]]:
+    """Median over interleaved repetitions (load on shared cores drifts) of each executor's wall time,
+    and the summed seconds of the runs inside the workers."""
+    count, reps = (40, 1) if quick else (200, 3)
     insts = sweep_instances(count)
-    out = []
-    for label, executor, workers in (("1 local process", "local", 1), ("2 local processes", "local", 2)):
-        t0 = time.perf_counter()
-        df = compare(insts, ["highs"], executor=executor, workers=workers, threads=1, progress=False)
-        out.append((label, time.perf_counter() - t0))
-        assert (df.status == "OPTIMAL").all(), df.status.value_counts()
+    configs = [("1 local process", dict(executor="local", workers=1)),
+               ("2 local processes", dict(executor="local", workers=2))]
     if cluster2 is not None:
-        t0 = time.perf_counter()
-        df = compare(insts, ["highs"], executor=cluster2, threads=1, progress=False)
-        out.append(("2-worker Dask LocalCluster", time.perf_counter() - t0))
-        assert (df.status == "OPTIMAL").all()
-    return count, out
+        configs.append(("2-worker Dask LocalCluster", dict(executor=cluster2)))
+    walls: dict[str, list[float]] = {label: [] for label, _ in configs}
+    work: dict[str, list[float]] = {label: [] for label, _ in configs}
+    for _ in range(reps):
+        for label, kw in configs:
+            t0 = time.perf_counter()
+            df = compare(insts, ["highs"], threads=1, progress=False, **kw)
+            walls[label].append(time.perf_counter() - t0)
+            work[label].append(float(df.seconds.sum()))
+            assert (df.status == "OPTIMAL").all(), df.status.value_counts()
+    return count, [(label, statistics.median(walls[label]), statistics.median(work[label])) for label, _ in configs]
 
 
 def main(argv=None) -> int:
@@ -131,8 +136,12 @@ def main(argv=None) -> int:
     lines += [f"| {label} | {sec:.4f} | {sec / anchor:.1f} |" for label, sec in over]
     base = speed[0][1]
     lines += ["", f"## Sweep of {count} runs (random 15×30 MILPs, HiGHS, 1 thread per run)", "",
-              "| executor | wall seconds | runs per second | speed-up vs 1 process |", "|---|---:|---:|---:|"]
-    lines += [f"| {label} | {sec:.2f} | {count / sec:.1f} | {base / sec:.2f} |" for label, sec in speed]
+              "Median of interleaved repetitions; *run seconds* is the sum of the runs' own times inside the "
+              "workers (it grows when the cores are contended).", "",
+              "| executor | wall seconds | runs per second | sum of run seconds | speed-up vs 1 process |",
+              "|---|---:|---:|---:|---:|"]
+    lines += [f"| {label} | {sec:.2f} | {count / sec:.1f} | {work:.2f} | {base / sec:.2f} |"
+              for label, sec, work in speed]
     text = "\n".join(lines) + "\n"
     print(text)
     out = Path(__file__).resolve().parent / "results" / "compare.md"

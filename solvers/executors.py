@@ -345,6 +345,9 @@ def _worker_main() -> None:  # pragma: no cover - runs in the child interpreter
 _STARTED = "started"
 
 
+_WARM: set[str] = set()
+
+
 def _warm_up(method: str) -> None:
     """Import the back-end of ``method`` and its native packages (pyomo takes seconds): import time is
     not the run's time."""
@@ -353,6 +356,9 @@ def _warm_up(method: str) -> None:
     from .registry import all_backends, split_method
 
     base, _ = split_method(method)
+    if base in _WARM:
+        return
+    _WARM.add(base)
     for b in all_backends():
         if b.name == base and b.installed:
             try:
