@@ -333,10 +333,11 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
     ----------
     problems : dict of str to problem, or iterable of problems or :class:`Instance`
         Models or forms; a dict's keys (or a problem's ``name``) name the instances.
-    methods : iterable, or "all"
+    methods : iterable, dict, or "all"
         Method names (``"highs"``, ``"cvxpy:SCIP"``, a model's heuristic ...), ``(name, options)``
-        pairs, or ``"all"`` (default): every method that applies to each instance.  A method that does
-        not apply to an instance is left out for that instance.
+        pairs, a dict ``{label: name or (name, options)}`` (the label names the ``method`` column), or
+        ``"all"`` (default): every method that applies to each instance.  A method that does not apply
+        to an instance is left out for that instance.
     repeats : int
         Runs per (instance, method) with seeds ``0 .. repeats-1`` (ignored when ``seeds`` is given).
     seeds : sequence of int, optional

@@ -92,6 +92,10 @@ def test_forms_and_method_options_and_all_methods():
     assert (df[df.status == "OPTIMAL"].objective == 7.0).all()  # unit capacities: 0-1-2 (cost 2) and 0-2 (5)
     opt = compare(small_forms(), [("highs", {"threads": 1})], executor="inline", progress=False)
     assert opt.method.iloc[0].startswith("highs") and '"threads": 1' in opt.options.iloc[0]
+    labelled = compare(small_forms(), {"HiGHS 1 thread": ("highs", {"threads": 1}), "HiGHS": "highs"},
+                       executor="inline", progress=False)
+    assert labelled.method.tolist() == ["HiGHS 1 thread", "HiGHS"]
+    assert labelled.objective.tolist() == [-5.0, -5.0] and labelled.key.is_unique
     tour = TourProblem([[0, 2, 9, 10], [1, 0, 6, 4], [15, 7, 0, 8], [6, 3, 12, 0]])
     exact = compare({"tour": tour}, ["highs"], executor="inline", progress=False)
     assert exact.status.item() == "OPTIMAL" and exact.objective.item() == 21.0  # 0-2-3-1-0, by enumeration
