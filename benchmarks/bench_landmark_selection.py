@@ -93,9 +93,10 @@ def methods_table(quick: bool, full: bool, time_limit: float) -> list[str]:
             p = instance(m, k)
             run_anchor = m <= 10 ** 3 or (full and m == 10 ** 4 and k == 1)
             a_t, a_opt = anchor_ortools(p) if run_anchor else (None, None)
-            rows.append(dict(m=m, k=k, method="anchor: raw OR-Tools SimpleMinCostFlow",
-                             status="OPTIMAL" if a_opt is not None else "–", objective=a_opt,
-                             compile=None, solve=a_t, total=a_t, anchor=a_t))
+            if run_anchor:
+                rows.append(dict(m=m, k=k, method="anchor: raw OR-Tools SimpleMinCostFlow",
+                                 status="OPTIMAL" if a_opt is not None else "NO_SOLUTION", objective=a_opt,
+                                 compile=None, solve=a_t, total=a_t, anchor=a_t))
             for meth in methods:
                 if m == 10 ** 5:
                     if meth not in ("sweep", "ssp"):
@@ -111,10 +112,11 @@ def methods_table(quick: bool, full: bool, time_limit: float) -> list[str]:
                                      compile=None, solve=None, total=None, anchor=a_t))
                     continue
                 try:
-                    r = solve(q, meth, time_limit=time_limit)
+                    r = solve(q, meth, time_limit=time_limit if m < 10 ** 5 else max(time_limit, 60.0))
                 except Exception as exc:  # a back-end refusing the data is a row, not a crash
                     rows.append(dict(m=m, k=k, method=meth, status=type(exc).__name__, objective=None,
-                                     compile=None, solve=None, total=None, anchor=a_t))
+                                     compile=None, solve=None, total=time.perf_counter() - t0, anchor=a_t))
+                    too_slow.add(meth)
                     continue
                 total = time.perf_counter() - t0
                 if total > SLOW_AFTER:
@@ -168,8 +170,11 @@ def main(argv=None) -> int:
         "**Interval generation** (exact window intervals from a scene):\n\n" + "\n".join(gen),
         "**Methods** on random window instances (about 8 windows over a point, integer costs, tracking per "
         f"primitive interval); 'total' includes building and compiling the model; methods slower than "
-        f"{SLOW_AFTER:.0f} s once are not run again at that or a larger size; × anchor = total / raw "
-        "OR-Tools SimpleMinCostFlow on the same network:\n\n" + "\n".join(meth),
+        f"{SLOW_AFTER:.0f} s once are not run again at that or a larger size; time limit "
+        f"{args.time_limit:.0f} s (60 s at m = 10⁵, where only sweep and ssp run); × anchor = total / raw "
+        "OR-Tools SimpleMinCostFlow on the same network (not run above m = 10³: minutes).  A "
+        "VerificationError row is a back-end that returned an infeasible point as a solution (cvxpy when "
+        "its time limit stops HiGHS mid-simplex); the method is then not run again:\n\n" + "\n".join(meth),
         "**Graph sizes**: the §5 combination graph grows exponentially in k, the §6 flow network not at all "
         "(only its capacities change):\n\n" + "\n".join(sizes),
     ]) + "\n"
