@@ -201,8 +201,9 @@ def _family_disjoint_paths(quick: bool):
 def _family_landmark_placement(quick: bool):
     from .landmark_placement import random_trajectory_scene
 
-    # seconds per method even at a coarse grid: left out of the quick suite
-    return [] if quick else [(f"landmarks-s{s}", random_trajectory_scene(s, spacing=2.0)) for s in range(2)]
+    if quick:  # a coarse ceiling grid: about a second per method
+        return [("landmarks-s0", random_trajectory_scene(0, spacing=3.0))]
+    return [(f"landmarks-s{s}", random_trajectory_scene(s, spacing=2.0)) for s in range(2)]
 
 
 def _family_set_cover(quick: bool):
