@@ -85,7 +85,7 @@ def pdev(length, opt):
 
 
 def potholes_table(quick: bool, runs_small: int, runs_mid: int, runs_large: int, time_limit: float):
-    rows = []
+    rows, notes = [], []
     for name, p in potholes_instances(quick):
         t0 = time.process_time()
         p.distances
@@ -99,8 +99,13 @@ def potholes_table(quick: bool, runs_small: int, runs_mid: int, runs_large: int,
             continue
         opt = ex.objective
         proven = ex.status is Status.OPTIMAL
-        print(f"{name}: n = {p.n}, exact {ex.status.name} {opt:.3f} in {t_exact:.1f} s, T_init {t_init:.2f} s",
+        bound = ex.bound if ex.bound is not None else float("nan")
+        gap = "" if proven else f" (bound {bound:.3f}, gap {100 * (ex.gap or 0):.2f} %)"
+        print(f"{name}: n = {p.n}, exact {ex.status.name} {opt:.3f}{gap} in {t_exact:.1f} s, T_init {t_init:.2f} s",
               flush=True)
+        if not proven:
+            notes.append(f"{name}: `highs-bc` stopped at its 600 s limit with tour {opt:.3f} m, bound "
+                         f"{bound:.3f} m (gap {100 * (ex.gap or 0):.2f} %); PDMs there are against that tour.")
         runs = runs_small if p.n <= 30 else runs_mid if p.n <= 150 else runs_large
         for method in VARIANTS:
             if p.n > 200 and method in ("som", "coadaptive", "som-inspection"):
@@ -114,7 +119,7 @@ def potholes_table(quick: bool, runs_small: int, runs_mid: int, runs_large: int,
             print(rows[-1], flush=True)
     head = ["| instance | n (thesis n) | L_opt [m] | T exact [s CPU] | method | runs | PDM % | PDB % | T [s CPU] | "
             "T / T exact | thesis PDM % | thesis PDB % |", "|" + "---|" * 12]
-    return head + rows
+    return head + rows + ([""] + notes if notes else [])
 
 
 def tsplib_table(quick: bool, runs: int, time_limit: float):
