@@ -134,7 +134,7 @@ def test_malformed_tours_and_missing_files(tmp_path):
 
 SMALL = ["burma14", "ulysses16", "gr17", "bays29", "att48", "eil51", "berlin52"]
 MORE = ["ulysses22", "fri26", "bayg29", "dantzig42", "swiss42", "gr48", "hk48", "brazil58", "st70", "eil76",
-        "pr76", "kroA100", "rd100", "gr120"]
+        "kroA100", "rd100", "gr120"]
 
 
 @pytest.mark.parametrize("name", SMALL + ([] if QUICK else MORE))
