@@ -976,6 +976,10 @@ def combination_shortest_path(model: LandmarkSelection, undesirability=None, wei
         raise ValueError("undesirability='dop' needs the scene geometry (build the model with from_scene)")
     if not np.isfinite(weight) or weight < 0:
         raise ValueError(f"undesirability_weight must be finite and non-negative, got {weight}")
+    if not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise ValueError(f"samples must be a positive integer, got {samples!r}")
+    if threshold is not None and not np.isfinite(threshold):
+        raise ValueError(f"threshold must be finite, got {threshold}")
     x = model.endpoints
     det, trk = model.detection_cost, model.tracking_cost
     unit = model.interval_unit
