@@ -41,7 +41,8 @@ md("""## The suite
 
 Every model family that exists contributes generated instances; the public sets add instances whose
 optimum is published (`known_optimum`), so heuristics are also measured against the literature.""")
-code("""instances = load_suite("models", quick=QUICK) + load_suite("forms", quick=QUICK)
+code("""forms = load_suite("forms", quick=QUICK)
+instances = load_suite("models", quick=QUICK) + ([i for i in forms if i.name.endswith("-0")] if QUICK else forms)
 if "tsplib-small" in suite_names():
     tsp = load_suite("tsplib-small", quick=QUICK)
     instances += [i for i in tsp if i.name == "burma14"] if QUICK else tsp[:8]
