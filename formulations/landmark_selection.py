@@ -607,7 +607,12 @@ class LandmarkSelection(Model):
           Fig. 5 (omitting, when ``switch_back=False``, those with ``start(f) < start(e)``);
         * ``switch_arcs="hub"`` (the default with ``switch_back=True``): arcs ``v_{e,t} → h_t``
           (cost 0) and ``h_t → v_{f,t}`` (cost ``d_{l(f)}``) through one hub per endpoint — the same
-          switches at the same costs with O(windows × endpoints) instead of O(pairs) arcs.
+          switches at the same costs with O(windows × endpoints) instead of O(pairs) arcs.  As in
+          §4, middle-to-middle switches are left out without loss of optimality (tracking costs are
+          linear along the path, so such a switch can slide, at no extra cost, to where ``e`` ends or
+          ``f`` starts): ``e`` leaves at ``t`` only when it ends there or some window starts there,
+          ``f`` enters only when it starts there or some window ends there.  The equality of the two
+          networks' optima is tested on random instances.
 
         Only useful switches get arcs: ``e`` was tracked before ``t`` and ``f`` is tracked after it.
 
@@ -646,6 +651,12 @@ class LandmarkSelection(Model):
         extra_tail, extra_head, extra_cost = [], [], []
         n_nodes = n_sub + 4
         if switch_arcs == "hub":
+            starts_at = np.zeros(P + 1, dtype=bool)
+            starts_at[lo] = True
+            ends_at = np.zeros(P + 1, dtype=bool)
+            ends_at[hi] = True
+            leave &= (t_all == hi[w_all]) | starts_at[t_all]      # type 1 (e ends) or type 2 (some start)
+            enter &= (t_all == lo[w_all]) | ends_at[t_all]        # type 2 (f starts) or type 1 (some end)
             hub = n_nodes + t_all - 1                # hub of endpoint t
             n_nodes += max(P - 1, 0)
             a = np.flatnonzero(leave)

@@ -318,20 +318,20 @@ def test_the_lp_of_the_network_on_every_lp_back_end(name):
 
 GOLDEN_LP = """\\ LinearProgram written by navopt
 Minimize
- obj: flow[0] + flow[1] + 0.5 flow[2] + 0.5 flow[3] + 2 flow[7] + 3 flow[8] + 3 flow[9] + 2 flow[11]
+ obj: flow[0] + flow[1] + 0.5 flow[2] + 0.5 flow[3] + 3 flow[6] + 3 flow[7] + 2 flow[9]
 Subject To
- conservation[0]: flow[0] - flow[11] = 0
- conservation[1]: - flow[0] + flow[1] + flow[4] - flow[7] = 0
+ conservation[0]: flow[0] - flow[9] = 0
+ conservation[1]: - flow[0] + flow[1] + flow[4] = 0
  conservation[2]: - flow[1] + flow[5] = 0
- conservation[3]: flow[2] - flow[8] = 0
- conservation[4]: - flow[2] + flow[3] + flow[6] - flow[9] = 0
- conservation[5]: - flow[3] + flow[12] = 0
- conservation[6]: flow[10] = 1
- conservation[7]: - flow[10] + flow[11] = 0
- conservation[8]: - flow[12] + flow[13] = 0
- conservation[9]: - flow[13] = -1
- conservation[10]: - flow[4] + flow[7] + flow[8] = 0
- conservation[11]: - flow[5] - flow[6] + flow[9] = 0
+ conservation[3]: flow[2] - flow[6] = 0
+ conservation[4]: - flow[2] + flow[3] - flow[7] = 0
+ conservation[5]: - flow[3] + flow[10] = 0
+ conservation[6]: flow[8] = 1
+ conservation[7]: - flow[8] + flow[9] = 0
+ conservation[8]: - flow[10] + flow[11] = 0
+ conservation[9]: - flow[11] = -1
+ conservation[10]: - flow[4] + flow[6] = 0
+ conservation[11]: - flow[5] + flow[7] = 0
 Bounds
  0 <= flow[0] <= 1
  0 <= flow[1] <= 1
@@ -345,16 +345,15 @@ Bounds
  0 <= flow[9] <= 1
  0 <= flow[10] <= 1
  0 <= flow[11] <= 1
- 0 <= flow[12] <= 1
- 0 <= flow[13] <= 1
 End"""
 
 
 def test_golden_lp_of_a_tiny_network():
     """Windows A = [0, 2], B = [1, 3], k = 1.  Nodes: A's sub-path 0-1-2 (t = 0, 1, 2), B's 3-4-5
     (t = 1, 2, 3), S = 6, x_0 = 7, x_{m+1} = 8, T = 9, hubs 10 (t = 1) and 11 (t = 2).  Arcs 0-3
-    track (cost c·length), 4-9 switch through the hubs (entering costs the detection), 10 is
-    S → x_0, 11 is x_0 → A (detection of A), 12 is B → x_{m+1}, 13 is x_{m+1} → T."""
+    track (cost c·length); 4-5 leave A for a hub (at 1 where B starts, at 2 where A ends), 6-7 enter
+    B from a hub (at 1 where B starts, at 2 where A ends; cost: B's detection); 8 is S → x_0, 9 is
+    x_0 → A (A's detection), 10 is B → x_{m+1}, 11 is x_{m+1} → T."""
     p = LandmarkSelection([("A", 0, 2), ("B", 1, 3)], k=1, detection_cost={"A": 2, "B": 3},
                           tracking_cost={"A": 1, "B": 0.5})
     lp, decode = p.compile(LinearProgram)
