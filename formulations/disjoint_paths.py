@@ -279,7 +279,7 @@ class KDisjointPaths(Model):
         net = W.timeline_network(self.k, self.window_weights)
 
         def decode(flow):
-            chosen = np.flatnonzero(np.asarray(flow)[: W.m] > 0.5)
+            chosen = np.flatnonzero(np.asarray(flow)[: W.m] > 1e-6)  # the support: integral flows are 0/1
             chains = W.greedy(self.k, subset=chosen)
             if chains is None:  # pragma: no cover - impossible by the network's construction
                 raise RuntimeError("flow windows do not decompose into k chains")

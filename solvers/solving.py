@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 import time
+
+import numpy as np
 from typing import Any
 
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
@@ -27,6 +29,9 @@ def _check_common(time_limit, seed, threads) -> None:
     if threads is not None and (not isinstance(threads, int) or threads < 1):
         raise ValueError(f"threads must be a positive integer, got {threads!r}")
 
+
+#: largest constraint violation (relative to the right-hand sides) of a FEASIBLE LP point
+FEASIBILITY_TOLERANCE = 1e-6
 
 #: bridges between forms whose raw solutions coincide: source form → [(target form, convert)]
 BRIDGES: dict[type, list[tuple[type, Any]]] = {FlowNetwork: [(LinearProgram, flow_to_lp)]}
@@ -57,6 +62,13 @@ def _run_backend(form: Form, method: str, time_limit, seed, threads, options) ->
         res = Result(Status.ERROR, message=f"{type(exc).__name__}: {exc}")
     res.timings["solve"] = time.perf_counter() - t0
     res.method = method
+    if (res.status is Status.FEASIBLE and isinstance(form, LinearProgram) and res.solution is not None
+            and form.residual(res.solution) > FEASIBILITY_TOLERANCE * max(1.0, float(np.abs(form.row_upper[
+                np.isfinite(form.row_upper)]).max(initial=1.0)))):
+        # a limit stopped the solver with a point that is not feasible (cvxpy passes such points on)
+        res = Result(Status.NO_SOLUTION, method=method, timings=res.timings, raw=res.raw,
+                     message=f"{res.message}; the point returned violates the constraints by "
+                             f"{form.residual(res.solution):.3g}")
     if res.status.has_solution and res.solution is not None and res.objective is None:
         res.objective = objective_of(form, res.solution)
     if res.status is Status.OPTIMAL and res.bound is None:
