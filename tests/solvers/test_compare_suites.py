@@ -8,7 +8,7 @@ import json
 import pytest
 
 from formulations.suites import known_values, load_suite, random_flow_network, random_milp, suite_names
-from solvers.compare import compare
+from solvers.compare import Instance, compare
 
 
 def test_forms_suite_is_seeded_and_every_answer_verifies():
@@ -39,9 +39,11 @@ def test_unknown_suite_and_empty_folder_are_clear_errors(tmp_path):
 def test_folder_of_model_files_with_known_optimum(tmp_path):
     from formulations.serialize import model_to_json
 
-    models = [i for i in load_suite("models", quick=True) if hasattr(i.problem, "to_dict")][:2]
-    if not models:
-        pytest.skip("no model family with to_dict() is present yet")
+    paths = pytest.importorskip("formulations.disjoint_paths", reason="needs a model family with to_dict()")
+    from formulations.windows import random_windows
+
+    models = [Instance(f"kpaths-k{k}", paths.KDisjointPaths.from_windows(random_windows(20, seed=k), k=k))
+              for k in (1, 2)]
     for inst in models:
         doc = json.loads(model_to_json(inst.problem))
         doc["known_optimum"] = 12.5
@@ -61,7 +63,7 @@ def test_models_suite_builds_every_family_and_each_runs():
     for inst in suite:  # per instance, its model's own first exact method and first heuristic
         own = {n: k for n, k in applicable_methods(inst.problem).items() if n in inst.problem.model_methods}
         methods |= {next((n for n, k in own.items() if k == kind), None) for kind in ("exact", "heuristic")}
-    df = compare(suite, sorted(methods - {None}), time_limit=0.5, workers=2, threads=1, progress=False)
+    df = compare(suite, sorted(methods - {None}), time_limit=0.5, executor="inline", threads=1, progress=False)
     ran = df[df.status != "ERROR"]  # answered, or stopped by its (short) time limit
     missing = {i.name for i in suite} - set(ran.instance)
     assert not missing, df[df.instance.isin(missing)][["instance", "method", "status", "message"]]
