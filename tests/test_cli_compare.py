@@ -149,9 +149,9 @@ def test_navopt_compare_killed_and_rerun_loses_and_repeats_nothing(tmp_path):
     pytest.importorskip("ortools", reason="the sweep uses OR-Tools routing, which runs to its time limit")
     root = Path(__file__).resolve().parents[1]
     store = tmp_path / "runs.sqlite"
-    argv = [sys.executable, "-m", "formulations.cli", "compare", "--suite", "forms", "--methods", "ortools",
-            "--time-limit", "0.5", "--workers", "1", "--store", str(store), "--no-progress"]
-    env = {**os.environ, "NAVOPT_QUICK": "0", "PYTHONPATH": str(root)}
+    argv = [sys.executable, "-m", "formulations.cli", "compare", "--suite", "forms", "--quick", "--methods",
+            "ortools", "--time-limit", "0.5", "--workers", "1", "--store", str(store), "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": str(root)}
 
     def stored() -> int:
         try:
@@ -162,19 +162,19 @@ def test_navopt_compare_killed_and_rerun_loses_and_repeats_nothing(tmp_path):
 
     proc = subprocess.Popen(argv, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     end = time.monotonic() + 90
-    while stored() < 11 and proc.poll() is None and time.monotonic() < end:  # MILPs, flows, then tours
+    while stored() < 5 and proc.poll() is None and time.monotonic() < end:  # 2 MILPs, 2 flows, then 2 tours
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     with ResultStore(store) as st:
         before = st.rows()
-    assert 11 <= len(before) < 15, "the kill should land among the tours (0.5 s each)"
+    assert len(before) == 5, "the kill should land during the last tour (0.5 s)"
     done = subprocess.run(argv + ["--report", str(tmp_path / "report.html")], cwd=root, env=env,
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     with ResultStore(store) as st:
         after = st.rows()
         assert st.integrity_ok()
-    assert len(after) == 15 and after.key.is_unique
+    assert len(after) == 6 and after.key.is_unique
     pd.testing.assert_frame_equal(after[after.key.isin(before.key)].reset_index(drop=True), before)
-    assert "tour-4" in done.stdout and (tmp_path / "report.html").is_file()
+    assert "tour-1" in done.stdout and (tmp_path / "report.html").is_file()
