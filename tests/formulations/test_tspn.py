@@ -1,0 +1,184 @@
+"""TSPN: bad input, verify(), the exact branch-and-bound against enumeration, every heuristic
+never better than the proven optimum, the touring SOCP on two solvers, seeds, serialisation."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from shapely.geometry import Polygon, box
+
+from formulations.touring import Stop, touring_points
+from formulations.tspn import TSPN, Disk, sample_region
+from solvers import Status
+from tests.conftest import QUICK, installed
+
+HEURISTICS = ["touring", "som-interior", "som-attraction", "som-alternate", "som-polygonal", "gtsp"]
+if installed("elkai"):
+    HEURISTICS.append("gtsp-lkh")
+
+
+def random_disks(seed, n, start=True):
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(0, 10, (n, 2))
+    r = rng.uniform(0.3, 1.2, n)
+    return TSPN(regions=tuple(Disk(tuple(x), float(y)) for x, y in zip(c, r)),
+                start=(0.0, 0.0) if start else None)
+
+
+def random_boxes(seed, n):
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(0, 10, (n, 2))
+    w = rng.uniform(0.2, 1.0, (n, 2))
+    return TSPN(regions=tuple(box(x - a, y - b, x + a, y + b) for (x, y), (a, b) in zip(c, w)))
+
+
+def enumerate_optimum(p: TSPN) -> float:
+    """Touring SOCP over every cyclic order (independent of the branch-and-bound)."""
+    stops = p.stops()
+    head = [Stop.point(p.start)] if p.start is not None else []
+    rest = list(range(p.n)) if p.start is not None else list(range(1, p.n))
+    first = [] if p.start is not None else [0]
+    best = math.inf
+    for perm in itertools.permutations(rest):
+        seq = head + [stops[i] for i in first + list(perm)]
+        best = min(best, touring_points(seq).length)
+    return best
+
+
+# --- bad input ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(regions=()), ValueError, "at least one"),
+    (dict(regions=(Disk((0, 0), 0.0),)), ValueError, "radius"),
+    (dict(regions=(Disk((0, float("nan")), 1.0),)), ValueError, "center"),
+    (dict(regions=(Polygon([(0, 0), (1, 0), (2, 0)]),)), ValueError, "zero area|invalid"),
+    (dict(regions=(Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]),)), ValueError, "invalid"),
+    (dict(regions=((0, 0),)), TypeError, "Polygon or a Disk"),
+    (dict(regions=(Disk((0, 0), 1),), start=(0, float("inf"))), ValueError, "start"),
+    (dict(map="potholes", regions=(Disk((0, 0), 1),)), ValueError, "map"),
+])
+def test_bad_input_is_rejected_with_a_clear_message(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        TSPN(**kwargs)
+
+
+def test_bad_sampling_resolution():
+    p = random_disks(0, 3)
+    with pytest.raises(ValueError, match="resolution"):
+        p.solve("gtsp", resolution=0.0)
+    with pytest.raises(ValueError, match="resolution"):
+        sample_region(Disk((0, 0), 1), -1)
+
+
+# --- verify ---------------------------------------------------------------------------------------
+def test_verify_measures_touching_against_the_true_geometry():
+    p = TSPN(regions=(Disk((4, 0), 1), box(3, 2, 5, 4)), start=(0, 0))
+    r = p.solve("bnb")
+    assert r.verdict.feasible
+    q = TSPN(regions=(Disk((4, 0), 1), Disk((0, 4), 1)), start=(0, 0))
+    good = q.tour_of((0, 1), np.array([[3.0, 0.0], [0.0, 3.0]]))
+    assert q.verify(good).feasible and q.verify(good).objective == pytest.approx(3 + 3 + 18 ** 0.5)
+    bad = q.tour_of((0, 1), np.array([[3.0, -0.5], [0.0, 3.0]]))  # 0.118 away from disk 0
+    v = q.verify(bad)
+    assert not v.feasible and any("region 0" in s for s in v.violations)
+    wrong = p.tour_of((0, 0), r.solution.points)
+    assert not p.verify(wrong).feasible
+    # a region touched in passing (not a visiting point) counts as visited
+    q = TSPN(regions=(Disk((2, 0), 0.5), Disk((4, 0), 0.5)), start=(0, 0))
+    assert q.verify(q.tour_of((0, 1), np.array([[2, 0], [3.5, 0]]))).feasible
+
+
+# --- exactness --------------------------------------------------------------------------------------
+@settings(max_examples=6 if QUICK else 20, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(3, 5), start=st.booleans())
+def test_branch_and_bound_matches_enumeration(seed, n, start):
+    p = random_disks(seed, n, start)
+    r = p.solve("bnb")
+    assert r.status is Status.OPTIMAL and r.gap == 0
+    assert r.objective == pytest.approx(enumerate_optimum(p), rel=1e-6)
+
+
+def test_branch_and_bound_on_boxes_and_its_time_limit():
+    p = random_boxes(4, 5)
+    r = p.solve("bnb")
+    assert r.objective == pytest.approx(enumerate_optimum(p), rel=1e-6)
+    big = random_disks(9, 14)
+    limited = big.solve("bnb", time_limit=0.3)
+    assert limited.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert limited.bound <= limited.objective + 1e-9
+
+
+@pytest.mark.parametrize("seed", [1, 2] if QUICK else [1, 2, 3, 4])
+def test_every_heuristic_verifies_and_is_never_better_than_the_optimum(seed):
+    for p in (random_disks(seed, 6), random_boxes(seed, 6)):
+        opt = p.solve("bnb")
+        assert opt.status is Status.OPTIMAL
+        for m in HEURISTICS:
+            opts = {"resolution": 1.5, "time_limit": 10} if m.startswith("gtsp") else {}
+            r = p.solve(m, seed=seed, **opts)
+            assert r.status is Status.FEASIBLE and r.verdict.feasible, m
+            assert r.objective >= opt.objective * (1 - 1e-7), m
+
+
+def test_gtsp_polish_and_touring_with_a_given_order():
+    p = random_disks(5, 5)
+    raw = p.solve("gtsp", resolution=1.5, time_limit=10)
+    polished = p.solve("gtsp", polish=True, resolution=1.5, time_limit=10)
+    assert polished.objective <= raw.objective + 1e-9
+    again = p.solve("touring", order=list(raw.solution.order))
+    assert again.objective <= raw.objective + 1e-9
+
+
+def test_non_convex_regions_use_the_general_methods():
+    ell = Polygon([(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)])
+    p = TSPN(regions=(ell, box(5, 5, 6, 6), Disk((6, 0), 0.5)), start=(8, 8))
+    assert not p.all_convex and "bnb" not in p.methods()
+    for m in ("som-alternate", "som-polygonal"):
+        assert p.solve(m, seed=0).verdict.feasible
+    assert p.solve("gtsp", resolution=1.0, time_limit=10).verdict.feasible
+
+
+def test_soms_are_deterministic_by_seed():
+    p = random_disks(7, 7)
+    for m in ("som-interior", "som-attraction", "som-alternate", "som-polygonal"):
+        a, b = p.solve(m, seed=3), p.solve(m, seed=3)
+        assert a.objective == b.objective and a.solution.order == b.solution.order
+
+
+@pytest.mark.skipif(not installed("cvxpy"), reason="cvxpy is not installed")
+def test_touring_socp_agrees_on_clarabel_and_cvxpy():
+    stops = [Stop.point((0, 0)), Stop.disk((4, 0), 1), Stop.polygon([(3, 3), (5, 3), (5, 5), (3, 5)]),
+             Stop.disk((0, 4), 0.5)]
+    a = touring_points(stops, solver="clarabel")
+    b = touring_points(stops, solver="cvxpy")
+    assert a.length == pytest.approx(b.length, rel=1e-6)
+
+
+def test_json_round_trip():
+    from formulations.serialize import model_from_json, model_to_json
+
+    p = TSPN(regions=(Disk((1, 2), 0.5), box(3, 3, 4, 5)), start=(0, 0))
+    q = model_from_json(model_to_json(p))
+    assert q.to_dict() == p.to_dict()
+    assert q.solve("bnb").objective == pytest.approx(p.solve("bnb").objective)
+
+
+def test_plot_returns_axes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    p = random_disks(0, 4)
+    ax = p.solve("touring").solution.plot()
+    assert ax.lines
+
+
+def test_cetsp_instance_bnb_on_a_small_file(shared_instances):
+    from instances.cetsp import read_cetsp
+
+    inst = read_cetsp(shared_instances / "cetsp" / "cetsp-2d-cities_radius" / "concentricCircles1.cetsp")
+    p = inst.tspn()
+    assert p.n == 16
+    r = p.solve("bnb", time_limit=5 if QUICK else 60)
+    heur = p.solve("som-alternate", seed=0)
+    assert r.bound <= heur.objective + 1e-9 and r.bound <= r.objective + 1e-9

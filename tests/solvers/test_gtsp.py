@@ -1,0 +1,130 @@
+"""Generalised TSP back-ends: "gtsp" (branch-and-cut on HiGHS) and "gtsp-lkh" (Noon–Bean + LKH).
+
+Exactness is checked against brute-force enumeration of every cluster order and node choice.
+"""
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from solvers import Status, TourProblem, solve
+from solvers.backends.gtsp_lkh import _decode, noon_bean_matrix
+from solvers.backends.highs_gtsp import best_nodes_for_cluster_order, heuristic_gtsp_tour
+from tests.conftest import QUICK, installed
+
+needs_lkh = pytest.mark.skipif(not installed("elkai"), reason="elkai (LKH) is not installed")
+
+
+def brute_force(d, clusters):
+    m = len(clusters)
+    best = np.inf
+    for perm in itertools.permutations(range(1, m)):
+        order = (0,) + perm
+        for nodes in itertools.product(*[clusters[k] for k in order]):
+            t = np.asarray(nodes)
+            best = min(best, float(d[t, np.roll(t, -1)].sum()))
+    return best
+
+
+def random_gtsp(seed, m, size, symmetric=True):
+    rng = np.random.default_rng(seed)
+    n = m * size
+    if symmetric:
+        p = rng.uniform(0, 100, (n, 2))
+        d = np.round(np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1)))
+    else:
+        d = rng.integers(1, 100, (n, n)).astype(float)
+    perm = rng.permutation(n)
+    clusters = [np.sort(perm[k * size:(k + 1) * size]) for k in range(m)]
+    return d, clusters
+
+
+@settings(max_examples=10 if QUICK else 25, deadline=None)
+@given(seed=st.integers(0, 10_000), m=st.integers(3, 5), symmetric=st.booleans())
+def test_branch_and_cut_matches_brute_force(seed, m, symmetric):
+    d, clusters = random_gtsp(seed, m, 2, symmetric)
+    tp = TourProblem(d, clusters=clusters)
+    r = solve(tp, "gtsp")
+    assert r.status is Status.OPTIMAL
+    assert r.objective == pytest.approx(brute_force(d, clusters))
+    chosen = sorted(int(np.flatnonzero([v in c for c in clusters])[0]) for v in r.solution)
+    assert chosen == list(range(m))
+    assert r.bound == pytest.approx(r.objective)
+
+
+def test_plain_tsp_without_clusters():
+    d, _ = random_gtsp(3, 7, 1)
+    r = solve(TourProblem(d), "gtsp")
+    assert r.status is Status.OPTIMAL
+    assert r.objective == pytest.approx(brute_force(d, [np.array([v]) for v in range(7)]))
+
+
+def test_time_limit_gives_feasible_with_bound_or_optimal():
+    d, clusters = random_gtsp(11, 12, 4)
+    r = solve(TourProblem(d, clusters=clusters), "gtsp", time_limit=0.5)
+    assert r.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert r.bound is None or r.bound <= r.objective + 1e-9
+    assert len(r.solution) == 12
+
+
+def test_open_tours_are_refused():
+    from solvers import UnsupportedForm
+
+    with pytest.raises(UnsupportedForm):
+        solve(TourProblem(np.ones((4, 4)), closed=False), "gtsp")
+
+
+def test_best_nodes_for_cluster_order_is_exact_for_the_order():
+    d, clusters = random_gtsp(5, 4, 3)
+    tour = best_nodes_for_cluster_order(d, clusters, [0, 1, 2, 3])
+    best = min(float(d[list(t), np.roll(list(t), -1)].sum()) for t in itertools.product(*clusters))
+    t = np.asarray(tour)
+    assert float(d[t, np.roll(t, -1)].sum()) == pytest.approx(best)
+    h = heuristic_gtsp_tour(d, clusters)
+    owners = sorted(k for v in h for k, c in enumerate(clusters) if v in c)
+    assert owners == [0, 1, 2, 3]
+
+
+def test_noon_bean_decoding_of_a_feasible_atsp_tour():
+    d, clusters = random_gtsp(2, 3, 2)
+    mat, scale = noon_bean_matrix(d, clusters)
+    # an ATSP tour: enter cluster k at its first node, walk the cluster cycle, leave to the next
+    order = [int(v) for c in clusters for v in c]
+    tour = _decode(order, clusters, len(d))
+    assert tour == [int(clusters[1][0]), int(clusters[2][0]), int(clusters[0][0])]
+    cost = sum(mat[a, b] for a, b in zip(order, order[1:] + order[:1]))
+    gtsp_len = sum(d[a, b] for a, b in zip(tour, tour[1:] + tour[:1]))
+    big_m = mat[order[1], order[2]] - round(d[order[0], order[2]] * scale)
+    assert cost - 3 * big_m == pytest.approx(round(gtsp_len * scale), abs=3)
+
+
+@needs_lkh
+@pytest.mark.parametrize("seed", [0, 1])
+def test_lkh_is_never_better_than_the_optimum(seed):
+    d, clusters = random_gtsp(seed, 6, 3)
+    tp = TourProblem(d, clusters=clusters)
+    opt = solve(tp, "gtsp")
+    r = solve(tp, "gtsp-lkh", seed=seed)
+    assert r.status is Status.FEASIBLE
+    assert r.objective >= opt.objective - 1e-9
+    assert r.objective == pytest.approx(opt.objective)  # LKH finds these small optima
+    assert solve(tp, "gtsp-lkh", seed=seed).solution == r.solution  # same seed, same answer
+
+
+def test_tiny_glns_file(shared_instances):
+    from instances.gtsplib import read_gtsplib
+
+    tp = read_gtsplib(shared_instances / "gtsp" / "glns_examples" / "tiny.gtsp").tour_problem()
+    assert solve(tp, "gtsp").objective == brute_force(tp.distances, tp.clusters)
+
+
+@needs_lkh
+@pytest.mark.skipif(QUICK, reason="GTSPLIB 39rat195 takes ~30 s (runs in the full suite and the benchmark)")
+def test_39rat195_reaches_its_optimum_854(shared_instances):
+    from instances.gtsplib import read_gtsplib
+
+    tp = read_gtsplib(shared_instances / "gtsp" / "glns_examples" / "39rat195.gtsp").tour_problem()
+    r = solve(tp, "gtsp-lkh", seed=1)
+    assert r.objective == 854
