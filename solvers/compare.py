@@ -35,7 +35,7 @@ import json
 import math
 import pickle
 from collections import Counter, defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Iterable, Mapping, Sequence
 
 from .executors import DEFAULT_GRACE, SKIPPED, machine_info, make_executor, make_task
@@ -100,11 +100,13 @@ def _instances(problems) -> list[Instance]:
     dup = [n for n, c in seen.items() if c > 1]
     if dup:
         raise ValueError(f"instance names must be unique; repeated: {', '.join(dup[:5])}")
-    for it in items:
+    out = []
+    for it in items:  # a problem may carry its published optimum itself
         known = getattr(it.problem, "known_optimum", None)
         if it.known_optimum is None and isinstance(known, (int, float)) and math.isfinite(known):
-            object.__setattr__(it, "known_optimum", float(known))
-    return items
+            it = replace(it, known_optimum=float(known))
+        out.append(it)
+    return out
 
 
 def _method_specs(methods) -> list[tuple[str, str, dict]] | None:
