@@ -74,10 +74,20 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     A = tail.size
     flow = np.zeros(A)
     pi = np.zeros(N)
-    # residual arcs: 0..A-1 forward (tail→head), A..2A-1 backward (head→tail)
+    # residual arcs: 0..A-1 forward (tail→head), A..2A-1 backward (head→tail), sorted once by
+    # (u, v) so that each augmentation finds the cheapest live arc of every node pair by a
+    # segmented minimum, and builds the CSR matrix without sorting again
     r_tail = np.concatenate([tail, head])
     r_head = np.concatenate([head, tail])
     r_cost = np.concatenate([cost, -cost])
+    order = np.lexsort((r_head, r_tail))
+    su, sv, sc = r_tail[order], r_head[order], r_cost[order]
+    new_pair = np.ones(order.size, dtype=bool)
+    new_pair[1:] = (su[1:] != su[:-1]) | (sv[1:] != sv[:-1])
+    starts = np.flatnonzero(new_pair)
+    pair_u, pair_v = su[starts], sv[starts]
+    group = np.cumsum(new_pair) - 1
+    pair_key = pair_u.astype(np.int64) * N + pair_v
     sent = 0.0
     augment = 0
     while sent < total - 1e-9:
@@ -85,30 +95,34 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
             return Result(Status.NO_SOLUTION, message=f"ssp: time limit after {augment} augmentations")
         if max_augmentations is not None and augment >= max_augmentations:
             return Result(Status.NO_SOLUTION, message=f"ssp: stopped after {augment} augmentations")
-        resid = np.concatenate([cap - flow, flow])
-        live = np.flatnonzero(resid > 1e-12)
-        u, v = r_tail[live], r_head[live]
-        rc = np.maximum(r_cost[live] + pi[u] - pi[v], 0.0)
-        # keep the cheapest of parallel residual arcs
-        order = np.lexsort((rc, v, u))
-        key = u[order].astype(np.int64) * N + v[order]
-        first = np.ones(order.size, dtype=bool)
-        first[1:] = key[1:] != key[:-1]
-        keep = order[first]
-        keys = key[first]
-        graph = csr_matrix((rc[keep], (u[keep], v[keep])), shape=(N, N))
+        resid = np.concatenate([cap - flow, flow])[order]
+        rc = np.where(resid > 1e-12, np.maximum(sc + pi[su] - pi[sv], 0.0), np.inf)
+        best = np.minimum.reduceat(rc, starts)
+        live_pair = np.isfinite(best)
+        # the first arc of each pair that attains the minimum
+        hit = np.flatnonzero(rc == best[group])
+        first_hit = np.full(starts.size, -1, dtype=np.int64)
+        first_hit[group[hit][::-1]] = hit[::-1]
+        lu, lv, lc = pair_u[live_pair], pair_v[live_pair], best[live_pair]
+        indptr = np.zeros(N + 1, dtype=np.int64)
+        np.cumsum(np.bincount(lu, minlength=N), out=indptr[1:])
+        graph = csr_matrix((lc, lv, indptr), shape=(N, N))
         dist, pred = dijkstra(graph, directed=True, indices=s, return_predecessors=True)
         if not np.isfinite(dist[t]):
             return Result(Status.INFEASIBLE, message=f"ssp: only {sent:g} of {total:g} units can be routed")
-        # path arcs, from t back to s
+        pred_list = pred.tolist()
         path_nodes = [t]
-        while path_nodes[-1] != s:
-            path_nodes.append(int(pred[path_nodes[-1]]))
+        node = t
+        while node != s:
+            node = pred_list[node]
+            path_nodes.append(node)
         pv = np.array(path_nodes[:-1], dtype=np.int64)
         pu = np.array(path_nodes[1:], dtype=np.int64)
-        pos = np.searchsorted(keys, pu * N + pv)
-        arcs = live[keep[pos]]
-        delta = min(float(resid[arcs].min()), total - sent)
+        # pair index of (pu, pv): pairs are sorted by (u, v)
+        pos = np.searchsorted(pair_key, pu * N + pv)
+        arcs = order[first_hit[pos]]
+        resid_path = np.concatenate([cap - flow, flow])[arcs]
+        delta = min(float(resid_path.min()), total - sent)
         fwd = arcs < A
         np.add.at(flow, arcs[fwd], delta)
         np.add.at(flow, arcs[~fwd] - A, -delta)
