@@ -227,6 +227,10 @@ class MultiGoalTour(Model):
                       message=f"goal {u.goal} at {self.goals[u.goal].tolist()} cannot be reached from goal "
                               f"{u.other}: they lie in different components of the free space")
 
+    def presolve(self) -> Result | None:
+        """Back-end methods report an unreachable goal as ``INFEASIBLE`` (see :meth:`infeasible_result`)."""
+        return self.infeasible_result()
+
     # ---- compile / decode / verify ---------------------------------------------------------------
     def forms(self):
         """``TourProblem`` (every tour back-end), then the MTZ ``LinearProgram`` for the generic

@@ -81,6 +81,12 @@ class Model:
         """Check ``solution`` against the model's own data and recompute its objective."""
         raise NotImplementedError
 
+    def presolve(self) -> Result | None:
+        """A result reached from the model's data alone, before any compile (for instance
+        ``INFEASIBLE`` with a certificate when a goal is unreachable); ``solve()`` returns it for
+        back-end methods instead of compiling.  None (the default) means "compile and solve"."""
+        return None
+
     def infeasibility_certificate(self) -> Any:
         """Evidence of infeasibility, computed independently of any solver (None if not offered)."""
         return None

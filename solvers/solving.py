@@ -164,6 +164,11 @@ def solve(problem: Model | Form, method: str, *, time_limit: float | None = None
             raise UnsupportedForm(f"method {method!r} cannot solve {type(problem).__name__} "
                                   f"({last_error}); methods that apply: {names}")
         t0 = time.perf_counter()
+        early = problem.presolve()
+        if early is not None:
+            early.method = method
+            early.timings = {"compile": time.perf_counter() - t0}
+            return early
         ir, decode = problem.compile(backend_form)
         timings["compile"] = time.perf_counter() - t0
         res = _run_backend(ir, method, time_limit, seed, threads, options)

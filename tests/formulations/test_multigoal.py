@@ -115,9 +115,9 @@ def test_verify_rejects_broken_solutions(small):
 def test_unreachable_goal_is_infeasible_naming_the_goal():
     m = PolygonMap.rectangle(10, 10, holes=[[(-1, 4), (11, 4), (11, 6), (-1, 6)]])
     p = F.MultiGoalTour(m, [(1, 1), (9, 1), (5, 8), (2, 2)])
-    for method in SOMS:
+    for method in SOMS + ["highs-bc", "lkh", "highs"]:
         r = solve(p, method, seed=0)
-        assert r.status is Status.INFEASIBLE and "goal 2" in r.message
+        assert r.status is Status.INFEASIBLE and "goal 2" in r.message, method
         assert p.verify_certificate(r.certificate).feasible
     with pytest.raises(ValueError, match="goal 2"):
         p.compile(TourProblem)
