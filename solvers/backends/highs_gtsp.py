@@ -401,8 +401,11 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         if fix.size:
             h.changeColsBounds(fix.size, fix.astype(np.int32), np.zeros(fix.size), np.zeros(fix.size))
             nfixed = int(fix.size)
-    root_bound = h.getInfo().objective_function_value if h.getModelStatus() == highspy.HighsModelStatus.kOptimal \
-        else None
+    # every LP optimum of the root loop bounds the optimum from below (cuts only raise it)
+    root_bound = max(history) if history else None
+    if remaining() is not None and remaining() <= 0:
+        return Result(Status.FEASIBLE, objective=ub, bound=root_bound, solution=ub_tour,
+                      message=f"gtsp: time limit in the root cut loop ({ncuts} cuts); heuristic tour kept")
     # integer phase
     h.setOptionValue("presolve", options.get("presolve", "choose"))
     h.changeColsIntegrality(ncol, np.arange(ncol, dtype=np.int32),
