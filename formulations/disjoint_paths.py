@@ -33,6 +33,7 @@ import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
+from .validation import check_int
 from .windows import Schedule, WindowIntervals
 
 __all__ = ["KDisjointPaths", "DisjointPathsSolution", "VertexCut"]
@@ -160,11 +161,7 @@ class KDisjointPaths(Model):
     window_weights: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        if isinstance(self.k, bool) or not isinstance(self.k, (int, np.integer)):
-            raise TypeError(f"k must be an integer, got {self.k!r}")
-        if self.k < 1:
-            raise ValueError(f"k must be >= 1, got k = {self.k}")
-        object.__setattr__(self, "k", int(self.k))
+        object.__setattr__(self, "k", check_int("k", self.k, minimum=1))
         if self.windows is not None:
             if not isinstance(self.windows, WindowIntervals):
                 raise TypeError("windows must be a WindowIntervals (use KDisjointPaths.from_windows)")

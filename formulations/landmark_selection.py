@@ -70,6 +70,7 @@ import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
+from .validation import check_int
 from .windows import WindowIntervals
 
 __all__ = ["LandmarkSelection", "LandmarkSchedule", "CoverageGap", "bearing_dilution_of_precision",
@@ -350,11 +351,7 @@ class LandmarkSelection(Model):
     obstacles: tuple = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
-        if isinstance(self.k, bool) or not isinstance(self.k, (int, np.integer)):
-            raise TypeError(f"k must be an integer, got {self.k!r}")
-        if self.k < 1:
-            raise ValueError(f"k must be >= 1, got k = {self.k}")
-        object.__setattr__(self, "k", int(self.k))
+        object.__setattr__(self, "k", check_int("k", self.k, minimum=1))
         W = self.windows
         if not isinstance(W, WindowIntervals):
             W = WindowIntervals.from_tuples(W, landmarks=self.landmarks)
