@@ -5,7 +5,8 @@ Prints markdown tables and writes them to ``benchmarks/results/exploration.md``:
 1. A9: trajectory length and exploration time of ``tsp-cost`` vs ``greedy`` (one robot), paired runs
    from perturbed starts, 95 % confidence intervals, beside the thesis's ratios (72–97 %);
 2. A10: the longest travelled distance ``L`` of greedy / iterative / hungarian / mtsp for teams of
-   2–10 robots, beside A10 Table I;
+   2–10 robots on two buildings (many small rooms; an office of rooms off corridors), beside A10
+   Table I;
 3. the gap of every assignment heuristic to the exact optimum on snapshots recorded in the team runs
    (subset DP; the HiGHS MILP on the smaller ones), with times;
 4. the min-max mTSP benchmark (depot = node 1) against the best-known values;
@@ -86,6 +87,13 @@ def main(argv=None) -> int:
             "Table I (map jh, 20 perturbations).", "", a10_table(df10), "",
             f"({len(df10)} runs, {time.perf_counter() - t0:.0f} s)", ""]
 
+    # 2b. A10 on the office building (closer to jh's size and layout: rooms off corridors)
+    t0 = time.perf_counter()
+    df10o = a10_sweep(office, team_sizes=(3,) if quick else (3, 5, 7, 10), ranges_m=(3.0,),
+                      runs=1 if quick else 4, replanning_period=7, workers=args.workers)
+    out += [f"### A10 on the office building `{office.name}` ({office.size_m[0]:.0f} × {office.size_m[1]:.0f} m)", "",
+            a10_table(df10o), "", f"({len(df10o)} runs, {time.perf_counter() - t0:.0f} s)", ""]
+
     # 3. gaps on real snapshots
     t0 = time.perf_counter()
     snaps = []
@@ -113,7 +121,7 @@ def main(argv=None) -> int:
             mtsp_table(mt), "", f"({time.perf_counter() - t0:.0f} s)", ""]
 
     # 5. performance
-    perf = pd.concat([df9.assign(), df10.drop(columns=["snapshots"])], ignore_index=True)
+    perf = pd.concat([df9, df10.drop(columns=["snapshots"]), df10o], ignore_index=True)
     out += ["## Simulation speed and decision time", "", performance_table(perf), "",
             f"Total wall time {time.perf_counter() - t_all:.0f} s with {args.workers} worker(s).", ""]
     text = "\n".join(out)
