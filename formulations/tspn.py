@@ -22,8 +22,9 @@ Methods (see :meth:`TSPN.methods`):
 ``"som-interior"``, ``"som-attraction"``, ``"som-alternate"``, ``"som-polygonal"``
     the thesis's self-organising-map rules (:mod:`formulations.som_regions`).
 
-Obstacle maps are not supported yet (``map`` must be None); the geometry of polygon maps comes with
-issue 4B.
+In a polygon map with obstacles (:class:`formulations.geometry.PolygonMap`) the path is made of
+exact shortest paths among obstacles (visibility graph) and the sampled GTSP methods apply; the
+touring SOCP, ``bnb`` and the SOM rules are for the obstacle-free plane.
 
 Examples
 --------
@@ -56,7 +57,7 @@ from solvers.forms import TourProblem
 
 from .touring import Stop, touring_points
 
-__all__ = ["TSPN", "Disk", "TSPNTour", "sample_region"]
+__all__ = ["TSPN", "Disk", "TSPNTour", "sample_region", "random_regions_in_map"]
 
 
 @dataclass(frozen=True)
@@ -111,10 +112,15 @@ class TSPNTour:
     points: np.ndarray
     start: np.ndarray | None = None
     regions: tuple = field(default=(), repr=False)
+    polyline: np.ndarray | None = field(default=None, repr=False)
+    map: object = field(default=None, repr=False)
 
     @property
     def path(self) -> np.ndarray:
-        """The closed polyline: start (if any), the visiting points in order, back to the first."""
+        """The closed polyline: start (if any), the visiting points in order, back to the first
+        (in a map: the shortest paths among obstacles between them)."""
+        if self.polyline is not None:
+            return np.asarray(self.polyline, dtype=float)
         pts = [self.points[i] for i in self.order]
         if self.start is not None:
             pts = [self.start] + pts
@@ -133,6 +139,8 @@ class TSPNTour:
 
         if ax is None:
             _, ax = plt.subplots(figsize=(5, 5))
+        if self.map is not None:
+            self.map.plot(ax=ax)
         for reg in self.regions:
             geom = reg.to_shapely() if isinstance(reg, Disk) else reg
             xs, ys = geom.exterior.xy
@@ -197,14 +205,47 @@ def sample_region(region, resolution: float, interior: bool = True) -> np.ndarra
     return pts
 
 
+def random_regions_in_map(map, n: int, size: float = 1.0, seed: int | None = None, max_tries: int = 10_000):
+    """``n`` random convex goal regions (boxes and triangles of diameter about ``size``) lying in the
+    free space of ``map`` (A4-style safari goals), seeded.
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> regs = random_regions_in_map(PolygonMap.rectangle(10, 10), 4, seed=1)
+    >>> len(regs), all(r.area > 0 for r in regs)
+    (4, True)
+    """
+    from shapely.geometry import Polygon, box
+
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(max_tries):
+        if len(out) == n:
+            break
+        (x, y), = map.random_free_points(1, seed=int(rng.integers(2 ** 31)))
+        a, b = rng.uniform(0.25, 0.5, 2) * size
+        if len(out) % 3 == 2:
+            t = rng.uniform(0, 2 * np.pi)
+            reg = Polygon([(x + a * np.cos(t + k * 2.1), y + a * np.sin(t + k * 2.1)) for k in range(3)])
+        else:
+            reg = box(x - a, y - b, x + a, y + b)
+        if map.free_space.covers(reg):
+            out.append(reg)
+    if len(out) < n:
+        raise ValueError(f"could not place {n} regions of size {size} in the map")
+    return tuple(out)
+
+
 @dataclass(frozen=True, eq=False)
 class TSPN(Model):
     """The TSP with neighbourhoods (see the module docstring).
 
     Parameters
     ----------
-    map : None
-        Reserved for a polygon map with obstacles (not supported yet: must be None).
+    map : PolygonMap, optional
+        The map ``W`` with obstacles; every region must lie in its free space and be reachable from
+        the start (the same free-space component).
     regions : sequence of shapely Polygon or Disk
         The goal regions (convex or not, possibly overlapping); each of positive area.
     start : (x, y), optional
@@ -214,7 +255,8 @@ class TSPN(Model):
     ------
     ValueError
         A region of zero area, invalid or with a non-finite coordinate; a non-positive radius; fewer
-        than one region; a non-finite start; a map (unsupported).
+        than one region; a non-finite start; a region outside the map's free space or unreachable
+        from the start; a start outside the free space.
     TypeError
         A region that is neither a shapely Polygon nor a Disk.
 
@@ -234,7 +276,10 @@ class TSPN(Model):
         from shapely.geometry import Polygon
 
         if self.map is not None:
-            raise ValueError("map: obstacle maps are not supported by TSPN yet (map must be None)")
+            from .geometry.polygon_map import PolygonMap
+
+            if not isinstance(self.map, PolygonMap):
+                raise ValueError(f"map must be a PolygonMap or None, got {type(self.map).__name__}")
         regs = tuple(self.regions)
         if len(regs) < 1:
             raise ValueError("regions: at least one region is required")
@@ -260,6 +305,28 @@ class TSPN(Model):
             if s.shape != (2,) or not np.isfinite(s).all():
                 raise ValueError(f"start = {self.start!r} is not a finite (x, y) point")
             object.__setattr__(self, "start", (float(s[0]), float(s[1])))
+        if self.map is not None:
+            self._check_in_map()
+
+    def _check_in_map(self) -> None:
+        free = self.map.free_space.buffer(1e-9 * max(1.0, float(np.ptp(self.map.vertices, axis=0).max())))
+        reps = []
+        for i, r in enumerate(self.regions):
+            geom = r.to_shapely() if isinstance(r, Disk) else r
+            if not free.covers(geom):
+                raise ValueError(f"regions[{i}] does not lie in the map's free space")
+            reps.append(geom.representative_point().coords[0])
+        comps = self.map.component_of(np.asarray(reps))
+        if self.start is not None:
+            c0 = self.map.component_of([self.start])[0]
+            if c0 < 0:
+                raise ValueError(f"start = {self.start} is not in the map's free space")
+        else:
+            c0 = comps[0]
+        bad = np.flatnonzero(comps != c0)
+        if bad.size:
+            raise ValueError(f"regions[{int(bad[0])}] cannot be reached from "
+                             f"{'the start' if self.start is not None else 'regions[0]'} (another free-space component)")
 
     # --- data ----------------------------------------------------------------------------------
     @property
@@ -332,8 +399,17 @@ class TSPN(Model):
         if (start is None) != (solution.start is None) or (start is not None and
                                                             not np.allclose(start, solution.start)):
             viol.append(f"the path must start at {self.start}")
-        tour = TSPNTour(tuple(order), pts, start)
+        tour = TSPNTour(tuple(order), pts, start, polyline=solution.polyline)
         path = tour.path
+        if self.map is not None:
+            if solution.polyline is None:
+                return Verdict(False, None, ("in a map the solution must carry its polyline",))
+            if not np.allclose(path[0], path[-1]):
+                viol.append("the polyline is not closed")
+            if start is not None and not np.allclose(path[0], start):
+                viol.append(f"the polyline must start at {self.start}")
+            if not self.map.polyline_free(path):
+                viol.append("the polyline leaves the free space")
         scale = max(1.0, float(np.ptp(np.vstack([path, self.centroids()]), axis=0).max()))
         dist = self.distance_to_path(path)
         for i in np.flatnonzero(dist > 1e-6 * scale):
@@ -348,7 +424,10 @@ class TSPN(Model):
                 regs.append({"disk": [list(map(float, r.center)), float(r.radius)]})
             else:
                 regs.append({"polygon": [list(map(float, xy)) for xy in r.exterior.coords]})
-        return {"regions": regs, "start": None if self.start is None else list(self.start)}
+        out = {"regions": regs, "start": None if self.start is None else list(self.start)}
+        if self.map is not None:
+            out["map"] = self.map.to_dict()
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> "TSPN":
@@ -357,13 +436,18 @@ class TSPN(Model):
 
         regs = [Disk(tuple(r["disk"][0]), r["disk"][1]) if "disk" in r else Polygon(r["polygon"])
                 for r in data["regions"]]
-        return cls(regions=tuple(regs), start=None if data.get("start") is None else tuple(data["start"]))
+        wmap = None
+        if data.get("map") is not None:
+            from .geometry.polygon_map import PolygonMap
+
+            wmap = PolygonMap.from_dict(data["map"])
+        return cls(map=wmap, regions=tuple(regs), start=None if data.get("start") is None else tuple(data["start"]))
 
     # --- shared pieces of the methods ---------------------------------------------------------------
-    def tour_of(self, order, points) -> TSPNTour:
+    def tour_of(self, order, points, polyline=None) -> TSPNTour:
         """A :class:`TSPNTour` of this instance."""
         return TSPNTour(tuple(int(i) for i in order), np.asarray(points, dtype=float), self.start_point,
-                        self.regions)
+                        self.regions, polyline, self.map)
 
     def polish(self, tour: TSPNTour) -> TSPNTour:
         """The optimal visiting points for the order of ``tour`` (touring SOCP; convex regions)."""
@@ -387,6 +471,8 @@ class TSPN(Model):
         samples = []
         for i, r in enumerate(self.regions):
             s = sample_region(r, resolution, interior=interior)
+            if self.map is not None and len(s):
+                s = s[self.map.contains(s)]
             if len(s) == 0:
                 raise ValueError(f"resolution = {resolution} leaves region {i} without samples")
             samples.append(s)
@@ -398,7 +484,14 @@ class TSPN(Model):
         if len(clusters) == 1:
             tour = self.tour_of([0], samples[0][:1])
             return Result(Status.FEASIBLE, solution=tour, message="one region")
-        d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
+        paths = None
+        if self.map is None:
+            d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
+        else:
+            from .geometry.visibility_graph import VisibilityGraph
+
+            paths = VisibilityGraph(self.map).point_paths(pts)
+            d = paths.lengths
         tp = TourProblem(d, clusters=clusters)
         res = solve(tp, backend, time_limit=time_limit, seed=seed, threads=threads, **options)
         if not res.status.has_solution:
@@ -413,8 +506,12 @@ class TSPN(Model):
         points = np.zeros((self.n, 2))
         for v in seq:
             points[int(owner[v]) - offset] = pts[v]
-        tour = self.tour_of(order, points)
-        if polish and self.all_convex:
+        polyline = None
+        if paths is not None:
+            seq_nodes = ([0] if self.start is not None else []) + seq
+            polyline = paths.tour_polyline(seq_nodes)
+        tour = self.tour_of(order, points, polyline)
+        if polish and self.all_convex and self.map is None:
             tour = self.polish(tour)
         return Result(Status.FEASIBLE, solution=tour, raw=res,
                       message=f"{backend} on {len(pts)} samples (resolution {resolution:.4g}): "
@@ -433,7 +530,7 @@ class TSPN(Model):
         """Sample the regions and solve the generalised TSP by Noon–Bean + LKH."""
         return self._gtsp("gtsp-lkh", time_limit, seed, threads, resolution, interior, polish, options)
 
-    @method("touring", kind="heuristic", applies=lambda m: m.all_convex)
+    @method("touring", kind="heuristic", applies=lambda m: m.all_convex and m.map is None)
     def _method_touring(self, *, time_limit=None, seed=None, threads=None, order=None, **options):
         """Centroid TSP order (exact) then the optimal visiting points of that order (touring SOCP)."""
         from solvers import solve
@@ -457,34 +554,34 @@ class TSPN(Model):
         tour = self.polish(self.tour_of(order, self.centroids()))
         return Result(Status.FEASIBLE, solution=tour, message="centroid TSP + touring SOCP (Clarabel)")
 
-    @method("bnb", kind="exact", applies=lambda m: m.all_convex)
+    @method("bnb", kind="exact", applies=lambda m: m.all_convex and m.map is None)
     def _method_bnb(self, *, time_limit=None, seed=None, threads=None, upper_bound_tour=None, **options):
         """Exact branch-and-bound over visiting orders with the touring SOCP as node bound."""
         return _branch_and_bound(self, time_limit, upper_bound_tour)
 
     # SOM rules (thesis A3/A4), implemented in formulations.som_regions
-    @method("som-interior", kind="heuristic")
+    @method("som-interior", kind="heuristic", applies=lambda m: m.map is None)
     def _som_interior(self, *, time_limit=None, seed=None, threads=None, **options):
         """A4's goal-interior rule: adapt towards the centroid unless the winner is inside."""
         from .som_regions import som_regions
 
         return som_regions(self, "interior", seed=seed, **options)
 
-    @method("som-attraction", kind="heuristic")
+    @method("som-attraction", kind="heuristic", applies=lambda m: m.map is None)
     def _som_attraction(self, *, time_limit=None, seed=None, threads=None, **options):
         """A4's attraction rule: winner by centroid distance, adapt towards the border crossing."""
         from .som_regions import som_regions
 
         return som_regions(self, "attraction", seed=seed, **options)
 
-    @method("som-alternate", kind="heuristic")
+    @method("som-alternate", kind="heuristic", applies=lambda m: m.map is None)
     def _som_alternate(self, *, time_limit=None, seed=None, threads=None, **options):
         """A4's alternate-goal rule: winner and target by the nearest point of the region."""
         from .som_regions import som_regions
 
         return som_regions(self, "alternate", seed=seed, **options)
 
-    @method("som-polygonal", kind="heuristic")
+    @method("som-polygonal", kind="heuristic", applies=lambda m: m.map is None)
     def _som_polygonal(self, *, time_limit=None, seed=None, threads=None, **options):
         """A3's segment–segment winner selection with node creation and ring regeneration."""
         from .som_regions import som_regions

@@ -182,3 +182,55 @@ def test_cetsp_instance_bnb_on_a_small_file(shared_instances):
     r = p.solve("bnb", time_limit=5 if QUICK else 60)
     heur = p.solve("som-alternate", seed=0)
     assert r.bound <= heur.objective + 1e-9 and r.bound <= r.objective + 1e-9
+
+
+# --- in a polygon map --------------------------------------------------------------------------
+def small_map():
+    from formulations.geometry import PolygonMap
+
+    return PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
+
+
+def test_map_bad_input():
+    from formulations.geometry import PolygonMap
+
+    m = small_map()
+    with pytest.raises(ValueError, match="free space"):
+        TSPN(map=m, regions=(box(3.5, 4, 4.5, 5),))
+    with pytest.raises(ValueError, match="start"):
+        TSPN(map=m, regions=(box(1, 1, 2, 2),), start=(5, 5))
+    split = PolygonMap.rectangle(10, 10, holes=[[(4, -1), (6, -1), (6, 11), (4, 11)]])
+    with pytest.raises(ValueError, match="cannot be reached"):
+        TSPN(map=split, regions=(box(1, 1, 2, 2), box(8, 8, 9, 9)), start=(0.5, 0.5))
+    with pytest.raises(ValueError, match="PolygonMap"):
+        TSPN(map="potholes", regions=(box(1, 1, 2, 2),))
+    p = TSPN(map=m, regions=(box(1, 4, 2, 5), Disk((5, 9), 0.5)), start=(0.5, 0.5))
+    assert set(p.methods()) == {"gtsp", "gtsp-lkh"}
+
+
+def test_map_gtsp_paths_avoid_obstacles_and_the_euclidean_optimum_bounds_them():
+    m = small_map()
+    regs = (box(1, 4, 2, 5), box(8, 4, 9, 5), Disk((5, 9), 0.5))
+    p = TSPN(map=m, regions=regs, start=(0.5, 0.5))
+    r = p.solve("gtsp", resolution=0.3)
+    assert r.verdict.feasible and m.polyline_free(r.solution.path)
+    lower = TSPN(regions=regs, start=(0.5, 0.5)).solve("bnb")   # obstacles only lengthen paths
+    assert lower.objective <= r.objective + 1e-9
+    # a straight-line tour through the obstacle fails verify()
+    cut = p.tour_of(r.solution.order, r.solution.points,
+                    polyline=np.array([[0.5, 0.5], [1.5, 4.5], [8.5, 4.5], [5, 9], [0.5, 0.5]]))
+    assert not p.verify(cut).feasible
+    with pytest.raises(ValueError, match="resolution"):
+        p.solve("gtsp", resolution=0.0)
+
+
+def test_potholes_map(shared_instances):
+    from formulations.geometry import PolygonMap
+    from formulations.tspn import random_regions_in_map
+
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    regs = random_regions_in_map(m, 5, size=1.0, seed=2)
+    p = TSPN(map=m, regions=regs, start=tuple(m.random_free_points(1, seed=3)[0]))
+    r = p.solve("gtsp-lkh" if installed("elkai") else "gtsp", resolution=0.5, seed=1)
+    assert r.verdict.feasible
+    assert TSPN(regions=regs, start=p.start).solve("bnb").objective <= r.objective + 1e-9
