@@ -25,7 +25,7 @@ from formulations.windows import random_windows
 from solvers import Status, solve
 
 RESULTS = Path(__file__).resolve().parent / "results" / "disjoint_paths.md"
-SLOW_AFTER = 30.0  # a method slower than this at some m is not run at larger m
+SLOW_AFTER = 5.0  # a method slower than this at some m runs only for k = 1 at larger m
 
 
 def node_split_arrays(w, k):
@@ -82,7 +82,7 @@ def main(argv=None) -> int:
     sizes = [10 ** 3, 10 ** 4] if args.quick else [10 ** 3, 10 ** 4, 10 ** 5]
     methods = ["greedy", "ssp", "highs", "scipy", "ortools", "networkx", "cvxpy", "pyomo"]
     rows = []
-    too_slow: set[str] = set()
+    too_slow: dict[str, int] = {}  # method -> the size at which it first took > SLOW_AFTER
     for m in sizes:
         w = random_windows(m, seed=m)
         for k in (1, 2, 3):
@@ -98,14 +98,14 @@ def main(argv=None) -> int:
                                  objective=opt_nx, compile=None, solve=a_nx, total=a_nx, anchor=a_or))
             available = p.methods()
             for meth in methods:
-                if meth not in available or meth in too_slow:
+                if meth not in available or (k > 1 and too_slow.get(meth, m) < m):
                     continue
                 t0 = time.perf_counter()
                 p_fresh = KDisjointPaths.from_windows(w, k)  # compile is part of the measured time
                 r = solve(p_fresh, meth, time_limit=args.time_limit)
                 total = time.perf_counter() - t0
                 if total > SLOW_AFTER:
-                    too_slow.add(meth)
+                    too_slow.setdefault(meth, m)
                 rows.append(dict(m=m, k=k, method=meth, status=r.status.name, objective=r.objective,
                                  compile=r.timings.get("compile", 0.0), solve=r.timings.get("solve"),
                                  total=total, anchor=a_or))
@@ -132,7 +132,7 @@ def main(argv=None) -> int:
                      f"{f(r['solve'])} | {f(r['total'])} | {f(ratio, 2)} |")
     header = (f"KDisjointPaths on random window instances (about 10 overlapping windows per window); "
               f"{platform.processor() or platform.machine()}, {time.strftime('%Y-%m-%d')}. "
-              f"Methods slower than {SLOW_AFTER:.0f} s at one size are not run at larger sizes; "
+              f"Methods slower than {SLOW_AFTER:.0f} s at one size run only for k = 1 at larger sizes; "
               f"'total' includes building the model and compiling it.")
     text = header + "\n\n" + "\n".join(lines) + "\n"
     print(text)
