@@ -129,7 +129,7 @@ def orlib(per_class, classes):
             g = solve(p, "greedy")
             tg = time.perf_counter() - t0
             t0 = time.perf_counter()
-            ls = solve(p, "local_search", iterations=20, seed=0)
+            ls = solve(p, "local-search", iterations=20, seed=0)
             tl = time.perf_counter() - t0
             t0 = time.perf_counter()
             r = solve(p, "highs", threads=1)

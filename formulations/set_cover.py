@@ -374,7 +374,7 @@ class SetCoverPlacement(Model):
         return Result(Status.FEASIBLE, solution=self._solution(chosen), bound=cost / H,
                       message=f"greedy: {chosen.size} candidates, H({d}) = {H:.4f}")
 
-    @method("local_search", kind="heuristic")
+    @method("local-search", kind="heuristic")
     def _local_search(self, *, time_limit=None, seed=None, threads=None, iterations: int = 50,
                       noise: float = 0.3, **options) -> Result:
         """Greedy + redundancy removal, then re-greedy on randomly perturbed costs (seeded), keeping
@@ -401,7 +401,7 @@ class SetCoverPlacement(Model):
                       bound=float(self.costs[self.greedy_cover()].sum()) / harmonic_number(d),
                       message=f"greedy + redundancy removal, {done} perturbed restarts")
 
-    @method("lp_rounding", kind="bound")
+    @method("lp-rounding", kind="bound")
     def _lp_rounding(self, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs",
                      **options) -> Result:
         """LP relaxation (bound) on an LP back-end; its support, redundancy-pruned, is a feasible cover."""

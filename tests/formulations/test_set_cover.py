@@ -52,8 +52,8 @@ def test_heuristics_never_beat_the_optimum(seed, r):
     opt = solve(p, "highs")
     assert opt.status is Status.OPTIMAL
     g = solve(p, "greedy")
-    ls = solve(p, "local_search", seed=seed, iterations=5)
-    lp = solve(p, "lp_rounding")
+    ls = solve(p, "local-search", seed=seed, iterations=5)
+    lp = solve(p, "lp-rounding")
     assert g.verdict.feasible and ls.verdict.feasible and lp.verdict.feasible
     assert opt.objective <= ls.objective <= g.objective + 1e-9
     assert g.bound <= opt.objective + 1e-9  # cost / H(d) is a lower bound
@@ -70,14 +70,14 @@ def test_broken_solution_fails_verify():
 
 def test_local_search_is_deterministic():
     p = random_instance(7, m=40, n=30)
-    a = solve(p, "local_search", seed=3, iterations=10)
-    b = solve(p, "local_search", seed=3, iterations=10)
+    a = solve(p, "local-search", seed=3, iterations=10)
+    b = solve(p, "local-search", seed=3, iterations=10)
     assert a.solution.chosen == b.solution.chosen
 
 
 def test_multicover_requirement_above_cover_is_infeasible():
     p = F.SetCoverPlacement.from_sets([1, 1], [[0], [0, 1]], requirement=2)
-    for m in ("highs", "greedy", "lp_rounding"):
+    for m in ("highs", "greedy", "lp-rounding"):
         r = solve(p, m)
         assert r.status is Status.INFEASIBLE, m
     assert p.verify_certificate(p.infeasibility_certificate()).feasible
@@ -128,5 +128,5 @@ def test_orlib_optimum_reached_and_greedy_gap(shared_instances, name):
     assert r.status is Status.OPTIMAL and r.objective == OPTIMA[name]
     g = solve(p, "greedy")
     assert g.objective >= OPTIMA[name] and g.bound <= OPTIMA[name]
-    ls = solve(p, "local_search", iterations=5)
+    ls = solve(p, "local-search", iterations=5)
     assert OPTIMA[name] <= ls.objective <= g.objective
