@@ -29,7 +29,6 @@ Faigl, thesis, A10 §III (digest §11); LKH-3 mTSP benchmark (best-known values 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -755,47 +754,20 @@ class MultiRobotAssignment(Model):
 
 def read_tsplib_coordinates(path) -> tuple[str, np.ndarray]:
     """``(name, coordinates)`` of a TSPLIB ``EUC_2D`` file (the mTSP benchmarks use unrounded
-    Euclidean distances of these coordinates).
+    Euclidean distances of these coordinates), read by :func:`instances.tsplib.read_tsplib`.
 
     Raises
     ------
     instances.ParseError
-        Not ``EUC_2D``, a malformed coordinate line, or a wrong node count.
+        A malformed file, or one that is not ``EUC_2D``.
     """
     from instances import ParseError
+    from instances.tsplib import read_tsplib
 
-    path = Path(path)
-    name, dim, kind = path.stem, None, None
-    coords = []
-    in_coords = False
-    for n, raw in enumerate(path.read_text().splitlines(), start=1):
-        line = raw.strip()
-        if not line:
-            continue
-        if in_coords:
-            if line == "EOF" or not line[0].isdigit():
-                break
-            parts = line.split()
-            try:
-                coords.append((float(parts[1]), float(parts[2])))
-            except (IndexError, ValueError):
-                raise ParseError(path, n, f"bad coordinate line {line!r}") from None
-            continue
-        key, _, val = line.partition(":")
-        key, val = key.strip().upper(), val.strip()
-        if key == "NAME":
-            name = val
-        elif key == "DIMENSION":
-            dim = int(val)
-        elif key == "EDGE_WEIGHT_TYPE":
-            kind = val
-            if kind != "EUC_2D":
-                raise ParseError(path, n, f"EDGE_WEIGHT_TYPE {kind} is not supported (only EUC_2D)")
-        elif key.startswith("NODE_COORD_SECTION"):
-            in_coords = True
-    if dim is None or len(coords) != dim:
-        raise ParseError(path, None, f"expected {dim} coordinates, read {len(coords)}")
-    return name, np.asarray(coords)
+    inst = read_tsplib(path)
+    if inst.edge_weight_type != "EUC_2D" or inst.coordinates is None:
+        raise ParseError(path, None, f"EDGE_WEIGHT_TYPE {inst.edge_weight_type} is not supported (only EUC_2D)")
+    return inst.name, np.asarray(inst.coordinates, dtype=float)[:, :2]
 
 
 def mtsp_known_values(path) -> list[dict]:
