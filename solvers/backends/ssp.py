@@ -54,7 +54,7 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     if (net.weight < 0).any():
         raise UnsupportedForm("ssp needs non-negative arc costs; use 'highs', 'ortools' or 'networkx'")
     t0 = time.perf_counter()
-    n, E = net.num_nodes, net.num_arcs
+    n = net.num_nodes
     supply = net.supply
     src_nodes = np.flatnonzero(supply > 0)
     snk_nodes = np.flatnonzero(supply < 0)
