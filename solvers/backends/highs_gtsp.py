@@ -9,7 +9,8 @@ used:
     \min \sum_e d_e x_e \quad\text{s.t.}\quad
     \sum_{v \in C_k} y_v = 1 \;\; (\text{every cluster}),\qquad
     x(\delta(v)) = 2 y_v \;\; (\text{every node}),\qquad
-    x(\delta(S)) \ge 2 \;\; (S = \text{a union of clusters}, \emptyset \ne S \ne V),
+    x(\delta(S)) \ge 2 \;\; (S = \text{a union of clusters}, \emptyset \ne S \ne V),\qquad
+    x(v : C_k) \le y_v \;\; (\text{fans}),
 
 with binary ``x, y``.  For asymmetric distances the arcs are directed, in- and out-degree equal
 ``y_v`` and the cut reads ``x(\delta^+(S)) \ge 1``.  The cluster cuts are separated exactly on the
@@ -250,6 +251,30 @@ class _Model:
                 out.append((ins, i, j))
         return out
 
+    def violated_fans(self, x: np.ndarray, tol: float = 1e-5) -> list[tuple[int, int]]:
+        """Pairs (node ``v``, cluster ``k``) whose fan inequality ``x(v : C_k) <= y_v`` is violated:
+        a visited node has at most one edge (one arc each way) to the one visited node of a cluster."""
+        xs = x[: self.L]
+        y = x[self.L:]
+        nz = xs > tol
+        i, j, val = self.i[nz], self.j[nz], xs[nz]
+        if self.symmetric:
+            rows = np.concatenate([i, j])
+            cols = np.concatenate([self.cluster_of[j], self.cluster_of[i]])
+            vals = np.concatenate([val, val])
+        else:
+            rows, cols, vals = i, self.cluster_of[j], val  # outgoing arcs; in-arcs are symmetric by flow
+        S = sp.coo_matrix((vals, (rows, cols)), shape=(self.n, self.m)).tocsr().tocoo()
+        bad = S.data > y[S.row] + tol
+        return list(zip(S.row[bad].tolist(), S.col[bad].tolist()))
+
+    def fan_row(self, v: int, k: int):
+        """Column indices of ``x(v : C_k)`` (out-arcs for asymmetric problems)."""
+        in_k = self.cluster_of == k
+        if self.symmetric:
+            return np.flatnonzero(((self.i == v) & in_k[self.j]) | ((self.j == v) & in_k[self.i]))
+        return np.flatnonzero((self.i == v) & in_k[self.j])
+
     def subtours(self, x: np.ndarray) -> list[list[int]]:
         """Node sequences of the cycles of an integer solution."""
         sel = np.flatnonzero(x[: self.L] > 0.5)
@@ -294,7 +319,7 @@ def _patch(model: _Model, tours: list[list[int]]) -> list[int]:
 
 
 def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
-               max_root_rounds: int = 300, root_stall_rounds: int = 10, root_stall_tolerance: float = 2e-3,
+               max_root_rounds: int = 300, root_stall_rounds: int = 10, root_stall_tolerance: float = 2e-4,
                initial_tour=None, **options) -> Result:
     """Solve a closed single-salesman (generalised) TSP exactly by branch-and-cut on HiGHS.
 
@@ -382,6 +407,14 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         masks = model.separate(xval)
         if masks:
             add_cuts(masks)
+            continue
+        fans = model.violated_fans(xval)
+        if fans:
+            for v, k in fans[:2 * model.n]:
+                idx = model.fan_row(v, k)
+                cols = np.concatenate([idx, [model.L + v]]).astype(np.int32)
+                h.addRow(-inf, 0.0, cols.size, cols, np.concatenate([np.ones(idx.size), [-1.0]]))
+                ncuts += 1
             continue
         found = model.separate_nodes(xval)
         if not found:
