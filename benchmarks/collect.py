@@ -20,7 +20,8 @@ def main() -> None:
     for name, title in TITLES.items():
         path = ROOT / "benchmarks" / "results" / f"{name}.md"
         if path.exists():
-            parts.append(f"### {title}\n\n{path.read_text().strip()}\n")
+            parts.append(f"### {title}\n\n<details><summary>table (benchmarks/results/{name}.md)</summary>\n\n"
+                         f"{path.read_text().strip()}\n\n</details>\n")
     readme = ROOT / "README.md"
     text = readme.read_text()
     start, end = "<!-- BENCHMARKS:START -->", "<!-- BENCHMARKS:END -->"
