@@ -19,7 +19,7 @@ demo: $(STAMP)
 
 # The whole suite: unit and property tests, doctests, and the notebooks executed in quick mode.
 test: $(STAMP)
-	NAVOPT_QUICK=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(PY) -m pytest -n 2 -q
+	NAVOPT_QUICK=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(PY) -m pytest -n 2 -q -rs
 
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(PY) $$f || exit 1; done
