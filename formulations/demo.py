@@ -30,23 +30,38 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
     from .disjoint_paths import KDisjointPaths
     from .windows import random_windows
 
-    sizes = [300, 3000] if quick else [1000, 10000, 100000]
+    sizes = [300, 3000] if quick else [1000, 10000]
     problems = {}
     for m in sizes:
         w = random_windows(m, seed=m)
         for k in (1, 2, 3):
             problems[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
+    large = {}
+    for m in ([30000] if quick else [100000, 1000000]):
+        w = random_windows(m, seed=m)
+        for k in (1, 2, 3):
+            large[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
     g = nx.grid_2d_graph(8, 12)
     rng = np.random.default_rng(0)
     nx.set_node_attributes(g, {v: float(rng.integers(1, 10)) for v in g}, "weight")
     problems["grid 8x12 k=2"] = KDisjointPaths(g, (0, 0), (7, 11), 2)
     problems["grid 8x12 k=3 (corner has 2 neighbours: infeasible)"] = KDisjointPaths(g, (0, 0), (7, 11), 3)
     fast = ["greedy", "ssp", "highs", "ortools", "scipy"]
-    return compare(problems, fast, time_limit=60, progress=False)
+    small = compare(problems, fast, time_limit=60, progress=False)
+    big = compare(large, ["greedy", "ssp"], time_limit=60, progress=False)
+    return pd.concat([small, big], ignore_index=True)
+
+
+def section_all_families(quick: bool) -> pd.DataFrame:
+    """Every model family on the small instances of the ``models`` suite, every method that applies."""
+    from .suites import load_suite
+
+    return compare(load_suite("models", quick=True), "all", time_limit=20, progress=False)
 
 
 SECTIONS = [
     ("k vertex-disjoint paths / uniform landmark selection (paper 000 §3)", section_disjoint_paths),
+    ("every model family, every method that applies (the 'models' suite)", section_all_families),
 ]
 
 
