@@ -17,7 +17,7 @@ COLUMNS = ["instance", "method", "status", "objective", "bound", "gap_to_best", 
 
 def _print_table(title: str, df: pd.DataFrame) -> None:
     cols = [c for c in COLUMNS if c in df.columns]
-    with pd.option_context("display.max_rows", 200, "display.width", 160, "display.float_format", "{:.4g}".format):
+    with pd.option_context("display.max_rows", 200, "display.width", 160, "display.float_format", "{:.7g}".format):
         print(f"\n=== {title} ===")
         print(df[cols].to_string(index=False))
 
