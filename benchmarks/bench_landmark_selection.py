@@ -172,9 +172,9 @@ def main(argv=None) -> int:
         f"primitive interval); 'total' includes building and compiling the model; methods slower than "
         f"{SLOW_AFTER:.0f} s once are not run again at that or a larger size; time limit "
         f"{args.time_limit:.0f} s (60 s at m = 10⁵, where only sweep and ssp run); × anchor = total / raw "
-        "OR-Tools SimpleMinCostFlow on the same network (not run above m = 10³: minutes).  A "
-        "VerificationError row is a back-end that returned an infeasible point as a solution (cvxpy when "
-        "its time limit stops HiGHS mid-simplex); the method is then not run again:\n\n" + "\n".join(meth),
+        "OR-Tools SimpleMinCostFlow on the same network (not run above m = 10³: minutes); a point that "
+        "violates the constraints when a time limit stops a solver is reported as NO_SOLUTION:\n\n"
+        + "\n".join(meth),
         "**Graph sizes**: the §5 combination graph grows exponentially in k, the §6 flow network not at all "
         "(only its capacities change):\n\n" + "\n".join(sizes),
     ]) + "\n"
