@@ -23,7 +23,6 @@ References
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Hashable, Iterable, Sequence
@@ -373,7 +372,7 @@ class KDisjointPaths(Model):
                     v.append(f"vertex {x!r} is used by paths {seen[x]} and {i}")
                 seen[x] = i
             for a, b in zip(p[:-1], p[1:]):
-                if not self._has_arc(a, b):
+                if not self.graph.has_edge(a, b):
                     v.append(f"path {i}: no arc {a!r} -> {b!r}")
         if len(paths) > 1 and sum(1 for p in paths if len(p) == 2) > 1:
             v.append("the direct source-target edge is used by more than one path")
@@ -416,18 +415,6 @@ class KDisjointPaths(Model):
             v.append(f"vertex {int(uniq[counts > 1][0])} is used twice")
         objective = float(self.window_weights[uniq].sum())
         return Verdict(not v, objective, tuple(v))
-
-    def _has_arc(self, a, b) -> bool:
-        if self.windows is None:
-            return self.graph.has_edge(a, b)
-        W = self.windows
-        if a == ORIGIN and b == GOAL:
-            return False
-        if a == ORIGIN:
-            return _is_window(b, W.m) and W.start[b] <= 0
-        if b == GOAL:
-            return _is_window(a, W.m) and W.end[a] >= W.length
-        return (_is_window(a, W.m) and _is_window(b, W.m) and W.start[b] <= W.end[a] < W.end[b])
 
     # ------------------------------------------------------------------ certificates
     def infeasibility_certificate(self) -> VertexCut | None:
