@@ -427,7 +427,9 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         ub_tour = [int(v) for v in initial_tour]
     ub = tp.length(ub_tour)
     nfixed = 0
-    if h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
+    # (only for symmetric instances: on asymmetric ones the fixing cut off optima, found by the
+    # brute-force test, e.g. random_gtsp(12, 5, 2, symmetric=False))
+    if model.symmetric and h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
         lb = h.getInfo().objective_function_value
         rc = np.asarray(h.getSolution().col_dual)
         fix = np.flatnonzero(rc > (ub - lb) + 1e-9 * max(1.0, abs(ub)))
@@ -469,6 +471,9 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         info = h.getInfo()
         M = highspy.HighsModelStatus
         if status == M.kInfeasible:
+            if nfixed:  # reduced-cost fixing removed every solution not better than the heuristic tour
+                return Result(Status.OPTIMAL, objective=best_len, bound=best_len, solution=best_order,
+                              message=f"gtsp: heuristic tour optimal ({nfixed} columns fixed, {ncuts} cuts)")
             return Result(Status.INFEASIBLE, message=f"gtsp: infeasible after {ncuts} cuts")
         if status not in (M.kOptimal, M.kTimeLimit, M.kInterrupt, M.kIterationLimit, M.kSolutionLimit):
             return Result(Status.ERROR, message=f"gtsp: HiGHS {h.modelStatusToString(status)}")
@@ -484,6 +489,8 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         if status == M.kOptimal and len(tours) == 1 and len(tours[0]) == m:
             order = tours[0]
             length = tp.length(order)
+            if length > best_len:  # fixing keeps only solutions better than the heuristic tour
+                order, length = best_order, best_len
             return Result(Status.OPTIMAL, objective=length, bound=length, solution=order,
                           message=f"gtsp: optimal after {rounds} MILP rounds, {ncuts} cuts, {nfixed} columns fixed")
         if status != M.kOptimal:

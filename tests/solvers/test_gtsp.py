@@ -128,3 +128,11 @@ def test_39rat195_reaches_its_optimum_854(shared_instances):
     tp = read_gtsplib(shared_instances / "gtsp" / "glns_examples" / "39rat195.gtsp").tour_problem()
     r = solve(tp, "gtsp-lkh", seed=1)
     assert r.objective == 854
+
+
+@pytest.mark.parametrize("seed", [12, 28, 61])
+def test_asymmetric_instances_that_reduced_cost_fixing_once_got_wrong(seed):
+    d, clusters = random_gtsp(seed, 5, 2, symmetric=False)
+    r = solve(TourProblem(d, clusters=clusters), "gtsp")
+    assert r.status is Status.OPTIMAL
+    assert r.objective == pytest.approx(brute_force(d, clusters))
