@@ -80,14 +80,17 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     r_tail = np.concatenate([tail, head])
     r_head = np.concatenate([head, tail])
     r_cost = np.concatenate([cost, -cost])
-    order = np.lexsort((r_head, r_tail))
+    key = r_tail.astype(np.int64) * N + r_head
+    order = np.argsort(key, kind="stable")
     su, sv, sc = r_tail[order], r_head[order], r_cost[order]
     new_pair = np.ones(order.size, dtype=bool)
     new_pair[1:] = (su[1:] != su[:-1]) | (sv[1:] != sv[:-1])
     starts = np.flatnonzero(new_pair)
     pair_u, pair_v = su[starts], sv[starts]
     group = np.cumsum(new_pair) - 1
-    pair_key = pair_u.astype(np.int64) * N + pair_v
+    pair_key = key[order][starts]
+    parallel = starts.size < order.size      # some (u, v) pair has several residual arcs
+    identity = np.arange(order.size, dtype=np.int64)
     sent = 0.0
     augment = 0
     while sent < total - 1e-9:
@@ -97,12 +100,15 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
             return Result(Status.NO_SOLUTION, message=f"ssp: stopped after {augment} augmentations")
         resid = np.concatenate([cap - flow, flow])[order]
         rc = np.where(resid > 1e-12, np.maximum(sc + pi[su] - pi[sv], 0.0), np.inf)
-        best = np.minimum.reduceat(rc, starts)
+        if parallel:
+            best = np.minimum.reduceat(rc, starts)
+            # the first arc of each pair that attains the minimum
+            hit = np.flatnonzero(rc == best[group])
+            first_hit = np.full(starts.size, -1, dtype=np.int64)
+            first_hit[group[hit][::-1]] = hit[::-1]
+        else:  # every residual arc is its own (u, v) pair
+            best, first_hit = rc, identity
         live_pair = np.isfinite(best)
-        # the first arc of each pair that attains the minimum
-        hit = np.flatnonzero(rc == best[group])
-        first_hit = np.full(starts.size, -1, dtype=np.int64)
-        first_hit[group[hit][::-1]] = hit[::-1]
         lu, lv, lc = pair_u[live_pair], pair_v[live_pair], best[live_pair]
         indptr = np.zeros(N + 1, dtype=np.int64)
         np.cumsum(np.bincount(lu, minlength=N), out=indptr[1:])

@@ -316,3 +316,27 @@ def test_ortools_time_limit_inside_a_daemonic_worker():
     status, objective = queue.get(timeout=60)
     proc.join(10)
     assert (status, objective) == ("OPTIMAL", FLOW_CASES[0].objective)
+
+
+@settings(max_examples=10 if QUICK else 25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(feasible_flows(), st.booleans())
+def test_ssp_agrees_on_nonnegative_costs(net, simple):
+    """ssp on non-negative costs, with parallel / antiparallel arcs and (``simple``) without them:
+    the two code paths of its residual-graph construction."""
+    w = np.abs(net.weight)
+    tail, head, cap = net.tail, net.head, net.capacity
+    if simple:  # keep one arc per unordered node pair, no loops
+        key = np.minimum(tail, head) * net.num_nodes + np.maximum(tail, head)
+        keep = np.unique(key, return_index=True)[1]
+        keep = keep[tail[keep] != head[keep]]
+        tail, head, cap, w = tail[keep], head[keep], cap[keep], w[keep]
+        if not tail.size:
+            return
+    flow0 = FlowNetwork(net.num_nodes, tail, head, cap, w, np.zeros(net.num_nodes))
+    x0 = np.where(np.isinf(cap), 1.0, np.floor(cap / 2))
+    net2 = FlowNetwork(net.num_nodes, tail, head, cap, w, flow0.incidence() @ x0)
+    reference = solve(flow_to_lp(net2), "highs")
+    res = solve(net2, "ssp")
+    assert res.status is Status.OPTIMAL, res.message
+    assert net2.residual(res.solution) <= 1e-9
+    assert res.objective == pytest.approx(reference.objective, abs=1e-6)
