@@ -1,4 +1,4 @@
-r"""Self-organising-map rules for region goals (thesis A3 and A4), in the obstacle-free plane.
+r"""Self-organising-map rules for region goals (thesis A3 and A4), in the plane and in polygon maps.
 
 The ring machinery (cardinal ring distance, neighbourhood function, tour read from the winners)
 comes from :mod:`formulations.som.ring`; this module adds the rules that decide, for a region goal
@@ -25,6 +25,18 @@ A4's rules use the baseline schedule: ``m = 2n`` nodes on a small circle around 
 ``σ < 10^{-4}`` (or after ``max_epochs``).  The start point, when given, is a point goal.  The final
 visiting point of each region is its winner projected onto the region, so the tour always verifies.
 
+**In a polygon map** (A4 §2.1, §5; the three A4 rules, not ``"polygonal"``): winners for the
+centroids are selected by the approximate node–goal shortest paths of §1.3
+(:class:`~formulations.geometry.partition.ApproximatePaths`, ``pa`` refinement, Euclidean
+pre-selection) and nodes move along them; targets that are not fixed in advance (the attraction
+point where ``S(ν*, c(g))`` enters ``g``; the alternate goal point on a border segment) are reached
+along the approximate point–point paths of :class:`MapPaths`.  The alternate rule selects its winner
+by the point–segment approximation of A4 §5.3: Euclidean node–segment distances over the border
+segments lying in free ``W`` first, the approximate path only for pairs whose Euclidean distance is
+below the current candidate's.  Every move follows a path in ``W``, so nodes stay in free space;
+the final path joins the visiting points (start first) by exact shortest paths (visibility graph).
+``time_limit`` is checked after every epoch in a map.
+
 References
 ----------
 J. Faigl, V. Vonásek, L. Přeučil, "Visiting convex regions in a polygonal map", RAS 2013, §5;
@@ -40,7 +52,7 @@ from solvers import Result, Status
 
 from .som.ring import EpochClock, neighbourhood, order_by_winners, ring_distance, small_circle
 
-__all__ = ["som_regions", "RULES"]
+__all__ = ["som_regions", "RULES", "MapPaths", "border_segments"]
 
 RULES = ("interior", "attraction", "alternate", "polygonal")
 
@@ -101,6 +113,17 @@ class _Goal:
 
         return np.asarray(nearest_points(hit, Point(a))[0].coords[0])
 
+    def entry_segment(self, a: np.ndarray, b: np.ndarray):
+        """The point of segment ``ab`` in the (polygon) goal nearest to ``a``; None when the
+        segment misses the goal."""
+        from shapely.geometry import LineString, Point
+        from shapely.ops import nearest_points
+
+        hit = LineString([a, b]).intersection(self.poly)
+        if hit.is_empty:
+            return None
+        return np.asarray(nearest_points(hit, Point(a))[0].coords[0])
+
     def closest_to_polyline(self, poly: np.ndarray):
         """``(segment index, ring point, goal point, distance)`` of the closest pair between the
         closed polyline ``poly`` (k, 2) and the goal."""
@@ -126,13 +149,17 @@ class _Goal:
 
 
 def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None, nodes_per_goal: float = 2.0,
-                **options) -> Result:
+                time_limit=None, **options) -> Result:
     """Run one SOM rule on a :class:`formulations.TSPN` (see the module docstring)."""
     if options:
         raise TypeError(f"unknown option(s) for som-{rule}: {', '.join(sorted(options))}")
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     rng = np.random.default_rng(seed)
+    if problem.map is not None:
+        if rule == "polygonal":
+            raise ValueError("som-polygonal runs in the obstacle-free plane only (map is None)")
+        return _som_in_map(problem, rule, rng, max_epochs or 180, nodes_per_goal, time_limit)
     goals = [_Goal(region=r) for r in problem.regions]
     if problem.start is not None:
         goals.append(_Goal(point=problem.start_point))
@@ -245,3 +272,336 @@ def _run_polygonal(goals, rng, scale, tol, max_epochs):
         if sigma < 1e-4:
             break
     return nodes, winner_of, epoch
+
+
+# --- in a polygonal map (A4 §2.1, §5; digest §1.3, §5) ------------------------------------------
+
+class MapPaths:
+    r"""Approximate point–point shortest paths in a polygonal map through its convex partition.
+
+    The thesis's point–point query (digest §1.3; A4 §5 "approximate node–point path"): for a node
+    ``p`` in convex cell ``C_p`` and an arbitrary target ``q`` in cell ``C_q``
+
+    .. math:: |S(p, q)| \approx \min_{w \in C_p,\ u \in C_q} |p w| + |S(w, u)| + |u q|,
+
+    with :math:`|S(w, u)|` the exact geodesics between map vertices (visibility graph), replaced by
+    the straight segment when ``pq`` lies in ``W`` (same cell, or a direct visibility test).  The
+    path that nodes follow is this primal path refined by skipping to the farthest of its vertices
+    that the node sees (the ``pa`` refinement).  Everything is vectorised over many (node, target)
+    pairs.  Lengths are never below the exact geodesic.
+
+    Parameters
+    ----------
+    map : PolygonMap
+    partition : ConvexPartition, optional
+    graph : VisibilityGraph, optional
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> m = PolygonMap.rectangle(8, 6, holes=[[(3, 1), (5, 1), (5, 5), (3, 5)]])
+    >>> mp = MapPaths(m)
+    >>> nodes = np.array([[1.0, 3.0], [4.0, 5.5]])
+    >>> mp.distance(nodes, mp.locate(nodes), np.array([7.0, 3.0])).round(4).tolist()
+    [7.6569, 3.9465]
+
+    References
+    ----------
+    Faigl 2013, A1 §4.3, A4 §2.1 and §5 (digest §1.3: point–point and point–segment queries).
+    """
+
+    def __init__(self, map, partition=None, graph=None):
+        from .geometry.partition import ConvexPartition
+        from .geometry.visibility_graph import VisibilityGraph
+
+        self.map = map
+        self.partition = partition if partition is not None else ConvexPartition(map)
+        self.graph = graph if graph is not None else VisibilityGraph(map)
+        self.V = map.vertices
+        self.vertex_paths = self.graph.point_paths(self.V)
+        self.D = self.vertex_paths.lengths
+
+    def locate(self, points) -> np.ndarray:
+        """Convex cell of each point (-1 outside ``W``)."""
+        return self.partition.locate(points)
+
+    def _primal(self, nodes, cells, q, qcells):
+        """Row-wise primal path: length and the cell vertices ``w`` (node side), ``u`` (target side)."""
+        V, cv_all = self.V, self.partition.cell_vertices
+        b = len(nodes)
+        cv, qv = cv_all[cells], cv_all[qcells]
+        cvv, qvv = np.maximum(cv, 0), np.maximum(qv, 0)
+        head = np.linalg.norm(nodes[:, None, :] - V[cvv], axis=2)
+        head[cv < 0] = np.inf
+        tail = np.linalg.norm(V[qvv] - q[:, None, :], axis=2)
+        tail[qv < 0] = np.inf
+        tot = head[:, :, None] + self.D[cvv[:, :, None], qvv[:, None, :]] + tail[:, None, :]
+        flat = tot.reshape(b, -1)
+        j = flat.argmin(axis=1)
+        r = np.arange(b)
+        k2 = qv.shape[1]
+        return flat[r, j], cvv[r, j // k2], qvv[r, j % k2]
+
+    def _prepare(self, nodes, cells, q, qcells):
+        nodes = np.asarray(nodes, dtype=float).reshape(-1, 2)
+        q = np.broadcast_to(np.asarray(q, dtype=float), nodes.shape)
+        if qcells is None:
+            qcells = self.locate(q[:1])[0] if q.ndim == 2 and np.all(q == q[:1]) else self.locate(q)
+        qcells = np.broadcast_to(np.asarray(qcells, dtype=np.int64), (len(nodes),))
+        cells = np.asarray(cells, dtype=np.int64)
+        direct = np.linalg.norm(nodes - q, axis=1)
+        # straight when in one convex cell, else a visibility test; the primal path otherwise
+        straight = (cells == qcells) | (qcells < 0) | (cells < 0)
+        rest = np.flatnonzero(~straight)
+        if rest.size:
+            straight[rest] = self.map.segment_free(nodes[rest], q[rest])
+        return nodes, cells, q, qcells, direct, straight
+
+    def distance(self, nodes, cells, q, qcells=None) -> np.ndarray:
+        """Approximate path lengths from ``nodes`` (in ``cells``) to target(s) ``q`` — one point
+        for all, or one per node."""
+        nodes, cells, q, qcells, out, straight = self._prepare(nodes, cells, q, qcells)
+        hard = np.flatnonzero(~straight)
+        if hard.size:
+            out = out.copy()
+            out[hard] = self._primal(nodes[hard], cells[hard], q[hard], qcells[hard])[0]
+        return out
+
+    def paths(self, nodes, cells, q, qcells=None) -> list:
+        """The refined path polyline from every node to its target (a list of (k, 2) arrays)."""
+        prepared = self._prepare(nodes, cells, q, qcells)
+        nodes, q, straight = prepared[0], prepared[2], prepared[5]
+        out = [np.array([nodes[i], q[i]]) for i in range(len(nodes))]
+        out, _ = self._refined(prepared, out)
+        return out
+
+    def _refined(self, prepared, out):
+        nodes, cells, q, qcells, _, straight = prepared
+        hard = np.flatnonzero(~straight)
+        if hard.size:
+            _, w, u = self._primal(nodes[hard], cells[hard], q[hard], qcells[hard])
+            polys = [np.vstack([self.vertex_paths.path(int(a), int(c)), q[i][None]])
+                     for i, a, c in zip(hard, w, u)]
+            # pa refinement: go straight to the farthest path vertex the node sees
+            owner = np.concatenate([np.full(len(p), k) for k, p in enumerate(polys)])
+            pos = np.concatenate([np.arange(len(p)) for p in polys])
+            ends = np.vstack(polys)
+            vis = self.map.segment_free(nodes[hard][owner], ends)
+            for k, i in enumerate(hard):
+                sel = vis[owner == k]
+                far = int(np.flatnonzero(sel).max()) if sel.any() else 0
+                out[i] = np.vstack([nodes[i][None], polys[k][far:]])
+        return out, hard
+
+    def move_towards(self, nodes, cells, q, fraction, qcells=None):
+        """Move every node along its path to ``q`` by ``fraction`` of the path length; returns the
+        new positions and their cells."""
+        fraction = np.minimum(np.asarray(fraction, dtype=float), 1.0)
+        prepared = self._prepare(nodes, cells, q, qcells)
+        nodes, q = prepared[0], prepared[2]
+        new = nodes + fraction[:, None] * (q - nodes)  # straight moves, vectorised
+        polys, hard = self._refined(prepared, [None] * len(nodes))
+        if hard.size:
+            new[hard] = _walk([polys[i] for i in hard], fraction[hard])
+        return new, self.locate(new)
+
+
+def _walk(polys: list, fraction: np.ndarray) -> np.ndarray:
+    """The point at ``fraction[i]`` of the length of polyline ``polys[i]``, for every i at once."""
+    sizes = np.array([len(p) for p in polys])
+    P = np.vstack(polys)
+    first = np.r_[0, np.cumsum(sizes)[:-1]]
+    seg = np.linalg.norm(P[1:] - P[:-1], axis=1)
+    seg[(first + sizes - 1)[:-1]] = 0.0  # no segment from one polyline to the next
+    seg = np.r_[seg, 0.0]
+    cum = np.r_[0.0, np.cumsum(seg)]  # cum[i]: length from P[0] to P[i]
+    last = first + sizes - 1
+    base, total = cum[first], cum[last] - cum[first]
+    goal = base + np.clip(fraction, 0.0, 1.0) * total
+    k = np.searchsorted(cum, goal, side="right") - 1
+    k = np.clip(k, first, np.maximum(last - 1, first))
+    t = np.where(seg[k] > 0, (goal - cum[k]) / np.where(seg[k] > 0, seg[k], 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    out = P[k] + t[:, None] * (P[np.minimum(k + 1, last)] - P[k])
+    done = fraction >= 1.0
+    out[done] = P[last[done]]
+    return out
+
+
+def border_segments(region, map=None) -> tuple[np.ndarray, np.ndarray]:
+    """A4 §5.3 / §4.2: the border segments ``S_g`` of a goal region that lie inside the free space
+    of ``map``: segments on an obstacle's or the map border's boundary are left out (all are kept
+    if every one is); a disk's border is its inscribed 16-gon.  Returns the end points ``(a, b)``.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> a, b = border_segments(box(0, 0, 1, 2))
+    >>> a.shape, float(np.linalg.norm(b - a, axis=1).sum())
+    ((4, 2), 6.0)
+    """
+    import shapely
+
+    from .tspn import Disk
+
+    if isinstance(region, Disk):
+        ring = np.asarray(region.to_shapely(4).exterior.coords)
+    else:
+        ring = np.asarray(region.exterior.coords)
+    a, b = ring[:-1], ring[1:]
+    keep = np.linalg.norm(b - a, axis=1) > 0
+    a, b = a[keep], b[keep]
+    if map is None:
+        return a, b
+    mid = 0.5 * (a + b)
+    scale = max(1.0, float(np.ptp(map.vertices, axis=0).max()))
+    on_boundary = shapely.distance(shapely.points(mid), map.free_space.boundary) <= 1e-9 * scale
+    if on_boundary.all():
+        return a, b
+    return a[~on_boundary], b[~on_boundary]
+
+
+def _entry_along(goal: _Goal, path: np.ndarray) -> np.ndarray:
+    """A4 §5.2: the first point where the path ``S(ν*, c(g))`` meets the goal."""
+    for a, b in zip(path[:-1], path[1:]):
+        if goal.distance(a[None])[0] <= 0:
+            return a.copy()
+        if goal.disk is not None:
+            c, r = goal.centroid, goal.disk.radius
+            d = b - a
+            A, B, C = float(d @ d), 2 * float(d @ (a - c)), float((a - c) @ (a - c)) - r * r
+            disc = B * B - 4 * A * C
+            if A > 0 and disc >= 0:
+                t = (-B - np.sqrt(disc)) / (2 * A)
+                if 0 <= t <= 1:
+                    return goal.nearest(a + t * d)  # on the circle up to rounding
+            continue
+        hit = goal.entry_segment(a, b)
+        if hit is not None:
+            return hit
+    return goal.nearest(path[-1])
+
+
+def _alternate_winner(paths: MapPaths, goal: _Goal, segs, nodes, cells, free, batch: int = 8):
+    """A4 §5.3 winner selection: the non-inhibited node with the shortest approximate path to a
+    border segment of the goal, and the border point it reaches (the alternate goal).
+
+    Euclidean node–segment distances first (a lower bound of the path length); approximate paths
+    only for the (node, segment) pairs whose Euclidean distance is below the current candidate's."""
+    P = nodes[free]
+    inside = goal.distance(P) <= 0
+    if inside.any():
+        k = int(np.flatnonzero(inside)[0])
+        return int(free[k]), P[k].copy()
+    a, b = segs
+    ab = b - a
+    L2 = np.einsum("ij,ij->i", ab, ab)
+    t = np.clip(np.einsum("mkj,kj->mk", P[:, None, :] - a[None], ab) / L2[None], 0.0, 1.0)
+    Q = a[None] + t[:, :, None] * ab[None]
+    e = np.linalg.norm(P[:, None, :] - Q, axis=2).ravel()
+    order = np.argsort(e, kind="stable")
+    ks = len(a)
+    best, bw, bq = np.inf, -1, None
+    for s in range(0, len(order), batch):
+        idx = order[s:s + batch]
+        idx = idx[e[idx] < best]
+        if idx.size == 0:
+            break
+        ni, si = np.divmod(idx, ks)
+        q = Q[ni, si]
+        d = paths.distance(P[ni], cells[free[ni]], q, paths.locate(q))
+        k = int(np.argmin(d))
+        if d[k] < best:
+            best, bw, bq = float(d[k]), int(free[ni[k]]), q[k].copy()
+    return bw, bq
+
+
+def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None) -> Result:
+    """A4's three rules in a polygonal map: node–goal paths to the goal centroids by the
+    approximate shortest paths of §1.3 (``pa``), moves towards border points along approximate
+    point–point paths; the final path joins the visiting points by exact shortest paths."""
+    import shapely
+
+    from .geometry.partition import ApproximatePaths
+    from .som.ring import Ring
+    from .tspn import map_structures
+
+    wmap = problem.map
+    st = map_structures(wmap)
+    paths: MapPaths = st["paths"]
+    goals = [_Goal(region=r) for r in problem.regions]
+    if problem.start is not None:
+        goals.append(_Goal(point=problem.start_point))
+    n = len(goals)
+    # the point representative of each goal: its centroid, or an interior point when the
+    # centroid of a non-convex region lies outside it (A4 §7)
+    anchors = []
+    for g in goals:
+        c = g.centroid
+        if g.poly is not None and not g.poly.covers(shapely.Point(c)):
+            c = np.asarray(g.poly.representative_point().coords[0])
+        anchors.append(c)
+    anchors = np.asarray(anchors)
+    scale = max(float(np.ptp(anchors, axis=0).max()), 1e-9)
+    tol = 1e-3 * scale / 20.0
+    key = ("anchors", anchors.tobytes())
+    if key not in st:  # node–goal paths to these goals, shared by every run on the same goals
+        st[key] = ApproximatePaths(wmap, anchors, refinement="pa", partition=paths.partition, graph=paths.graph)
+    oracle = st[key]
+    m = max(3, int(round(nodes_per_goal * n)))
+    ring = Ring(small_circle(anchors[0], m, 1e-3 * scale, wmap), oracle)
+    segs = [None if g.point is not None else border_segments(g.disk if g.disk is not None else g.poly, wmap)
+            for g in goals]
+    sigma, mu, alpha = 12.41 * n + 0.06, 0.6, 0.1
+    limit = 0.2 * m
+    winner_of = np.zeros(n, dtype=np.int64)
+    clock = EpochClock(time_limit)
+    epoch, stop = 0, "epoch limit"
+    for epoch in range(1, max_epochs + 1):
+        inhibited = np.zeros(m, dtype=bool)
+        all_inside = True
+        for gi in rng.permutation(n):
+            g = goals[gi]
+            target = None
+            if rule == "alternate" and g.point is None:
+                w, target = _alternate_winner(paths, g, segs[gi], ring.nodes, ring.cells, np.flatnonzero(~inhibited))
+            else:
+                w, _ = ring.select_winner(int(gi), excluded=inhibited)
+            winner_of[gi] = w
+            inhibited[w] = True
+            if g.distance(ring.nodes[w:w + 1])[0] <= tol:
+                continue  # the winner already lies in the goal: no adaptation
+            all_inside = False
+            gains = mu * neighbourhood(ring_distance(m, w), sigma, limit)
+            gains[gains <= 1e-12] = 0.0
+            gains[w] = mu
+            if rule == "interior" or g.point is not None:
+                ring.adapt(w, int(gi), gains)
+                continue
+            if rule == "attraction":
+                target = _entry_along(g, oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(gi)))
+            idx = np.flatnonzero(gains > 0)
+            new, cells = paths.move_towards(ring.nodes[idx], ring.cells[idx], target, gains[idx])
+            ring.nodes[idx] = new
+            ring.cells[idx] = cells
+        if all_inside and epoch > 1:
+            stop = "every winner in its goal"
+            break
+        sigma *= 1 - alpha
+        if sigma < 1e-4:
+            stop = "sigma < 1e-4"
+            break
+        if clock.expired:
+            stop = "time limit"
+            break
+    visit = np.asarray([g.nearest(ring.nodes[w]) for g, w in zip(goals, winner_of)])
+    pos = np.hypot(*(visit - ring.nodes[winner_of]).T)
+    order = order_by_winners(winner_of, pos)
+    if problem.start is not None:
+        k0 = order.index(n - 1)
+        order = order[k0 + 1:] + order[:k0]
+    seq = ([problem.start_point] if problem.start is not None else []) + [visit[i] for i in order]
+    polyline = paths.graph.point_paths(np.asarray(seq)).tour_polyline(list(range(len(seq))))
+    tour = problem.tour_of(order, visit[: problem.n], polyline)
+    return Result(Status.FEASIBLE, solution=tour,
+                  message=f"som-{rule} in the map: {stop} after {epoch} epochs, {m} nodes, {clock.elapsed:.3g} s")

@@ -22,9 +22,17 @@ Methods (see :meth:`TSPN.methods`):
 ``"som-interior"``, ``"som-attraction"``, ``"som-alternate"``, ``"som-polygonal"``
     the thesis's self-organising-map rules (:mod:`formulations.som_regions`).
 
+``"reference"``
+    A4's deterministic TSP + TPP reference (§4): optimal geodesic TSP of the centroids, then one
+    border sample per region chosen by the refinement loop (sampling step ``spacing``).
+
 In a polygon map with obstacles (:class:`formulations.geometry.PolygonMap`) the path is made of
-exact shortest paths among obstacles (visibility graph) and the sampled GTSP methods apply; the
-touring SOCP, ``bnb`` and the SOM rules are for the obstacle-free plane.
+exact shortest paths among obstacles (visibility graph); the sampled GTSP methods, ``"reference"``
+and A4's three SOM rules apply (the SOMs move along approximate shortest paths, digest §1.3); the
+touring SOCP, ``bnb`` and ``"som-polygonal"`` are for the obstacle-free plane, where ``bnb`` of the
+same regions gives a proven lower bound of the map problem (geodesics are never shorter).
+:func:`a4_goals` builds A4-style convex goals on a triangular mesh of a map and
+:func:`a4_potholes_2a` a ``potholes_2-A``-like problem.
 
 Examples
 --------
@@ -57,7 +65,8 @@ from solvers.forms import TourProblem
 
 from .touring import Stop, touring_points
 
-__all__ = ["TSPN", "Disk", "TSPNTour", "sample_region", "random_regions_in_map"]
+__all__ = ["TSPN", "Disk", "TSPNTour", "sample_region", "random_regions_in_map", "border_samples", "a4_goals",
+           "a4_potholes_2a", "map_structures"]
 
 
 @dataclass(frozen=True)
@@ -203,6 +212,216 @@ def sample_region(region, resolution: float, interior: bool = True) -> np.ndarra
                 inside = shapely.contains_xy(region, grid[:, 0], grid[:, 1])
                 pts = np.vstack([pts, grid[inside]])
     return pts
+
+
+class _MapStructures(dict):
+    """Lazily built supporting structures of one map (see :func:`map_structures`)."""
+
+    def __init__(self, map):
+        super().__init__()
+        self.map = map
+
+    def __missing__(self, key):
+        if key == "graph":
+            from .geometry.visibility_graph import VisibilityGraph
+
+            value = VisibilityGraph(self.map)
+        elif key == "partition":
+            from .geometry.partition import ConvexPartition
+
+            value = ConvexPartition(self.map)
+        elif key == "paths":
+            from .som_regions import MapPaths
+
+            value = MapPaths(self.map, self["partition"], self["graph"])
+        else:
+            raise KeyError(key)
+        self[key] = value
+        return value
+
+
+_STRUCTURES: dict = {}
+
+
+def map_structures(map) -> dict:
+    """The supporting structures of a polygon map, built on first use and shared by every TSPN on
+    the same map object: ``"graph"`` (:class:`~formulations.geometry.VisibilityGraph`),
+    ``"partition"`` (:class:`~formulations.geometry.ConvexPartition`), ``"paths"``
+    (:class:`~formulations.som_regions.MapPaths`).  The last 8 maps are kept.
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> m = PolygonMap.rectangle(4, 4, holes=[[(1, 1), (3, 1), (3, 3), (1, 3)]])
+    >>> map_structures(m)["graph"] is map_structures(m)["graph"]
+    True
+    """
+    hit = _STRUCTURES.get(id(map))
+    if hit is None or hit.map is not map:
+        if len(_STRUCTURES) >= 8:
+            _STRUCTURES.pop(next(iter(_STRUCTURES)))
+        hit = _STRUCTURES[id(map)] = _MapStructures(map)
+    return hit
+
+
+def border_samples(region, spacing: float, map=None) -> np.ndarray:
+    r"""A4's sampling of a goal's border (§4.2): every border segment lying inside the free space
+    (:func:`~formulations.som_regions.border_segments`) gives its end points; a segment shorter
+    than :math:`2\rho` adds its midpoint, a longer one points every :math:`\rho` along it.
+
+    Parameters
+    ----------
+    region : shapely Polygon or Disk
+    spacing : float
+        The sampling distance :math:`\rho` > 0.
+    map : PolygonMap, optional
+
+    Raises
+    ------
+    ValueError
+        ``spacing`` is not positive.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> len(border_samples(box(0, 0, 1, 0.1), 0.5))   # 4 corners, 2 + 2 points on the long sides
+    8
+    """
+    from .som_regions import border_segments
+
+    if not (isinstance(spacing, (int, float, np.floating, np.integer)) and spacing > 0):
+        raise ValueError(f"spacing must be positive, got {spacing!r}")
+    a, b = border_segments(region, map)
+    out = []
+    for p, q in zip(a, b):
+        length = float(np.hypot(*(q - p)))
+        if length < 2 * spacing:
+            t = np.array([0.0, 0.5])
+        else:
+            t = np.arange(0.0, length - 1e-12 * max(1.0, length), spacing) / length
+        out.append(p + t[:, None] * (q - p))
+        out.append(q[None])
+    pts = np.vstack(out)
+    _, first = np.unique(np.round(pts, 12), axis=0, return_index=True)
+    return pts[np.sort(first)]
+
+
+_COVERS: dict = {}
+
+
+def a4_goals(map, n: int, diameter: float = 2.0, seed: int | None = None, overlapping: float = 0.15,
+             max_edge: float | None = None) -> tuple:
+    r"""``n`` convex goal regions built on a triangular mesh of ``map``, as A4 builds its problems.
+
+    The candidates are the polygons of the convex cover set (:func:`~formulations.geometry.mesh.
+    convex_cover_set`) of a mesh of ``W`` with triangle edges ``≤ max_edge`` (default ``d / 2``):
+    convex unions of mesh triangles whose vertices are all closer than ``d = diameter`` (A4 §6.1:
+    "map_d-variant means all vertices of each goal are closer than d").  The larger half of them
+    (diameter ``≥ d/2``) are kept; a random first goal, then the candidate farthest from the
+    goals chosen so far (distance scaled by a random factor in [0.8, 1]), spread the goals over
+    the map; the last ``round(overlapping · n)`` goals overlap an earlier goal (A4's goals "may
+    overlap").  Every goal lies in the free space.  Seeded: the same seed gives the same goals.
+
+    Parameters
+    ----------
+    map : PolygonMap
+    n : int
+        Number of goals (≥ 1).
+    diameter : float
+        ``d`` in map units (metres), > 0.
+    seed : int, optional
+    overlapping : float
+        Fraction of goals that overlap another goal, in [0, 1).
+    max_edge : float, optional
+        Longest mesh edge (default ``d / 2``).
+
+    Returns
+    -------
+    tuple of shapely Polygon
+
+    Raises
+    ------
+    ValueError
+        ``n < 1``, a non-positive ``diameter``, ``overlapping`` outside [0, 1), or fewer candidate
+        polygons than ``n``.
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> m = PolygonMap.rectangle(6, 6, holes=[[(2, 2), (4, 2), (4, 4), (2, 4)]])
+    >>> goals = a4_goals(m, 4, diameter=2.0, seed=1)
+    >>> len(goals), all(m.free_space.buffer(1e-9).covers(g) for g in goals)
+    (4, True)
+
+    References
+    ----------
+    J. Faigl, V. Vonásek, L. Přeučil, RAS 2013 (A4) §6.1 and Fig. 7; the cover set of A2 §3.5
+    (digest_003.md §5, §3).
+    """
+    import shapely
+
+    from .geometry.mesh import convex_cover_set, triangulate
+
+    if not (isinstance(n, (int, np.integer)) and n >= 1):
+        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    if not (isinstance(diameter, (int, float, np.floating, np.integer)) and diameter > 0):
+        raise ValueError(f"diameter must be positive, got {diameter!r}")
+    if not 0 <= overlapping < 1:
+        raise ValueError(f"overlapping must be in [0, 1), got {overlapping!r}")
+    edge = diameter / 2.0 if max_edge is None else max_edge
+    key = (id(map), float(diameter), float(edge))
+    hit = _COVERS.get(key)
+    if hit is None or hit[0] is not map:
+        if len(_COVERS) >= 8:
+            _COVERS.pop(next(iter(_COVERS)))
+        hit = _COVERS[key] = (map, convex_cover_set(triangulate(map, max_edge=edge), diameter))
+    polys = list(hit[1].polygons)
+    diam = np.array([np.ptp(np.asarray(p.exterior.coords), axis=0).max() for p in polys])
+    cand = np.flatnonzero(diam >= diameter / 2.0)
+    if len(cand) < 2 * n:
+        cand = np.arange(len(polys))
+    if len(cand) < n:
+        raise ValueError(f"the cover set has {len(cand)} polygons, fewer than n = {n}")
+    rng = np.random.default_rng(seed)
+    cents = np.asarray([polys[i].centroid.coords[0] for i in cand])
+    n_over = int(round(overlapping * n)) if n >= 4 else 0
+    chosen = [int(rng.integers(len(cand)))]
+    while len(chosen) < n - n_over:
+        d = np.linalg.norm(cents[:, None, :] - cents[chosen][None], axis=2).min(axis=1)
+        score = d * rng.uniform(0.8, 1.0, len(cand))
+        score[chosen] = -np.inf
+        chosen.append(int(np.argmax(score)))
+    geoms = np.array([polys[i] for i in cand], dtype=object)
+    areas = shapely.area(geoms)
+    while len(chosen) < n:
+        base = chosen[int(rng.integers(n - n_over))]
+        inter = shapely.area(shapely.intersection(geoms, geoms[base]))
+        share = inter / np.minimum(areas, areas[base])
+        ok = np.flatnonzero((share > 0.1) & (share < 0.6))
+        ok = ok[~np.isin(ok, chosen)]
+        if ok.size == 0:
+            ok = np.setdiff1d(np.arange(len(cand)), chosen)
+        chosen.append(int(rng.choice(ok)))
+    return tuple(polys[int(cand[i])] for i in chosen)
+
+
+def a4_potholes_2a(map) -> "TSPN":
+    """A deterministic ``potholes_2-A``-like problem (A4 Table 2: n = 13 convex goals of diameter
+    below d = 2 m in the potholes map, no start): :func:`a4_goals` with seed 2.
+
+    The thesis's goal files are not published with it (its URL is dead), so the goals differ from
+    A4's; the map, n and d are the same.
+
+    Examples
+    --------
+    >>> from instances import shared_instances_dir
+    >>> from formulations.geometry import PolygonMap
+    >>> d = shared_instances_dir()
+    >>> if d is not None:
+    ...     p = a4_potholes_2a(PolygonMap.read(d / "polygon_maps" / "potholes.txt"))
+    ...     assert p.n == 13 and p.all_convex
+    """
+    return TSPN(map=map, regions=a4_goals(map, 13, diameter=2.0, seed=2))
 
 
 def random_regions_in_map(map, n: int, size: float = 1.0, seed: int | None = None, max_tries: int = 10_000):
@@ -554,39 +773,146 @@ class TSPN(Model):
         tour = self.polish(self.tour_of(order, self.centroids()))
         return Result(Status.FEASIBLE, solution=tour, message="centroid TSP + touring SOCP (Clarabel)")
 
+    def anchors(self) -> np.ndarray:
+        """The point representative of each region (A4 §4.1): its centroid, or an interior point
+        when the centroid of a non-convex region lies outside it.  Shape (n, 2)."""
+        from shapely.geometry import Point
+
+        out = self.centroids()
+        for i, r in enumerate(self.regions):
+            if not isinstance(r, Disk) and not r.covers(Point(out[i])):
+                out[i] = r.representative_point().coords[0]
+        return out
+
+    @method("reference", kind="heuristic")
+    def _method_reference(self, *, time_limit=None, seed=None, threads=None, spacing=None, order=None,
+                          epsilon=0.0, max_rounds=10_000, **options):
+        """A4's deterministic reference (TSP + TPP): the optimal geodesic TSP of the region
+        centroids gives the order; each region's border is sampled every ``spacing`` and the
+        refinement loop picks one sample per region.
+
+        Steps (A4 §4, digest §5): (1) exact shortest paths among obstacles between the centroids
+        (visibility graph) and the optimal TSP on them (``"highs-bc"`` branch-and-cut instead of
+        Concorde; ``order=`` skips it); (2) border samples :func:`border_samples` with step
+        ``spacing`` (default: the map's larger side / 200, 0.1 m on a 20 m map as in A4 Table 6);
+        (3) the first sample of each region; (4) for each region in turn, the sample minimising
+        ``d(p_{i-1}, p*) + d(p*, p_{i+1})`` with geodesic ``d`` replaces ``p_i`` when shorter; rounds
+        repeat while the length decreases by more than ``epsilon`` (A4 prints "stop if L_new − L <
+        ε" with ε = 0, evidently meaning the decrease); (5) the path joins the points by exact
+        shortest paths.  Works with or without a map, for any region (the representative is an
+        interior point when the centroid is outside a non-convex region); the start, when given, is
+        a fixed point of the sequence.
+        """
+        from solvers import solve
+
+        if options:
+            raise TypeError(f"unknown option(s) for reference: {', '.join(sorted(options))}")
+        t0 = time.perf_counter()
+        graph = map_structures(self.map)["graph"] if self.map is not None else None
+        reps = self.anchors()
+        head = [self.start_point] if self.start is not None else []
+        if order is None:
+            pts = np.vstack(head + [reps])
+            d = graph.point_paths(pts).lengths if graph is not None else \
+                np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
+            tsp_msg = "trivial"
+            seq = list(range(len(pts)))
+            if len(pts) > 3:
+                r = solve(TourProblem(d), "highs-bc", time_limit=time_limit, threads=threads)
+                if not r.status.has_solution:
+                    return Result(r.status, message=f"centroid TSP: {r.message}")
+                seq, tsp_msg = list(r.solution), f"centroid TSP {r.status.name} {r.objective:.6g}"
+            if self.start is not None:
+                k0 = seq.index(0)
+                seq = [v - 1 for v in seq[k0 + 1:] + seq[:k0]]
+            order = seq
+        else:
+            order = [int(i) for i in order]
+            if sorted(order) != list(range(self.n)):
+                raise ValueError(f"order must be a permutation of range({self.n}), got {order!r}")
+            tsp_msg = "given order"
+        if spacing is None:
+            box_pts = self.map.vertices if self.map is not None else np.vstack(head + [reps])
+            spacing = max(float(np.ptp(box_pts, axis=0).max()), 1e-9) / 200.0
+        samples = [p[None] for p in head] + [border_samples(self.regions[i], spacing, self.map) for i in order]
+        N = len(samples)
+        if N == 1:
+            tour = self.tour_of(order, samples[0][:1], None if graph is None else np.vstack([samples[0][:1]] * 2))
+            return Result(Status.FEASIBLE, solution=tour, message="one region")
+        blocks = []
+        for k in range(N):
+            a, b = samples[k], samples[(k + 1) % N]
+            if graph is None:
+                blocks.append(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=-1))
+            else:
+                blocks.append(graph.point_paths(np.vstack([a, b])).lengths[:len(a), len(a):])
+        idx = np.zeros(N, dtype=np.int64)
+
+        def total(ix):
+            return float(sum(blocks[k][ix[k], ix[(k + 1) % N]] for k in range(N)))
+
+        length, rounds = total(idx), 0
+        while rounds < max_rounds:
+            rounds += 1
+            for k in range(N):
+                if len(samples[k]) == 1:
+                    continue
+                prev, nxt = (k - 1) % N, (k + 1) % N
+                cost = blocks[prev][idx[prev], :] + blocks[k][:, idx[nxt]]
+                j = int(np.argmin(cost))
+                if cost[j] < cost[idx[k]]:
+                    idx[k] = j
+            new = total(idx)
+            done = length - new <= epsilon
+            length = new
+            if done:
+                break
+        chosen = np.asarray([samples[k][idx[k]] for k in range(N)])
+        offset = len(head)
+        points = np.zeros((self.n, 2))
+        points[order] = chosen[offset:]
+        polyline = None
+        if graph is not None:
+            polyline = graph.point_paths(chosen).tour_polyline(list(range(N)))
+        tour = self.tour_of(order, points, polyline)
+        n_p = sum(len(s) for s in samples) - offset
+        return Result(Status.FEASIBLE, solution=tour,
+                      message=f"reference (A4 §4): {tsp_msg}; {n_p} border samples (spacing {spacing:.3g}), "
+                              f"{rounds} refinement rounds, {time.perf_counter() - t0:.3g} s")
+
     @method("bnb", kind="exact", applies=lambda m: m.all_convex and m.map is None)
     def _method_bnb(self, *, time_limit=None, seed=None, threads=None, upper_bound_tour=None, **options):
         """Exact branch-and-bound over visiting orders with the touring SOCP as node bound."""
         return _branch_and_bound(self, time_limit, upper_bound_tour)
 
     # SOM rules (thesis A3/A4), implemented in formulations.som_regions
-    @method("som-interior", kind="heuristic", applies=lambda m: m.map is None)
+    @method("som-interior", kind="heuristic")
     def _som_interior(self, *, time_limit=None, seed=None, threads=None, **options):
         """A4's goal-interior rule: adapt towards the centroid unless the winner is inside."""
         from .som_regions import som_regions
 
-        return som_regions(self, "interior", seed=seed, **options)
+        return som_regions(self, "interior", seed=seed, time_limit=time_limit, **options)
 
-    @method("som-attraction", kind="heuristic", applies=lambda m: m.map is None)
+    @method("som-attraction", kind="heuristic")
     def _som_attraction(self, *, time_limit=None, seed=None, threads=None, **options):
         """A4's attraction rule: winner by centroid distance, adapt towards the border crossing."""
         from .som_regions import som_regions
 
-        return som_regions(self, "attraction", seed=seed, **options)
+        return som_regions(self, "attraction", seed=seed, time_limit=time_limit, **options)
 
-    @method("som-alternate", kind="heuristic", applies=lambda m: m.map is None)
+    @method("som-alternate", kind="heuristic")
     def _som_alternate(self, *, time_limit=None, seed=None, threads=None, **options):
         """A4's alternate-goal rule: winner and target by the nearest point of the region."""
         from .som_regions import som_regions
 
-        return som_regions(self, "alternate", seed=seed, **options)
+        return som_regions(self, "alternate", seed=seed, time_limit=time_limit, **options)
 
     @method("som-polygonal", kind="heuristic", applies=lambda m: m.map is None)
     def _som_polygonal(self, *, time_limit=None, seed=None, threads=None, **options):
         """A3's segment–segment winner selection with node creation and ring regeneration."""
         from .som_regions import som_regions
 
-        return som_regions(self, "polygonal", seed=seed, **options)
+        return som_regions(self, "polygonal", seed=seed, time_limit=time_limit, **options)
 
 
 def _branch_and_bound(p: TSPN, time_limit, upper_bound_tour) -> Result:

@@ -205,7 +205,7 @@ def test_map_bad_input():
     with pytest.raises(ValueError, match="PolygonMap"):
         TSPN(map="potholes", regions=(box(1, 1, 2, 2),))
     p = TSPN(map=m, regions=(box(1, 4, 2, 5), Disk((5, 9), 0.5)), start=(0.5, 0.5))
-    assert set(p.methods()) == {"gtsp", "gtsp-lkh"}
+    assert set(p.methods()) == {"gtsp", "gtsp-lkh", "reference", "som-interior", "som-attraction", "som-alternate"}
 
 
 def test_map_gtsp_paths_avoid_obstacles_and_the_euclidean_optimum_bounds_them():
@@ -234,3 +234,109 @@ def test_potholes_map(shared_instances):
     r = p.solve("gtsp-lkh" if installed("elkai") else "gtsp", resolution=0.5, seed=1)
     assert r.verdict.feasible
     assert TSPN(regions=regs, start=p.start).solve("bnb").objective <= r.objective + 1e-9
+
+
+# --- A4 in a polygon map: the SOM rules, the reference, the goal generator ------------------------
+MAP_SOMS = ["som-interior", "som-attraction", "som-alternate"]
+
+
+def a4_small_problem(n=6, seed=0, start=None):
+    from formulations.tspn import a4_goals
+
+    m = small_map()
+    return TSPN(map=m, regions=a4_goals(m, n, diameter=2.0, seed=seed), start=start)
+
+
+def test_a4_goals_are_convex_in_free_space_within_the_diameter():
+    import shapely
+
+    from formulations.tspn import a4_goals
+
+    m = small_map()
+    goals = a4_goals(m, 8, diameter=2.0, seed=3)
+    assert len(goals) == 8
+    free = m.free_space.buffer(1e-9)
+    for g in goals:
+        v = np.asarray(g.exterior.coords)
+        assert free.covers(g) and g.area > 0
+        assert g.convex_hull.area - g.area <= 1e-9
+        assert np.linalg.norm(v[:, None] - v[None], axis=2).max() <= 2.0 + 1e-9
+    # some goals overlap (A4: goals may overlap); the same seed gives the same goals
+    assert any(a.intersection(b).area > 1e-9 for a, b in itertools.combinations(goals, 2))
+    assert all(a.equals(b) for a, b in zip(goals, a4_goals(m, 8, diameter=2.0, seed=3)))
+    assert not all(a.equals(b) for a, b in zip(goals, a4_goals(m, 8, diameter=2.0, seed=4)))
+    for bad, match in ((dict(n=0), "n must"), (dict(diameter=0.0), "diameter"), (dict(overlapping=1.0), "overlapping")):
+        kw = dict(n=3, diameter=2.0) | bad
+        with pytest.raises(ValueError, match=match):
+            a4_goals(m, **kw)
+    # the shapely convexity check used by the model agrees
+    assert all(shapely.is_valid(g) for g in goals)
+
+
+def test_border_samples_follow_a4():
+    from formulations.tspn import border_samples
+
+    # 4 corners; the 2-long sides every 0.5 (3 inner points each), the 0.4-long sides a midpoint each
+    s = border_samples(box(0, 0, 2, 0.4), 0.5)
+    assert len(s) == 4 + 2 * 3 + 2
+    assert {tuple(p) for p in np.round(s, 9)} >= {(0, 0), (2, 0), (2, 0.4), (0, 0.4), (0, 0.2), (1, 0)}
+    # in a map, segments on an obstacle's boundary are left out
+    m = small_map()
+    touching = box(3, 4, 4, 5)   # its right side lies on the obstacle (x = 4)
+    pts = border_samples(touching, 0.25, m)
+    assert not np.any(np.isclose(pts[:, 0], 4.0) & (pts[:, 1] > 4 + 1e-9) & (pts[:, 1] < 5 - 1e-9))
+    with pytest.raises(ValueError, match="spacing"):
+        border_samples(touching, 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1] if QUICK else [0, 1, 2, 3])
+def test_som_rules_in_a_map_verify_and_never_beat_the_obstacle_free_optimum(seed):
+    p = a4_small_problem(6 if QUICK else 8, seed, start=(0.5, 0.5))
+    assert set(MAP_SOMS + ["reference"]) <= set(p.methods()) and "som-polygonal" not in p.methods()
+    lower = TSPN(regions=p.regions, start=p.start).solve("bnb")   # geodesic >= Euclidean: a proven bound
+    assert lower.status is Status.OPTIMAL
+    for m in MAP_SOMS + ["reference"]:
+        r = p.solve(m, seed=seed)
+        assert r.status is Status.FEASIBLE and r.verdict.feasible, (m, r.verdict.violations)
+        assert p.map.polyline_free(r.solution.path), m
+        assert r.objective >= lower.objective * (1 - 1e-7), m
+
+
+def test_som_rules_in_a_map_are_deterministic_by_seed_and_handle_non_convex_goals():
+    p = a4_small_problem(5, 2)
+    for m in MAP_SOMS:
+        a, b = p.solve(m, seed=5), p.solve(m, seed=5)
+        assert a.objective == b.objective and a.solution.order == b.solution.order, m
+    ell = Polygon([(7, 1), (9.5, 1), (9.5, 2), (8, 2), (8, 4), (7, 4)])   # non-convex, centroid inside
+    u = Polygon([(0.5, 6), (3, 6), (3, 9), (2.5, 9), (2.5, 6.5), (1, 6.5), (1, 9), (0.5, 9)])  # centroid outside
+    q = TSPN(map=small_map(), regions=(ell, u, box(7, 7, 8, 8)))
+    assert not q.all_convex
+    for m in MAP_SOMS + ["reference"]:
+        assert q.solve(m, seed=1).verdict.feasible, m
+
+
+def test_reference_is_deterministic_and_never_beats_the_touring_socp_of_its_order():
+    for p in (random_boxes(3, 6), random_disks(2, 5)):
+        ref = p.solve("reference", spacing=0.2)
+        again = p.solve("reference", spacing=0.2)
+        assert ref.objective == again.objective and ref.solution.order == again.solution.order
+        socp = p.solve("touring", order=list(ref.solution.order))
+        assert ref.objective >= socp.objective - 1e-6
+        assert ref.objective <= socp.objective * 1.05   # the sampled refinement is close to the optimum of the order
+    with pytest.raises(ValueError, match="permutation"):
+        random_boxes(3, 4).solve("reference", order=[0, 1, 1, 2])
+
+
+def test_a4_on_potholes_2a(shared_instances):
+    from formulations.geometry import PolygonMap
+    from formulations.tspn import a4_potholes_2a
+
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    p = a4_potholes_2a(m)
+    assert p.n == 13 and p.all_convex and p.start is None
+    lower = TSPN(regions=p.regions).solve("bnb", time_limit=20)
+    ref = p.solve("reference")
+    assert ref.verdict.feasible and ref.objective >= lower.bound - 1e-9
+    for rule in MAP_SOMS:
+        r = p.solve(rule, seed=0)
+        assert r.verdict.feasible and r.objective >= lower.bound - 1e-9, rule
