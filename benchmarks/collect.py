@@ -11,6 +11,8 @@ TITLES = {
     "placement": "Landmark placement (`bench_placement.py`)",
     "compare": "Comparison harness (`bench_compare.py`)",
     "tspn": "TSP with neighbourhoods (`bench_tspn.py`)",
+    "gtsp": "Generalised TSP on GTSPLIB (`bench_gtsp.py`)",
+    "watchman": "Watchman routes, d-WRP (`bench_watchman.py`)",
     "exploration": "Exploration (`bench_exploration.py`)",
 }
 
