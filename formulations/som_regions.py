@@ -27,8 +27,8 @@ visiting point of each region is its winner projected onto the region, so the to
 
 **In a polygon map** (A4 §2.1, §5; the three A4 rules, not ``"polygonal"``): winners for the
 centroids are selected by the approximate node–goal shortest paths of §1.3
-(:class:`~formulations.geometry.partition.ApproximatePaths`, ``pa`` refinement, Euclidean
-pre-selection) and nodes move along them; targets that are not fixed in advance (the attraction
+(:class:`~formulations.geometry.partition.ApproximatePaths`, ``va-1`` refinement by default as in
+A4's baseline SOM, Euclidean pre-selection) and nodes move along them; targets that are not fixed in advance (the attraction
 point where ``S(ν*, c(g))`` enters ``g``; the alternate goal point on a border segment) are reached
 along the approximate point–point paths of :class:`MapPaths`.  The alternate rule selects its winner
 by the point–segment approximation of A4 §5.3: Euclidean node–segment distances over the border
@@ -149,8 +149,12 @@ class _Goal:
 
 
 def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None, nodes_per_goal: float = 2.0,
-                time_limit=None, **options) -> Result:
-    """Run one SOM rule on a :class:`formulations.TSPN` (see the module docstring)."""
+                time_limit=None, refinement: str = "va-1", **options) -> Result:
+    """Run one SOM rule on a :class:`formulations.TSPN` (see the module docstring).
+
+    ``refinement`` is the node–goal path refinement in a map (``"va-0"``, ``"va-1"`` — A4's
+    baseline SOM, the thesis's best trade-off — or ``"pa"``); ``time_limit`` is checked after
+    every epoch in a map."""
     if options:
         raise TypeError(f"unknown option(s) for som-{rule}: {', '.join(sorted(options))}")
     if rule not in RULES:
@@ -159,7 +163,7 @@ def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None,
     if problem.map is not None:
         if rule == "polygonal":
             raise ValueError("som-polygonal runs in the obstacle-free plane only (map is None)")
-        return _som_in_map(problem, rule, rng, max_epochs or 180, nodes_per_goal, time_limit)
+        return _som_in_map(problem, rule, rng, max_epochs or 180, nodes_per_goal, time_limit, refinement)
     goals = [_Goal(region=r) for r in problem.regions]
     if problem.start is not None:
         goals.append(_Goal(point=problem.start_point))
@@ -286,9 +290,8 @@ class MapPaths:
 
     with :math:`|S(w, u)|` the exact geodesics between map vertices (visibility graph), replaced by
     the straight segment when ``pq`` lies in ``W`` (same cell, or a direct visibility test).  The
-    path that nodes follow is this primal path refined by skipping to the farthest of its vertices
-    that the node sees (the ``pa`` refinement).  Everything is vectorised over many (node, target)
-    pairs.  Lengths are never below the exact geodesic.
+    path that nodes follow is this primal path, its first vertex skipped when the node sees the
+    second (the ``va-1`` refinement).  Everything is vectorised over many (node, target) pairs.  Lengths are never below the exact geodesic.
 
     Parameters
     ----------
@@ -342,7 +345,7 @@ class MapPaths:
         k2 = qv.shape[1]
         return flat[r, j], cvv[r, j // k2], qvv[r, j % k2]
 
-    def _prepare(self, nodes, cells, q, qcells):
+    def _prepare(self, nodes, cells, q, qcells, test_direct: bool = True):
         nodes = np.asarray(nodes, dtype=float).reshape(-1, 2)
         q = np.broadcast_to(np.asarray(q, dtype=float), nodes.shape)
         if qcells is None:
@@ -353,7 +356,7 @@ class MapPaths:
         # straight when in one convex cell, else a visibility test; the primal path otherwise
         straight = (cells == qcells) | (qcells < 0) | (cells < 0)
         rest = np.flatnonzero(~straight)
-        if rest.size:
+        if rest.size and test_direct:
             straight[rest] = self.map.segment_free(nodes[rest], q[rest])
         return nodes, cells, q, qcells, direct, straight
 
@@ -369,35 +372,40 @@ class MapPaths:
 
     def paths(self, nodes, cells, q, qcells=None) -> list:
         """The refined path polyline from every node to its target (a list of (k, 2) arrays)."""
-        prepared = self._prepare(nodes, cells, q, qcells)
-        nodes, q, straight = prepared[0], prepared[2], prepared[5]
+        prepared = self._prepare(nodes, cells, q, qcells, test_direct=False)
+        nodes, q = prepared[0], prepared[2]
         out = [np.array([nodes[i], q[i]]) for i in range(len(nodes))]
         out, _ = self._refined(prepared, out)
         return out
 
     def _refined(self, prepared, out):
+        """Paths of the nodes not in the target's cell: straight when the node sees the target,
+        else the primal path, skipping its first vertex when the node sees the second (va-1);
+        one visibility call for all."""
         nodes, cells, q, qcells, _, straight = prepared
-        hard = np.flatnonzero(~straight)
-        if hard.size:
-            _, w, u = self._primal(nodes[hard], cells[hard], q[hard], qcells[hard])
-            polys = [np.vstack([self.vertex_paths.path(int(a), int(c)), q[i][None]])
-                     for i, a, c in zip(hard, w, u)]
-            # pa refinement: go straight to the farthest path vertex the node sees
-            owner = np.concatenate([np.full(len(p), k) for k, p in enumerate(polys)])
-            pos = np.concatenate([np.arange(len(p)) for p in polys])
-            ends = np.vstack(polys)
-            vis = self.map.segment_free(nodes[hard][owner], ends)
-            for k, i in enumerate(hard):
-                sel = vis[owner == k]
-                far = int(np.flatnonzero(sel).max()) if sel.any() else 0
-                out[i] = np.vstack([nodes[i][None], polys[k][far:]])
-        return out, hard
+        cand = np.flatnonzero(~straight)
+        if cand.size == 0:
+            return out, cand
+        _, w, u = self._primal(nodes[cand], cells[cand], q[cand], qcells[cand])
+        polys = [np.vstack([self.vertex_paths.path(int(a), int(c)) if a != c else self.V[a][None], q[i][None]])
+                 for i, a, c in zip(cand, w, u)]
+        second = np.asarray([p[1] if len(p) > 2 else p[-1] for p in polys]).reshape(-1, 2)
+        h = cand.size
+        vis = self.map.segment_free(np.vstack([nodes[cand], nodes[cand]]), np.vstack([q[cand], second]))
+        hard = []
+        for k, i in enumerate(cand):
+            if vis[k]:
+                straight[i] = True  # the node sees the target
+                continue
+            hard.append(i)
+            out[i] = np.vstack([nodes[i][None], polys[k][1:] if vis[h + k] else polys[k]])
+        return out, np.asarray(hard, dtype=np.int64)
 
     def move_towards(self, nodes, cells, q, fraction, qcells=None):
         """Move every node along its path to ``q`` by ``fraction`` of the path length; returns the
         new positions and their cells."""
         fraction = np.minimum(np.asarray(fraction, dtype=float), 1.0)
-        prepared = self._prepare(nodes, cells, q, qcells)
+        prepared = self._prepare(nodes, cells, q, qcells, test_direct=False)
         nodes, q = prepared[0], prepared[2]
         new = nodes + fraction[:, None] * (q - nodes)  # straight moves, vectorised
         polys, hard = self._refined(prepared, [None] * len(nodes))
@@ -516,7 +524,7 @@ def _alternate_winner(paths: MapPaths, goal: _Goal, segs, nodes, cells, free, ba
     return bw, bq
 
 
-def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None) -> Result:
+def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None, refinement="va-1") -> Result:
     """A4's three rules in a polygonal map: node–goal paths to the goal centroids by the
     approximate shortest paths of §1.3 (``pa``), moves towards border points along approximate
     point–point paths; the final path joins the visiting points by exact shortest paths."""
@@ -524,7 +532,7 @@ def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None)
 
     from .geometry.partition import ApproximatePaths
     from .som.ring import Ring
-    from .tspn import map_structures
+    from .tspn import map_structures, snap_into_free_space
 
     wmap = problem.map
     st = map_structures(wmap)
@@ -544,9 +552,9 @@ def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None)
     anchors = np.asarray(anchors)
     scale = max(float(np.ptp(anchors, axis=0).max()), 1e-9)
     tol = 1e-3 * scale / 20.0
-    key = ("anchors", anchors.tobytes())
+    key = ("anchors", refinement, anchors.tobytes())
     if key not in st:  # node–goal paths to these goals, shared by every run on the same goals
-        st[key] = ApproximatePaths(wmap, anchors, refinement="pa", partition=paths.partition, graph=paths.graph)
+        st[key] = ApproximatePaths(wmap, anchors, refinement=refinement, partition=paths.partition, graph=paths.graph)
     oracle = st[key]
     m = max(3, int(round(nodes_per_goal * n)))
     ring = Ring(small_circle(anchors[0], m, 1e-3 * scale, wmap), oracle)
@@ -595,6 +603,7 @@ def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None)
             stop = "time limit"
             break
     visit = np.asarray([g.nearest(ring.nodes[w]) for g, w in zip(goals, winner_of)])
+    visit = snap_into_free_space(wmap, visit, anchors)
     pos = np.hypot(*(visit - ring.nodes[winner_of]).T)
     order = order_by_winners(winner_of, pos)
     if problem.start is not None:

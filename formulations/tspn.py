@@ -66,7 +66,7 @@ from solvers.forms import TourProblem
 from .touring import Stop, touring_points
 
 __all__ = ["TSPN", "Disk", "TSPNTour", "sample_region", "random_regions_in_map", "border_samples", "a4_goals",
-           "a4_potholes_2a", "map_structures"]
+           "a4_potholes_2a", "map_structures", "snap_into_free_space"]
 
 
 @dataclass(frozen=True)
@@ -264,6 +264,36 @@ def map_structures(map) -> dict:
     return hit
 
 
+def snap_into_free_space(map, points, towards) -> np.ndarray:
+    """Points of a region's border that rounding put a hair outside the free space (on an
+    obstacle's edge), moved the smallest step (1e-12 … 1e-6 of the map size) towards ``towards``
+    (an interior point of the same region, one per point or one for all) until they are inside.
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> m = PolygonMap.rectangle(2, 2)
+    >>> snap_into_free_space(m, [(2 + 1e-15, 1.0)], (1.0, 1.0)).tolist()[0][0] <= 2
+    True
+    """
+    pts = np.array(points, dtype=float).reshape(-1, 2)
+    if map is None or len(pts) == 0:
+        return pts
+    towards = np.broadcast_to(np.asarray(towards, dtype=float), pts.shape)
+    scale = max(1.0, float(np.ptp(map.vertices, axis=0).max()))
+    bad = np.flatnonzero(~map.contains(pts))
+    for step in (1e-12, 1e-10, 1e-8, 1e-6):
+        if bad.size == 0:
+            break
+        v = towards[bad] - pts[bad]
+        norm = np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
+        moved = pts[bad] + np.minimum(step * scale / norm, 1.0) * v
+        ok = map.contains(moved)
+        pts[bad[ok]] = moved[ok]
+        bad = bad[~ok]
+    return pts
+
+
 def border_samples(region, spacing: float, map=None) -> np.ndarray:
     r"""A4's sampling of a goal's border (§4.2): every border segment lying inside the free space
     (:func:`~formulations.som_regions.border_segments`) gives its end points; a segment shorter
@@ -303,7 +333,11 @@ def border_samples(region, spacing: float, map=None) -> np.ndarray:
         out.append(q[None])
     pts = np.vstack(out)
     _, first = np.unique(np.round(pts, 12), axis=0, return_index=True)
-    return pts[np.sort(first)]
+    pts = pts[np.sort(first)]
+    if map is not None:
+        inner = region.centroid if isinstance(region, Disk) else np.asarray(region.representative_point().coords[0])
+        pts = snap_into_free_space(map, pts, inner)
+    return pts
 
 
 _COVERS: dict = {}
