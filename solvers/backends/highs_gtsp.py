@@ -13,13 +13,34 @@ used:
     x(v : C_k) \le y_v \;\; (\text{fans}),
 
 with binary ``x, y``.  For asymmetric distances the arcs are directed, in- and out-degree equal
-``y_v`` and the cut reads ``x(\delta^+(S)) \ge 1``.  The cluster cuts are separated exactly on the
-cluster-contracted support graph (connected components, then the phase cuts of Stoer–Wagner) for the LP relaxation
-at the root, then, on the integer solutions HiGHS returns, each subtour ``T`` gives the cut for the
-union of the clusters ``T`` visits; the MILP is re-solved until its optimum is one tour, which is then
-optimal.  The MILP dual bound is a valid lower bound throughout, so a time limit gives ``FEASIBLE``
-with that bound (the incumbent's subtours are patched into one tour and its nodes re-chosen by
-:func:`best_nodes_for_cluster_order`), or ``NO_SOLUTION``.
+``y_v`` and every cut is halved (``x(\delta^+(S)) \ge 1``).
+
+**Root.**  The LP relaxation is tightened to convergence (FST §3–4) by, each round:
+
+* the subtour cuts of cluster unions, exactly on the cluster-contracted support graph (components,
+  then the phase cuts of Stoer–Wagner);
+* the fans (one edge at most from a visited node to the one visited node of a cluster);
+* the blossoms of the cluster-contracted graph (a generalised tour is a Hamiltonian cycle on the
+  clusters, so TSP inequalities on :math:`X_{hl} = x(C_h : C_l)` hold; Padberg–Hong's heuristic);
+* when no cluster cut is violated, the generalised subtour elimination cuts in their E-GTSP form
+  :math:`x(\delta(S)) \ge 2\,(y(S \cap C_h) + y(C_l \setminus S) - 1)` (which contain the node
+  form :math:`2(y_i + y_j - 1)` and :math:`x(\delta(S)) \ge 2 y_i`), separated exactly by one
+  maximum flow per cluster pair (:meth:`_Model.separate_gsec`).
+
+Every cut is written on the smaller side with the degree equations (:math:`x(E(S))`), so rows stay
+sparse; cuts slack for several rounds are dropped.  An LP-guided heuristic (the greedy cluster order
+on the weights :math:`X_{hl}`, then the best nodes and 2-opt/Or-opt) updates the incumbent, and
+reduced-cost fixing against it deletes every column that no better tour can use.  With integer
+distances a bound above ``incumbent - 1`` proves the incumbent optimal: on GTSPLIB 39rat195 the
+root alone proves 854.
+
+**Integer phase** (when the root does not close the gap): the MILP on the surviving columns is
+re-solved by HiGHS, each subtour ``T`` of its integer solutions giving the cut for the union of the
+clusters ``T`` visits, until its optimum is one tour, which is then optimal (HiGHS 1.16 offers no
+lazy-constraint callback, so the loop re-solves).  The MILP dual bound (at most the incumbent once
+columns are fixed) is a valid lower bound throughout, so a time limit gives ``FEASIBLE`` with the
+best tour known and that bound (a MILP solution with subtours is patched into one tour and its nodes
+re-chosen by :func:`best_nodes_for_cluster_order`).
 
 Clusters of one node give the plain TSP; without ``clusters`` every node is its own cluster.
 
@@ -31,6 +52,7 @@ generalized traveling salesman problem", Operations Research 45(3):378–394, 19
 
 from __future__ import annotations
 
+import logging
 import time
 
 import numpy as np
@@ -45,6 +67,8 @@ BACKENDS = [
     Backend("gtsp", TourProblem, "solvers.backends.highs_gtsp:solve_gtsp", ("highspy",), "highs",
             "exact", "generalised TSP (one node per cluster) by branch-and-cut on HiGHS with cluster cuts"),
 ]
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["solve_gtsp", "best_nodes_for_cluster_order", "gtsp_clusters"]
 
@@ -99,9 +123,10 @@ def best_nodes_for_cluster_order(d: np.ndarray, clusters, cluster_order) -> list
     return best_tour
 
 
-def heuristic_gtsp_tour(d: np.ndarray, clusters, rounds: int = 4) -> list[int]:
-    """A good GTSP tour fast: nearest neighbour + 2-opt on the cluster-to-cluster minimum distances,
-    then alternately the best nodes for the cluster order and 2-opt + Or-opt on the chosen nodes.
+def heuristic_gtsp_tour(d: np.ndarray, clusters, rounds: int = 4, cluster_order=None) -> list[int]:
+    """A good GTSP tour fast: nearest neighbour + 2-opt on the cluster-to-cluster minimum distances
+    (or the given ``cluster_order``), then alternately the best nodes for the cluster order and
+    2-opt + Or-opt on the chosen nodes.
 
     Examples
     --------
@@ -112,11 +137,11 @@ def heuristic_gtsp_tour(d: np.ndarray, clusters, rounds: int = 4) -> list[int]:
     from ..tours import nearest_neighbour_tour, or_opt, two_opt
 
     m = len(clusters)
-    perm = np.concatenate(clusters)
-    starts = np.cumsum([0] + [len(c) for c in clusters])[:-1]
-    dd = np.asarray(d, dtype=float)[np.ix_(perm, perm)]
-    D = np.minimum.reduceat(np.minimum.reduceat(dd, starts, axis=0), starts, axis=1)
-    order = list(range(m)) if m < 4 else two_opt(D, nearest_neighbour_tour(D))
+    if cluster_order is not None:
+        order = [int(k) for k in cluster_order]
+    else:
+        D = _cluster_distances(d, clusters)
+        order = list(range(m)) if m < 4 else two_opt(D, nearest_neighbour_tour(D))
     tour = best_nodes_for_cluster_order(d, clusters, order)
     best = float(d[tour, np.roll(tour, -1)].sum())
     cluster_of = np.empty(len(d), dtype=np.int64)
@@ -134,6 +159,53 @@ def heuristic_gtsp_tour(d: np.ndarray, clusters, rounds: int = 4) -> list[int]:
             break
         tour, best = cand, length
     return tour
+
+
+def _cluster_distances(d: np.ndarray, clusters) -> np.ndarray:
+    """The ``m x m`` matrix of the shortest distance from a node of one cluster to a node of another."""
+    perm = np.concatenate(clusters)
+    starts = np.cumsum([0] + [len(c) for c in clusters])[:-1]
+    dd = np.asarray(d, dtype=float)[np.ix_(perm, perm)]
+    return np.minimum.reduceat(np.minimum.reduceat(dd, starts, axis=0), starts, axis=1)
+
+
+def _greedy_cluster_order(W: np.ndarray, D: np.ndarray) -> list[int]:
+    """A cluster order from LP weights: the greedy-edge tour on the cluster graph, heaviest ``W``
+    first (ties broken by the shorter symmetric distance ``D``), closed into a cycle at the end."""
+    m = W.shape[0]
+    iu, ju = np.triu_indices(m, 1)
+    order = np.lexsort((D[iu, ju], -W[iu, ju]))
+    parent = np.arange(m)
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    deg = np.zeros(m, dtype=np.int64)
+    adj: list[list[int]] = [[] for _ in range(m)]
+    added = 0
+    for e in order:
+        a, b = int(iu[e]), int(ju[e])
+        if deg[a] < 2 and deg[b] < 2:
+            ra, rb = find(a), find(b)
+            if ra != rb:
+                parent[ra] = rb
+                deg[a] += 1
+                deg[b] += 1
+                adj[a].append(b)
+                adj[b].append(a)
+                added += 1
+                if added == m - 1:
+                    break
+    start = int(np.flatnonzero(deg < 2)[0])
+    path, prev, cur = [start], -1, start
+    while len(path) < m:
+        nxt = next(v for v in adj[cur] if v != prev)
+        path.append(nxt)
+        prev, cur = cur, nxt
+    return path
 
 
 class _Model:
@@ -187,11 +259,15 @@ class _Model:
         return cost, A, lo, lo.copy()
 
     def cut_row(self, cluster_mask: np.ndarray):
-        """Indices and the right-hand side of the cut of the cluster union ``cluster_mask``."""
+        r"""The subtour cut of the cluster union ``cluster_mask``: :math:`x(\delta(S)) \ge 2`
+        (:math:`x(\delta^+(S)) \ge 1` for arcs), written on the smaller side with the degree and
+        cluster equations as :math:`x(E(S)) \le |\{k : C_k \subseteq S\}| - 1`.
+        Returns ``(columns, values, upper bound)``."""
         ins = cluster_mask[self.cluster_of]
-        if self.symmetric:
-            return np.flatnonzero(ins[self.i] != ins[self.j]), 2.0
-        return np.flatnonzero(ins[self.i] & ~ins[self.j]), 1.0
+        if 2 * int(ins.sum()) > self.n:
+            ins, cluster_mask = ~ins, ~cluster_mask
+        cols = self.inside_links(ins)
+        return cols, np.ones(cols.size), float(cluster_mask.sum()) - 1.0
 
     def _candidate_sides(self, w: sp.spmatrix) -> list[np.ndarray]:
         """Node sets of the support graph ``w`` whose cut is below 2: its components, else the light
@@ -213,42 +289,9 @@ class _Model:
         w.eliminate_zeros()
         out = []
         for mask in self._candidate_sides(w):
-            idx, rhs = self.cut_row(mask)
-            if xs[idx].sum() < rhs - 1e-5:
+            cols, _, upper = self.cut_row(mask)
+            if xs[cols].sum() > upper + 1e-5:
                 out.append(mask)
-        return out
-
-    def separate_nodes(self, x: np.ndarray, tol: float = 1e-6) -> list[tuple[np.ndarray, int, int]]:
-        """Node sets ``S`` whose generalised subtour elimination cut is violated.
-
-        The cut is ``x(delta(S)) >= 2 (a + b - 1)`` with ``a = 1`` when ``S`` holds a whole cluster
-        and ``a = y_i`` for a node ``i`` in ``S`` otherwise (``b`` likewise outside ``S``); the sets
-        come from the components and the Stoer–Wagner phase cuts of the support graph on the visited nodes.
-        Returns ``(mask of S, i or None, j or None)``.
-        """
-        y = x[self.L:]
-        xs = x[: self.L]
-        nodes = np.flatnonzero(y > tol)
-        local = -np.ones(self.n, dtype=np.int64)
-        local[nodes] = np.arange(nodes.size)
-        nz = np.flatnonzero((xs > tol) & (local[self.i] >= 0) & (local[self.j] >= 0))
-        w = sp.coo_matrix((xs[nz], (local[self.i[nz]], local[self.j[nz]])), shape=(nodes.size,) * 2).tocsr()
-        w = w + w.T
-        out = []
-        scale = 2.0 if self.symmetric else 1.0
-        for side in self._candidate_sides(w) if nodes.size > 1 else []:
-            ins = np.zeros(self.n, dtype=bool)
-            ins[nodes[side]] = True
-            crossing = (ins[self.i] != ins[self.j]) if self.symmetric else (ins[self.i] & ~ins[self.j])
-            cut = float(xs[crossing].sum())
-            full_in = bool(np.any(np.bincount(self.cluster_of[ins], minlength=self.m) == self.sizes))
-            full_out = bool(np.any(np.bincount(self.cluster_of[~ins], minlength=self.m) == self.sizes))
-            i = None if full_in else int(np.where(ins, y, -1.0).argmax())
-            j = None if full_out else int(np.where(~ins, y, -1.0).argmax())
-            a = 1.0 if i is None else y[i]
-            b = 1.0 if j is None else y[j]
-            if cut < scale * (a + b - 1.0) - 1e-5:
-                out.append((ins, i, j))
         return out
 
     def violated_fans(self, x: np.ndarray, tol: float = 1e-5) -> list[tuple[int, int]]:
@@ -274,6 +317,162 @@ class _Model:
         if self.symmetric:
             return np.flatnonzero(((self.i == v) & in_k[self.j]) | ((self.j == v) & in_k[self.i]))
         return np.flatnonzero((self.i == v) & in_k[self.j])
+
+    # ------------------------------------------------------------------ cuts written on the smaller side
+
+    def inside_links(self, ins: np.ndarray) -> np.ndarray:
+        """Links (arcs) with both ends in the node set ``ins``."""
+        return np.flatnonzero(ins[self.i] & ins[self.j])
+
+    def gsec_row(self, ins: np.ndarray, h: int, l: int):
+        r"""The generalised subtour elimination cut of ``S = ins`` for the clusters ``h`` and ``l``.
+
+        :math:`x(\delta(S)) \ge 2\,(y(S \cap C_h) + y(C_l \setminus S) - 1)` (half of it, with
+        :math:`x(\delta^+(S))`, for arcs), written on the smaller side ``S`` with the degree equations
+        as :math:`x(E(S)) - y(S \setminus C_h) + y(C_l \setminus S) \le 1` (the complement swaps the
+        roles of ``h`` and ``l``); when ``S`` misses ``C_l`` entirely, :math:`y(C_l) = 1` gives the
+        right-hand side 0.  Returns ``(columns, values, upper bound)``.
+        """
+        if 2 * int(ins.sum()) > self.n:
+            ins, h, l = ~ins, l, h
+        inside = self.inside_links(ins)
+        ch = np.asarray(self.clusters[h])
+        cl = np.asarray(self.clusters[l])
+        minus = np.flatnonzero(ins & (self.cluster_of != h))
+        plus = cl[~ins[cl]]
+        upper = 1.0
+        if plus.size == cl.size:
+            plus, upper = plus[:0], 0.0
+        cols = np.concatenate([inside, self.L + minus, self.L + plus])
+        vals = np.concatenate([np.ones(inside.size), -np.ones(minus.size), np.ones(plus.size)])
+        return cols, vals, upper
+
+    def separate_gsec(self, x: np.ndarray, tol: float = 1e-6, deadline: float | None = None,
+                      max_sets: int = 400, start: int = 0) -> tuple[list[tuple[np.ndarray, int, int]], int]:
+        r"""Generalised subtour elimination cuts violated by ``x``, by one maximum flow per cluster pair.
+
+        For clusters ``h, l`` the most violated set is a minimum ``s``–``t`` cut in the support graph
+        (capacities :math:`x_e`, both directions for edges) with a source joined to every
+        :math:`v \in C_h` by capacity :math:`2 y_v` and every :math:`v \in C_l` joined to the sink by
+        :math:`2 y_v` (capacities :math:`y_v` and the threshold 1 for arcs): the cut is
+        :math:`x(\delta(S)) + 2 y(C_h \setminus S) + 2 y(C_l \cap S)`, below 2 exactly when ``S``
+        violates its cut.  Exact over all pairs (unordered for edges), from the pair number ``start``
+        on (cyclically); a pair already violated by a set found in the same call is skipped; stops
+        early at ``deadline`` or after ``max_sets`` sets.  Each set found is given its most violated
+        pair.  Returns the list of ``(mask of S, h, l)`` and the number of pairs examined.
+        """
+        from scipy.sparse.csgraph import breadth_first_order, maximum_flow
+
+        scale_int = 1_000_000
+        n, m = self.n, self.m
+        xs, y = x[: self.L], x[self.L:]
+        nz = np.flatnonzero(xs > tol)
+        cap = np.round(xs[nz] * scale_int).astype(np.int64)
+        k = 2.0 if self.symmetric else 1.0
+        if self.symmetric:
+            br = np.concatenate([self.i[nz], self.j[nz]])
+            bc = np.concatenate([self.j[nz], self.i[nz]])
+            bcap = np.concatenate([cap, cap])
+        else:
+            br, bc, bcap = self.i[nz], self.j[nz], cap
+        ycap = np.round(k * y * scale_int).astype(np.int64)
+        s, t = n, n + 1
+        # one CSR structure for every pair: the support arcs, source -> v and v -> sink for every node;
+        # a pair only rewrites the capacities of its terminal arcs (0 elsewhere)
+        nodes = np.arange(n)
+        rows = np.concatenate([br, np.full(n, s), nodes])
+        cols = np.concatenate([bc, nodes, np.full(n, t)])
+        C = sp.csr_matrix((np.arange(1, rows.size + 1, dtype=np.float64), (rows, cols)), shape=(n + 2, n + 2))
+        slot = np.empty(rows.size, dtype=np.int64)
+        slot[C.data.astype(np.int64) - 1] = np.arange(rows.size)
+        src_slot, sink_slot = slot[br.size:br.size + n], slot[br.size + n:]
+        template = np.zeros(rows.size, dtype=np.int32)
+        template[slot[:br.size]] = bcap
+        C.data = template.copy()
+        visited = [np.asarray(c)[ycap[c] > 0] for c in self.clusters]
+        pairs = [(a, b) for a in range(m) for b in range(m) if (a < b if self.symmetric else a != b)]
+        pairs = pairs[start % len(pairs):] + pairs[: start % len(pairs)]
+        found: dict[bytes, np.ndarray] = {}
+        covered = np.zeros((m, m), dtype=bool)  # pairs already violated by a set found in this call
+        examined = 0
+        for a, b in pairs:
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+            examined += 1
+            ca, cb = visited[a], visited[b]
+            if ca.size == 0 or cb.size == 0 or covered[a, b]:
+                continue
+            data = template.copy()
+            data[src_slot[ca]] = ycap[ca]
+            data[sink_slot[cb]] = ycap[cb]
+            C.data = data
+            res = maximum_flow(C, s, t)
+            if res.flow_value >= k * scale_int * (1 - 1e-5):
+                continue
+            R = (C - res.flow).tocsr()
+            R.data[R.data < 0] = 0
+            R.eliminate_zeros()
+            ins = np.zeros(n + 2, dtype=bool)
+            ins[breadth_first_order(R, s, directed=True, return_predecessors=False)] = True
+            ins = ins[:n]
+            key = ins.tobytes()
+            if key in found:
+                covered[a, b] = True
+                continue
+            found[key] = ins
+            crossing = (ins[self.i] != ins[self.j]) if self.symmetric else (ins[self.i] & ~ins[self.j])
+            cut = float(xs[crossing].sum())
+            yin = np.bincount(self.cluster_of[ins], weights=y[ins], minlength=m)
+            yout = np.bincount(self.cluster_of[~ins], weights=y[~ins], minlength=m)
+            covered |= k * (yin[:, None] + yout[None, :] - 1.0) > cut + 1e-5
+            if self.symmetric:
+                covered |= covered.T
+            covered[a, b] = True
+            if len(found) >= max_sets:
+                break
+        return self._violated_sets(found.values(), x), examined
+
+    def _violated_sets(self, sets, x: np.ndarray) -> list[tuple[np.ndarray, int, int]]:
+        """The node sets (masks) among ``sets`` whose cut is violated for their most violated cluster
+        pair ``h`` (inside, largest ``y(S & C_h)``) and ``l`` (outside, largest ``y(C_l - S)``)."""
+        xs, y = x[: self.L], x[self.L:]
+        k = 2.0 if self.symmetric else 1.0
+        out = []
+        for ins in sets:
+            crossing = (ins[self.i] != ins[self.j]) if self.symmetric else (ins[self.i] & ~ins[self.j])
+            cut = float(xs[crossing].sum())
+            yin = np.bincount(self.cluster_of[ins], weights=y[ins], minlength=self.m)
+            yout = np.bincount(self.cluster_of[~ins], weights=y[~ins], minlength=self.m)
+            a, b = int(yin.argmax()), int(yout.argmax())
+            if cut < k * (yin[a] + yout[b] - 1.0) - 1e-5:
+                out.append((ins, a, b))
+        return out
+
+    def violated_cluster_blossoms(self, x: np.ndarray, tol: float = 1e-6):
+        r"""Blossom inequalities of the cluster-contracted graph violated by ``x``.
+
+        A generalised tour induces a Hamiltonian cycle on the clusters, so every TSP inequality on
+        the cluster graph with :math:`X_{hl} = x(C_h : C_l)` (arcs in both directions for asymmetric
+        problems) holds; the blossoms are separated by :func:`solvers.tours.violated_blossoms`.
+        Returns ``(columns, values, upper bound)`` rows.
+        """
+        from ..tours import violated_blossoms
+
+        xs = x[: self.L]
+        nz = xs > tol
+        a, b = self.cluster_of[self.i[nz]], self.cluster_of[self.j[nz]]
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        W = sp.coo_matrix((xs[nz], (lo, hi)), shape=(self.m, self.m)).tocsr().tocoo()
+        u, v, w = W.row.astype(np.int64), W.col.astype(np.int64), W.data
+        rows = []
+        ca, cb = self.cluster_of[self.i], self.cluster_of[self.j]
+        pair_key = np.minimum(ca, cb) * self.m + np.maximum(ca, cb)
+        for H, teeth, rhs in violated_blossoms(self.m, u, v, w, tol=1e-6):
+            sel = H[ca] & H[cb]
+            sel |= np.isin(pair_key, u[teeth] * self.m + v[teeth])
+            cols = np.flatnonzero(sel)
+            rows.append((cols, np.ones(cols.size), float(rhs)))
+        return rows
 
     def subtours(self, x: np.ndarray) -> list[list[int]]:
         """Node sequences of the cycles of an integer solution."""
@@ -318,15 +517,35 @@ def _patch(model: _Model, tours: list[list[int]]) -> list[int]:
     return best_nodes_for_cluster_order(model.d, model.clusters, order)
 
 
+
+
+def _lp_guided_tour(model: _Model, x: np.ndarray, D: np.ndarray) -> list[int]:
+    """A tour from an LP point: the greedy cluster order on the weights ``x(C_h : C_l)``, then the
+    best nodes for it and the local search of :func:`heuristic_gtsp_tour`."""
+    xs = x[: model.L]
+    nz = xs > 1e-6
+    a, b = model.cluster_of[model.i[nz]], model.cluster_of[model.j[nz]]
+    W = np.zeros((model.m, model.m))
+    np.add.at(W, (a, b), xs[nz])
+    W = W + W.T
+    return heuristic_gtsp_tour(model.d, model.clusters, cluster_order=_greedy_cluster_order(W, D))
+
+
 def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
-               max_root_rounds: int = 300, root_stall_rounds: int = 10, root_stall_tolerance: float = 2e-4,
+               max_root_rounds: int = 1000, root_stall_rounds: int = 12, root_stall_tolerance: float = 1e-4,
                initial_tour=None, **options) -> Result:
     """Solve a closed single-salesman (generalised) TSP exactly by branch-and-cut on HiGHS.
 
+    The root LP is tightened to convergence with the cluster subtour cuts, fans, the generalised
+    subtour elimination cuts (exact maximum-flow separation) and the blossoms of the cluster graph;
+    an LP-guided heuristic updates the incumbent on the way, and the search stops as soon as the
+    bound proves it optimal (with integer distances, a bound above ``incumbent - 1`` does).  Otherwise
+    reduced-cost fixing against the incumbent shrinks the model and the MILP is re-solved with the
+    subtour cuts of its integer solutions until its optimum is one tour.
+
     ``initial_tour`` (a node order, e.g. from ``"gtsp-lkh"``) replaces the built-in heuristic as the
-    first incumbent when it is shorter; its length drives reduced-cost fixing after the root.
-    Other options are passed to HiGHS verbatim (e.g. ``mip_rel_gap``).  The raw solution is the node
-    order.
+    first incumbent when it is shorter.  Other options are passed to HiGHS verbatim (e.g.
+    ``mip_rel_gap``).  The raw solution is the node order.
     """
     from .highs import new_highs
     import highspy
@@ -347,6 +566,9 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         return Result(Status.OPTIMAL, objective=best[0], bound=best[0], solution=best[1],
                       message="gtsp: enumerated (at most two clusters)")
     model = _Model(tp, clusters)
+    link_cost = model.d[model.i, model.j]
+    # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
+    step = 1.0 if np.array_equal(link_cost, np.round(link_cost)) else 0.0
     cost, A, lo, hi = model.base_lp()
     h = new_highs()
     if seed is not None:
@@ -357,94 +579,190 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         h.setOptionValue(k, v)
     ncol = model.L + model.n
     inf = highspy.kHighsInf
+    M = highspy.HighsModelStatus
     h.addVars(ncol, np.zeros(ncol), np.ones(ncol))
     h.changeColsCost(ncol, np.arange(ncol, dtype=np.int32), cost)
     Acsr = A.tocsr()
     h.addRows(A.shape[0], lo, hi, Acsr.nnz, Acsr.indptr[:-1].astype(np.int32), Acsr.indices.astype(np.int32),
               Acsr.data)
-    ncuts = 0
+    counts = {"subtour": 0, "fan": 0, "gsec": 0, "blossom": 0}
+    cut_upper: list[np.ndarray] = []  # right-hand sides of the cut rows, in HiGHS's order
+    fixed = np.zeros(ncol, dtype=bool)  # columns fixed at 0 by reduced costs (deleted from HiGHS)
+    position = np.arange(ncol)  # HiGHS column of every model column, -1 once deleted
 
-    def add_cuts(masks):
-        nonlocal ncuts
-        for mask in masks:
-            idx, rhs = model.cut_row(mask)
-            h.addRow(rhs, inf, idx.size, idx.astype(np.int32), np.ones(idx.size))
-            ncuts += 1
+    def add_rows(kind, rows):
+        """Append ``(columns, values, upper)`` rows ``<= upper`` in one call."""
+        if not rows:
+            return
+        # a column fixed at 0 by reduced costs is 0 in every tour still wanted: leave it out
+        rows = [(position[c[~fixed[c]]], v[~fixed[c]], u) for c, v, u in rows]
+        starts = np.cumsum([0] + [r[0].size for r in rows])[:-1].astype(np.int32)
+        cols = np.concatenate([r[0] for r in rows]).astype(np.int32)
+        vals = np.concatenate([r[1] for r in rows]).astype(float)
+        up = np.array([r[2] for r in rows], dtype=float)
+        h.addRows(len(rows), np.full(len(rows), -inf), up, cols.size, starts, cols, vals)
+        cut_upper.append(up)
+        counts[kind] += len(rows)
+
+    def cuts_message():
+        return ", ".join(f"{v} {k}" for k, v in counts.items() if v) or "no"
 
     def remaining():
         return None if time_limit is None else time_limit - (time.perf_counter() - t_start)
+
+    def out_of_time():
+        return time_limit is not None and remaining() <= 0
 
     def run():
         if time_limit is not None:
             h.setOptionValue("time_limit", float(h.getRunTime() + max(remaining(), 1e-3)))
         h.run()
 
-    def add_node_cuts(found):
-        nonlocal ncuts
-        scale = 2.0 if model.symmetric else 1.0
-        for ins, i, j in found:
-            idx = np.flatnonzero((ins[model.i] != ins[model.j]) if model.symmetric else (ins[model.i] & ~ins[model.j]))
-            ys = [model.L + v for v in (i, j) if v is not None]
-            cols = np.concatenate([idx, ys]).astype(np.int32)
-            vals = np.concatenate([np.ones(idx.size), np.full(len(ys), -scale)])
-            h.addRow(scale * ((i is None) + (j is None) - 1.0), inf, cols.size, cols, vals)
-            ncuts += 1
-
-    h.setOptionValue("presolve", "off")
-    # root: LP relaxation with separation of the cluster cuts, then of the node-level cuts
-    history: list[float] = []
-    for _ in range(max_root_rounds):
-        if remaining() is not None and remaining() <= 0:
-            break
-        if len(history) > root_stall_rounds and history[-1] - history[-1 - root_stall_rounds] \
-                <= root_stall_tolerance * abs(history[-1]):
-            break  # tailing off: hand over to branching
-        run()
-        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
-            break
-        xval = np.asarray(h.getSolution().col_value)
-        history.append(h.getInfo().objective_function_value)
-        masks = model.separate(xval)
-        if masks:
-            add_cuts(masks)
-            continue
-        fans = model.violated_fans(xval)
-        if fans:
-            for v, k in fans[:2 * model.n]:
-                idx = model.fan_row(v, k)
-                cols = np.concatenate([idx, [model.L + v]]).astype(np.int32)
-                h.addRow(-inf, 0.0, cols.size, cols, np.concatenate([np.ones(idx.size), [-1.0]]))
-                ncuts += 1
-            continue
-        found = model.separate_nodes(xval)
-        if not found:
-            break
-        add_node_cuts(found)
-    # an upper bound from the heuristic, then reduced-cost fixing: a column whose reduced cost
-    # exceeds (upper bound - root bound) is 0 in every better solution
     ub_tour = heuristic_gtsp_tour(model.d, clusters)
     if initial_tour is not None and tp.length(list(initial_tour)) < tp.length(ub_tour):
         ub_tour = [int(v) for v in initial_tour]
     ub = tp.length(ub_tour)
-    nfixed = 0
-    # (only for symmetric instances: on asymmetric ones the fixing cut off optima, found by the
-    # brute-force test, e.g. random_gtsp(12, 5, 2, symmetric=False))
-    if model.symmetric and h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
-        lb = h.getInfo().objective_function_value
-        rc = np.asarray(h.getSolution().col_dual)
-        fix = np.flatnonzero(rc > (ub - lb) + 1e-9 * max(1.0, abs(ub)))
+
+    def proves(lb):
+        return lb > ub - step + 1e-6 * max(1.0, abs(ub)) if step else lb >= ub - 1e-9 * max(1.0, abs(ub))
+
+    def fix_by_reduced_cost(lb):
+        """Fix to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
+        below the incumbent (``ub - step - lb``): it is 0 in every strictly better solution."""
+        rc = np.full(ncol, -np.inf)
+        rc[~fixed] = np.asarray(h.getSolution().col_dual)
+        room = ub - step - lb + 1e-6 * max(1.0, abs(ub))
+        fix = np.flatnonzero(rc > room)
         if fix.size:
-            h.changeColsBounds(fix.size, fix.astype(np.int32), np.zeros(fix.size), np.zeros(fix.size))
-            nfixed = int(fix.size)
-    # every LP optimum of the root loop bounds the optimum from below (cuts only raise it)
-    root_bound = max(history) if history else None
-    if remaining() is not None and remaining() <= 0:
+            h.deleteCols(fix.size, position[fix].astype(np.int32))
+            fixed[fix] = True
+            position[:] = -1
+            position[~fixed] = np.arange(int((~fixed).sum()))
+
+    nbase = A.shape[0]
+    slack_age = np.zeros(0, dtype=np.int64)  # consecutive LP rounds each cut row has been slack
+
+    def purge_slack_cuts(max_age=8):
+        """Delete the cut rows that have been slack for ``max_age`` LP rounds in a row (the LP stays
+        small; a deleted cut is separated again if it is ever violated)."""
+        nonlocal slack_age
+        if not max_age:
+            return
+        upper = np.concatenate(cut_upper) if cut_upper else np.zeros(0)
+        if slack_age.size < upper.size:
+            slack_age = np.concatenate([slack_age, np.zeros(upper.size - slack_age.size, dtype=np.int64)])
+        activity = np.asarray(h.getSolution().row_value)[nbase:]
+        slack_age = np.where(activity < upper - 1e-6, slack_age + 1, 0)
+        old = np.flatnonzero(slack_age >= max_age)
+        if old.size:
+            h.deleteRows(old.size, (nbase + old).astype(np.int32))
+            slack_age = np.delete(slack_age, old)
+            cut_upper[:] = [np.delete(upper, old)]
+
+    def solution_values():
+        """The LP or MILP solution over every model column (deleted ones are 0)."""
+        x = np.zeros(ncol)
+        x[~fixed] = np.asarray(h.getSolution().col_value)
+        return x
+
+    D = _cluster_distances(model.d, clusters)
+    D = D + D.T
+    h.setOptionValue("presolve", "off")
+    history: list[float] = []
+    lp_current = False  # the last LP solve saw every row added so far
+    gsec_start = 0
+    npairs = m * (m - 1) // (2 if model.symmetric else 1)
+    lp_seconds = 0.0
+    for _ in range(max_root_rounds):
+        if out_of_time():
+            break
+        if len(history) > root_stall_rounds and history[-1] - history[-1 - root_stall_rounds] \
+                <= root_stall_tolerance * max(1.0, abs(history[-1])):
+            break  # tailing off: hand over to branching
+        t_lp = time.perf_counter()
+        run()
+        lp_seconds = time.perf_counter() - t_lp
+        if h.getModelStatus() == M.kInfeasible and fixed.any():
+            return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
+                          message=f"gtsp: no tour better than the incumbent is left after reduced-cost fixing "
+                                  f"({int(fixed.sum())} columns fixed, {cuts_message()} cuts)")
+        if h.getModelStatus() != M.kOptimal:
+            lp_current = False
+            break
+        lp_current = True
+        x = solution_values()
+        lb = float(h.getInfo().objective_function_value)
+        history.append(lb)
+        purge_slack_cuts()
+        cand = _lp_guided_tour(model, x, D)
+        if tp.length(cand) < ub:
+            ub_tour, ub = cand, tp.length(cand)
+        _log.debug("root round %d: bound %.4f, incumbent %g, %d rows, %d columns fixed, %.2f s, cuts %s",
+                   len(history), lb, ub, h.getNumRow(), int(fixed.sum()), time.perf_counter() - t_start, counts)
+        if proves(lb):
+            return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
+                          message=f"gtsp: root bound proves the tour optimal ({len(history)} LP rounds, "
+                                  f"{cuts_message()} cuts)")
+        fix_by_reduced_cost(lb)
+        found = False
+        masks = model.separate(x)
+        if masks:
+            add_rows("subtour", [model.cut_row(mask) for mask in masks])
+            found = True
+        fans = model.violated_fans(x)
+        if fans:
+            rows = []
+            for v, k in fans[:4 * model.n]:
+                idx = model.fan_row(v, k)
+                rows.append((np.concatenate([idx, [model.L + v]]), np.concatenate([np.ones(idx.size), [-1.0]]), 0.0))
+            add_rows("fan", rows)
+            found = True
+        blossoms = model.violated_cluster_blossoms(x)
+        if blossoms:
+            add_rows("blossom", blossoms)
+            found = True
+        if not masks:
+            sets: list = []
+            examined = 0
+            # the exact separation in slices of about one LP solve's time, until a slice finds cuts
+            # or every cluster pair has been examined at this point
+            while not sets and examined < npairs and not out_of_time():
+                budget = max(0.5, lp_seconds)
+                deadline = time.perf_counter() + (budget if time_limit is None else min(budget, remaining()))
+                sets, done = model.separate_gsec(x, deadline=deadline, start=gsec_start)
+                gsec_start += done
+                examined += done
+            if sets:
+                add_rows("gsec", [model.gsec_row(ins, a, b) for ins, a, b in sets])
+                found = True
+        if found:
+            lp_current = False
+        else:
+            break
+    # after fixing, an LP value bounds only the tours shorter than the incumbent: min(lb, ub) is global
+    root_bound = min(max(history), ub) if history else None
+    if out_of_time():
         return Result(Status.FEASIBLE, objective=ub, bound=root_bound, solution=ub_tour,
-                      message=f"gtsp: time limit in the root cut loop ({ncuts} cuts); heuristic tour kept")
+                      message=f"gtsp: time limit in the root cut loop ({cuts_message()} cuts); heuristic tour kept")
+    if not lp_current:
+        run()
+    if h.getModelStatus() == M.kInfeasible and fixed.any():
+        return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
+                      message=f"gtsp: no tour better than the incumbent is left after reduced-cost fixing "
+                              f"({int(fixed.sum())} columns fixed, {cuts_message()} cuts)")
+    if h.getModelStatus() == M.kOptimal:
+        lb = float(h.getInfo().objective_function_value)
+        root_bound = min(lb, ub) if root_bound is None else max(root_bound, min(lb, ub))
+        if proves(lb):
+            return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
+                          message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
+        fix_by_reduced_cost(lb)
+    nfixed = int(fixed.sum())
     # integer phase
     h.setOptionValue("presolve", options.get("presolve", "choose"))
-    h.changeColsIntegrality(ncol, np.arange(ncol, dtype=np.int32),
-                            np.full(ncol, highspy.HighsVarType.kInteger))
+    nactive = h.getNumCol()
+    h.changeColsIntegrality(nactive, np.arange(nactive, dtype=np.int32),
+                            np.full(nactive, highspy.HighsVarType.kInteger))
     bound = root_bound
 
     def give_start(order):
@@ -457,11 +775,12 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         xs[pos] = 1.0
         xs[model.L + np.asarray(order)] = 1.0
         sol = highspy.HighsSolution()
-        sol.col_value = xs
+        sol.col_value = xs[~fixed]
         sol.value_valid = True
         h.setSolution(sol)
 
-    give_start(ub_tour)
+    if nfixed == 0:
+        give_start(ub_tour)  # with fixing, the incumbent itself may be cut off (only better ones remain)
     best_order, best_len = ub_tour, ub
     rounds = 0
     while True:
@@ -469,44 +788,47 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         run()
         status = h.getModelStatus()
         info = h.getInfo()
-        M = highspy.HighsModelStatus
         if status == M.kInfeasible:
-            if nfixed:  # reduced-cost fixing removed every solution not better than the heuristic tour
+            if nfixed:  # reduced-cost fixing removed every solution not better than the incumbent
                 return Result(Status.OPTIMAL, objective=best_len, bound=best_len, solution=best_order,
-                              message=f"gtsp: heuristic tour optimal ({nfixed} columns fixed, {ncuts} cuts)")
-            return Result(Status.INFEASIBLE, message=f"gtsp: infeasible after {ncuts} cuts")
+                              message=f"gtsp: incumbent optimal ({nfixed} columns fixed, {cuts_message()} cuts, "
+                                      f"{rounds} MILP rounds)")
+            return Result(Status.INFEASIBLE, message=f"gtsp: infeasible after {cuts_message()} cuts")
         if status not in (M.kOptimal, M.kTimeLimit, M.kInterrupt, M.kIterationLimit, M.kSolutionLimit):
             return Result(Status.ERROR, message=f"gtsp: HiGHS {h.modelStatusToString(status)}")
         db = float(info.mip_dual_bound)
-        if np.isfinite(db):
+        if np.isfinite(db):  # after fixing it bounds only the tours shorter than the incumbent
+            db = min(db, best_len)
             bound = db if bound is None else max(bound, db)
-        has_primal = info.primal_solution_status == 2
-        if not has_primal:
+        if info.primal_solution_status != 2:
             return Result(Status.FEASIBLE, objective=best_len, bound=bound, solution=best_order,
-                          message=f"gtsp: time limit; heuristic tour kept ({ncuts} cuts)")
-        x = np.round(np.asarray(h.getSolution().col_value))
+                          message=f"gtsp: time limit; incumbent kept ({cuts_message()} cuts)")
+        x = np.round(solution_values())
         tours = model.subtours(x)
-        if status == M.kOptimal and len(tours) == 1 and len(tours[0]) == m:
+        one_tour = len(tours) == 1 and len(tours[0]) == m
+        if status == M.kOptimal and one_tour:
             order = tours[0]
             length = tp.length(order)
-            if length > best_len:  # fixing keeps only solutions better than the heuristic tour
+            if length > best_len:  # fixing keeps only solutions better than the incumbent
                 order, length = best_order, best_len
             return Result(Status.OPTIMAL, objective=length, bound=length, solution=order,
-                          message=f"gtsp: optimal after {rounds} MILP rounds, {ncuts} cuts, {nfixed} columns fixed")
+                          message=f"gtsp: optimal after {rounds} MILP rounds, {cuts_message()} cuts, "
+                                  f"{nfixed} columns fixed")
         if status != M.kOptimal:
-            order = tours[0] if len(tours) == 1 and len(tours[0]) == m else _patch(model, tours)
+            order = tours[0] if one_tour else _patch(model, tours)
             if tp.length(order) > best_len:
                 order = best_order
             return Result(Status.FEASIBLE, objective=tp.length(order), bound=bound, solution=order,
-                          message=f"gtsp: time limit after {rounds} MILP rounds, {ncuts} cluster cuts")
+                          message=f"gtsp: time limit after {rounds} MILP rounds, {cuts_message()} cuts")
         masks = []
         for t in tours:
             mask = np.zeros(m, dtype=bool)
             mask[model.cluster_of[t]] = True
             masks.append(mask)
-        add_cuts(masks)
-        # keep the best of the patched tour and the incumbent as a starting solution for the next round
+        add_rows("subtour", [model.cut_row(mask) for mask in masks])
+        # keep the best of the patched tour and the incumbent
         order = _patch(model, tours)
         if tp.length(order) < best_len:
             best_order, best_len = order, tp.length(order)
-        give_start(best_order)
+        if nfixed == 0:
+            give_start(best_order)

@@ -121,13 +121,30 @@ def test_tiny_glns_file(shared_instances):
 
 
 @needs_lkh
-@pytest.mark.skipif(QUICK, reason="GTSPLIB 39rat195 takes ~30 s (runs in the full suite and the benchmark)")
-def test_39rat195_reaches_its_optimum_854(shared_instances):
+def test_lkh_finds_the_39rat195_optimum_854(shared_instances):
     from instances.gtsplib import read_gtsplib
 
     tp = read_gtsplib(shared_instances / "gtsp" / "glns_examples" / "39rat195.gtsp").tour_problem()
     r = solve(tp, "gtsp-lkh", seed=1)
     assert r.objective == 854
+
+
+def test_branch_and_cut_proves_39rat195_optimum_854(shared_instances):
+    """GTSPLIB 39rat195 (195 nodes, 39 clusters; best known 854, proven by FST 1997): the root
+    bound of the exact back-end reaches 854 (about 10 s here, so it runs in quick mode too)."""
+    from instances.gtsplib import gtsplib_best_known, read_gtsplib
+
+    inst = read_gtsplib(shared_instances / "gtsp" / "glns_examples" / "39rat195.gtsp")
+    r = solve(inst.tour_problem(), "gtsp", time_limit=600)
+    assert r.status is Status.OPTIMAL
+    assert r.objective == 854 == gtsplib_best_known()["39rat195"]
+    assert r.bound == 854
+    owner = np.empty(inst.n, dtype=np.int64)
+    for k, c in enumerate(inst.clusters):
+        owner[c] = k
+    assert sorted(owner[r.solution].tolist()) == list(range(39))  # one node of every cluster
+    t = np.asarray(r.solution)
+    assert float(inst.distances[t, np.roll(t, -1)].sum()) == 854
 
 
 @pytest.mark.parametrize("seed", [12, 28, 61])
