@@ -25,7 +25,7 @@ A4's rules use the baseline schedule: ``m = 2n`` nodes on a small circle around 
 ``σ < 10^{-4}`` (or after ``max_epochs``).  The start point, when given, is a point goal.  The final
 visiting point of each region is its winner projected onto the region, so the tour always verifies.
 
-**In a polygon map** (A4 §2.1, §5; the three A4 rules, not ``"polygonal"``): winners for the
+**In a polygon map** (A4 §2.1, §5): for A4's three rules, winners for the
 centroids are selected by the approximate node–goal shortest paths of §1.3
 (:class:`~formulations.geometry.partition.ApproximatePaths`, ``va-1`` refinement by default as in
 A4's baseline SOM, Euclidean pre-selection) and nodes move along them; targets that are not fixed in advance (the attraction
@@ -34,8 +34,12 @@ along the approximate point–point paths of :class:`MapPaths`.  The alternate r
 by the point–segment approximation of A4 §5.3: Euclidean node–segment distances over the border
 segments lying in free ``W`` first, the approximate path only for pairs whose Euclidean distance is
 below the current candidate's.  Every move follows a path in ``W``, so nodes stay in free space;
-the final path joins the visiting points (start first) by exact shortest paths (visibility graph).
-``time_limit`` is checked after every epoch in a map.
+A3's ``"polygonal"`` rule treats the ring as the polyline of its nodes (a ring segment that
+crosses an obstacle counts by its start node) and picks the pair (ring point, goal point) with the
+shortest approximate point–point path, Euclidean distances first; ring regeneration keeps the
+winners and inserts the map vertices of the approximate paths between consecutive winners
+(digest §1.4).  The final path joins the visiting points (start first) by exact shortest paths
+(visibility graph).  ``time_limit`` is checked after every epoch in a map.
 
 References
 ----------
@@ -161,8 +165,6 @@ def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None,
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     rng = np.random.default_rng(seed)
     if problem.map is not None:
-        if rule == "polygonal":
-            raise ValueError("som-polygonal runs in the obstacle-free plane only (map is None)")
         return _som_in_map(problem, rule, rng, max_epochs or 180, nodes_per_goal, time_limit, refinement)
     goals = [_Goal(region=r) for r in problem.regions]
     if problem.start is not None:
@@ -525,9 +527,10 @@ def _alternate_winner(paths: MapPaths, goal: _Goal, segs, nodes, cells, free, ba
 
 
 def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None, refinement="va-1") -> Result:
-    """A4's three rules in a polygonal map: node–goal paths to the goal centroids by the
-    approximate shortest paths of §1.3 (``pa``), moves towards border points along approximate
-    point–point paths; the final path joins the visiting points by exact shortest paths."""
+    """The SOM rules in a polygonal map (see the module docstring): A4's three rules move along
+    the approximate node–goal paths of §1.3 to the goal centroids and along approximate
+    point–point paths to border points; A3's rule selects winners on the ring polyline; the final
+    path joins the visiting points by exact shortest paths."""
     import shapely
 
     from .geometry.partition import ApproximatePaths
@@ -552,18 +555,41 @@ def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None,
     anchors = np.asarray(anchors)
     scale = max(float(np.ptp(anchors, axis=0).max()), 1e-9)
     tol = 1e-3 * scale / 20.0
-    key = ("anchors", refinement, anchors.tobytes())
-    if key not in st:  # node–goal paths to these goals, shared by every run on the same goals
-        st[key] = ApproximatePaths(wmap, anchors, refinement=refinement, partition=paths.partition, graph=paths.graph)
-    oracle = st[key]
-    m = max(3, int(round(nodes_per_goal * n)))
-    ring = Ring(small_circle(anchors[0], m, 1e-3 * scale, wmap), oracle)
-    segs = [None if g.point is not None else border_segments(g.disk if g.disk is not None else g.poly, wmap)
+    clock = EpochClock(time_limit)
+    if rule == "polygonal":
+        nodes, winner_of, epoch, stop = _run_polygonal_map(goals, anchors, paths, rng, scale, tol, max_epochs, clock)
+    else:
+        key = ("anchors", refinement, anchors.tobytes())
+        if key not in st:  # node–goal paths to these goals, shared by every run on the same goals
+            st[key] = ApproximatePaths(wmap, anchors, refinement=refinement, partition=paths.partition,
+                                       graph=paths.graph)
+        ring = Ring(small_circle(anchors[0], max(3, int(round(nodes_per_goal * n))), 1e-3 * scale, wmap), st[key])
+        winner_of, epoch, stop = _run_a4_map(goals, rule, ring, paths, rng, tol, max_epochs, clock)
+        nodes = ring.nodes
+    visit = np.asarray([g.nearest(nodes[w]) for g, w in zip(goals, winner_of)])
+    visit = snap_into_free_space(wmap, visit, anchors)
+    pos = np.hypot(*(visit - nodes[winner_of]).T)
+    order = order_by_winners(winner_of, pos)
+    if problem.start is not None:
+        k0 = order.index(n - 1)
+        order = order[k0 + 1:] + order[:k0]
+    seq = ([problem.start_point] if problem.start is not None else []) + [visit[i] for i in order]
+    polyline = paths.graph.point_paths(np.asarray(seq)).tour_polyline(list(range(len(seq))))
+    tour = problem.tour_of(order, visit[: problem.n], polyline)
+    return Result(Status.FEASIBLE, solution=tour,
+                  message=f"som-{rule} in the map: {stop} after {epoch} epochs, {len(nodes)} nodes, "
+                          f"{clock.elapsed:.3g} s")
+
+
+def _run_a4_map(goals, rule, ring, paths, rng, tol, max_epochs, clock):
+    """A4's baseline schedule with one of its three rules, in a map (A4 §2.1, §5)."""
+    n, m = len(goals), ring.m
+    oracle = ring.oracle
+    segs = [None if g.point is not None else border_segments(g.disk if g.disk is not None else g.poly, paths.map)
             for g in goals]
     sigma, mu, alpha = 12.41 * n + 0.06, 0.6, 0.1
     limit = 0.2 * m
     winner_of = np.zeros(n, dtype=np.int64)
-    clock = EpochClock(time_limit)
     epoch, stop = 0, "epoch limit"
     for epoch in range(1, max_epochs + 1):
         inhibited = np.zeros(m, dtype=bool)
@@ -602,15 +628,122 @@ def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None,
         if clock.expired:
             stop = "time limit"
             break
-    visit = np.asarray([g.nearest(ring.nodes[w]) for g, w in zip(goals, winner_of)])
-    visit = snap_into_free_space(wmap, visit, anchors)
-    pos = np.hypot(*(visit - ring.nodes[winner_of]).T)
-    order = order_by_winners(winner_of, pos)
-    if problem.start is not None:
-        k0 = order.index(n - 1)
-        order = order[k0 + 1:] + order[:k0]
-    seq = ([problem.start_point] if problem.start is not None else []) + [visit[i] for i in order]
-    polyline = paths.graph.point_paths(np.asarray(seq)).tour_polyline(list(range(len(seq))))
-    tour = problem.tour_of(order, visit[: problem.n], polyline)
-    return Result(Status.FEASIBLE, solution=tour,
-                  message=f"som-{rule} in the map: {stop} after {epoch} epochs, {m} nodes, {clock.elapsed:.3g} s")
+    return winner_of, epoch, stop
+
+
+def _ring_goal_pair(paths: MapPaths, goal: _Goal, nodes, cells, batch: int = 4):
+    """A3 step 3 in a map: the ring point ``p_r`` and goal point ``p_g`` with the shortest
+    approximate path between them, over the ring's segments (those crossing an obstacle count
+    by their start node only), Euclidean distances first (a lower bound of the path length).
+
+    Returns ``(segment index, p_r, p_g, path length)``."""
+    import shapely
+    from shapely.ops import nearest_points
+
+    a = nodes
+    b = np.roll(nodes, -1, axis=0)
+    free = paths.map.segment_free(a, b)
+    b = np.where(free[:, None], b, a)
+    ab = b - a
+    L2 = np.einsum("ij,ij->i", ab, ab)
+    if goal.poly is None:
+        c = goal.centroid
+        t = np.where(L2 > 0, np.clip(np.einsum("ij,ij->i", c - a, ab) / np.where(L2 > 0, L2, 1), 0, 1), 0)
+        pr_all = a + t[:, None] * ab
+        e = goal.distance(pr_all)
+        pg_all = np.asarray([goal.nearest(q) for q in pr_all]) if goal.disk is not None else np.repeat(c[None], len(a), 0)
+    else:
+        segs = np.empty(len(a), dtype=object)
+        same = L2 == 0
+        segs[~same] = shapely.linestrings(np.stack([a[~same], b[~same]], axis=1))
+        segs[same] = shapely.points(a[same])
+        e = shapely.distance(segs, goal.poly)
+        pr_all = pg_all = None
+    order = np.argsort(e, kind="stable")
+    best = (np.inf, -1, None, None)
+    for s in range(0, len(order), batch):
+        idx = order[s:s + batch]
+        idx = idx[e[idx] < best[0]]
+        if idx.size == 0:
+            break
+        if pr_all is not None:
+            pr, pg = pr_all[idx], pg_all[idx]
+        else:
+            pairs = [nearest_points(segs[k], goal.poly) for k in idx]
+            pr = np.asarray([q[0].coords[0] for q in pairs])
+            pg = np.asarray([q[1].coords[0] for q in pairs])
+        d = paths.distance(pr, paths.locate(pr), pg, paths.locate(pg))
+        k = int(np.argmin(d))
+        if d[k] < best[0]:
+            best = (float(d[k]), int(idx[k]), pr[k].copy(), pg[k].copy())
+    return best[1], best[2], best[3], best[0]
+
+
+def _run_polygonal_map(goals, anchors, paths: MapPaths, rng, scale, tol, max_epochs, clock):
+    """A3's SOM in a map (digest §4, steps 1–7): segment–segment winner selection on the ring
+    polyline with node creation, adaptation along approximate paths with the β-condition, and
+    ring regeneration that keeps the winners and re-inserts the map vertices of the approximate
+    paths between consecutive winners; ``σ ← (1 − 0.001 i)σ``, ``μ ← i^{-1/4}``."""
+    n = len(goals)
+    nodes = small_circle(anchors[0], 2 * n, 1e-3 * scale, paths.map)
+    cells = paths.locate(nodes)
+    sigma, mu, beta = 10.0, 1.0, 1e-5
+    winner_of = np.zeros(n, dtype=np.int64)
+    epoch, stop = 0, "epoch limit"
+    for epoch in range(1, min(max_epochs, 300) + 1):
+        is_winner = np.zeros(len(nodes), dtype=bool)
+        all_inside = True
+        for gi in rng.permutation(n):
+            g = goals[gi]
+            s, pr, pg, _ = _ring_goal_pair(paths, g, nodes, cells)
+            near = np.flatnonzero(np.hypot(*(nodes - pr).T) <= 1e-12 * scale)
+            if near.size and not is_winner[near[0]]:
+                w = int(near[0])
+            else:  # a new node at p_r (a copy when the node there already won in this epoch)
+                w = s + 1
+                nodes = np.insert(nodes, w, pr, axis=0)
+                cells = np.insert(cells, w, paths.locate(pr[None])[0])
+                is_winner = np.insert(is_winner, w, False)
+                winner_of[winner_of >= w] += 1
+            winner_of[gi] = w
+            is_winner[w] = True
+            if g.distance(nodes[w:w + 1])[0] <= tol:
+                continue
+            all_inside = False
+            mcur = len(nodes)
+            gains = mu * neighbourhood(ring_distance(mcur, w), sigma, 0.2 * mcur)
+            gains[gains <= beta] = 0.0
+            gains[w] = mu
+            idx = np.flatnonzero(gains > 0)
+            new, new_cells = paths.move_towards(nodes[idx], cells[idx], pg, gains[idx])
+            nodes[idx] = new
+            cells[idx] = new_cells
+        # ring regeneration: the winners, joined by approximate paths whose map vertices become nodes
+        keep = np.flatnonzero(is_winner)
+        if keep.size >= 2:
+            W = nodes[keep]
+            nxt = np.roll(W, -1, axis=0)
+            links = paths.paths(W, cells[keep], nxt, np.roll(cells[keep], -1))
+            pieces, remap = [], -np.ones(len(nodes), dtype=np.int64)
+            count = 0
+            for k, (node, link) in enumerate(zip(W, links)):
+                remap[keep[k]] = count
+                inner = link[1:-1]
+                pieces.append(node[None])
+                pieces.append(inner)
+                count += 1 + len(inner)
+            nodes = np.vstack(pieces)
+            cells = paths.locate(nodes)
+            winner_of = remap[winner_of]
+        if all_inside and epoch > 1:
+            stop = "every winner in its goal"
+            break
+        sigma *= 1 - 0.001 * epoch
+        mu = 1.0 / (epoch + 1) ** 0.25
+        if sigma < 1e-4:
+            stop = "sigma < 1e-4"
+            break
+        if clock.expired:
+            stop = "time limit"
+            break
+    return nodes, winner_of, epoch, stop

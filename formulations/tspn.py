@@ -28,9 +28,9 @@ Methods (see :meth:`TSPN.methods`):
 
 In a polygon map with obstacles (:class:`formulations.geometry.PolygonMap`) the path is made of
 exact shortest paths among obstacles (visibility graph); the sampled GTSP methods, ``"reference"``
-and A4's three SOM rules apply (the SOMs move along approximate shortest paths, digest §1.3); the
-touring SOCP, ``bnb`` and ``"som-polygonal"`` are for the obstacle-free plane, where ``bnb`` of the
-same regions gives a proven lower bound of the map problem (geodesics are never shorter).
+and the four SOM rules apply (the SOMs move along approximate shortest paths, digest §1.3); the
+touring SOCP and ``bnb`` are for the obstacle-free plane, where ``bnb`` of the same regions gives a
+proven lower bound of the map problem (geodesics are never shorter).
 :func:`a4_goals` builds A4-style convex goals on a triangular mesh of a map and
 :func:`a4_potholes_2a` a ``potholes_2-A``-like problem.
 
@@ -337,6 +337,8 @@ def border_samples(region, spacing: float, map=None) -> np.ndarray:
     if map is not None:
         inner = region.centroid if isinstance(region, Disk) else np.asarray(region.representative_point().coords[0])
         pts = snap_into_free_space(map, pts, inner)
+        inside = map.contains(pts)
+        pts = pts[inside] if inside.any() else np.asarray(inner, dtype=float).reshape(1, 2)
     return pts
 
 
@@ -448,12 +450,15 @@ def a4_potholes_2a(map) -> "TSPN":
 
     Examples
     --------
-    >>> from instances import shared_instances_dir
-    >>> from formulations.geometry import PolygonMap
-    >>> d = shared_instances_dir()
-    >>> if d is not None:
-    ...     p = a4_potholes_2a(PolygonMap.read(d / "polygon_maps" / "potholes.txt"))
-    ...     assert p.n == 13 and p.all_convex
+    Building the mesh and its cover set takes about 2 s, so this example is not run as a doctest
+    (``tests/formulations/test_tspn.py`` runs it):
+
+    >>> from instances import shared_instances_dir                            # doctest: +SKIP
+    >>> from formulations.geometry import PolygonMap                          # doctest: +SKIP
+    >>> p = a4_potholes_2a(PolygonMap.read(shared_instances_dir() / "polygon_maps" / "potholes.txt"))  # doctest: +SKIP
+    >>> p.n, p.all_convex                                                      # doctest: +SKIP
+    (13, True)
+    >>> r = p.solve("som-alternate", seed=1)                                   # doctest: +SKIP
     """
     return TSPN(map=map, regions=a4_goals(map, 13, diameter=2.0, seed=2))
 
@@ -941,7 +946,7 @@ class TSPN(Model):
 
         return som_regions(self, "alternate", seed=seed, time_limit=time_limit, **options)
 
-    @method("som-polygonal", kind="heuristic", applies=lambda m: m.map is None)
+    @method("som-polygonal", kind="heuristic")
     def _som_polygonal(self, *, time_limit=None, seed=None, threads=None, **options):
         """A3's segment–segment winner selection with node creation and ring regeneration."""
         from .som_regions import som_regions

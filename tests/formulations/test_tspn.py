@@ -205,7 +205,8 @@ def test_map_bad_input():
     with pytest.raises(ValueError, match="PolygonMap"):
         TSPN(map="potholes", regions=(box(1, 1, 2, 2),))
     p = TSPN(map=m, regions=(box(1, 4, 2, 5), Disk((5, 9), 0.5)), start=(0.5, 0.5))
-    assert set(p.methods()) == {"gtsp", "gtsp-lkh", "reference", "som-interior", "som-attraction", "som-alternate"}
+    assert set(p.methods()) == {"gtsp", "gtsp-lkh", "reference", "som-interior", "som-attraction", "som-alternate",
+                                "som-polygonal"}
 
 
 def test_map_gtsp_paths_avoid_obstacles_and_the_euclidean_optimum_bounds_them():
@@ -237,7 +238,7 @@ def test_potholes_map(shared_instances):
 
 
 # --- A4 in a polygon map: the SOM rules, the reference, the goal generator ------------------------
-MAP_SOMS = ["som-interior", "som-attraction", "som-alternate"]
+MAP_SOMS = ["som-interior", "som-attraction", "som-alternate", "som-polygonal"]
 
 
 def a4_small_problem(n=6, seed=0, start=None):
@@ -292,7 +293,7 @@ def test_border_samples_follow_a4():
 @pytest.mark.parametrize("seed", [0, 1] if QUICK else [0, 1, 2, 3])
 def test_som_rules_in_a_map_verify_and_never_beat_the_obstacle_free_optimum(seed):
     p = a4_small_problem(6 if QUICK else 8, seed, start=(0.5, 0.5))
-    assert set(MAP_SOMS + ["reference"]) <= set(p.methods()) and "som-polygonal" not in p.methods()
+    assert set(MAP_SOMS + ["reference"]) <= set(p.methods()) and "bnb" not in p.methods()
     lower = TSPN(regions=p.regions, start=p.start).solve("bnb")   # geodesic >= Euclidean: a proven bound
     assert lower.status is Status.OPTIMAL
     for m in MAP_SOMS + ["reference"]:
@@ -309,7 +310,7 @@ def test_som_rules_in_a_map_are_deterministic_by_seed_and_handle_non_convex_goal
         assert a.objective == b.objective and a.solution.order == b.solution.order, m
     ell = Polygon([(7, 1), (9.5, 1), (9.5, 2), (8, 2), (8, 4), (7, 4)])   # non-convex, centroid inside
     u = Polygon([(0.5, 6), (3, 6), (3, 9), (2.5, 9), (2.5, 6.5), (1, 6.5), (1, 9), (0.5, 9)])  # centroid outside
-    q = TSPN(map=small_map(), regions=(ell, u, box(7, 7, 8, 8)))
+    q = TSPN(map=small_map(), regions=(ell, u, box(7, 7, 8, 8), Disk((5, 9), 0.5)), start=(5, 1))
     assert not q.all_convex
     for m in MAP_SOMS + ["reference"]:
         assert q.solve(m, seed=1).verdict.feasible, m
