@@ -128,18 +128,23 @@ class _Goal:
             return None
         return np.asarray(nearest_points(hit, Point(a))[0].coords[0])
 
+    def nearest_on_segments(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For a point or disk goal: the point of each segment ``a[i] b[i]`` nearest to the goal
+        and its distance to the goal."""
+        ab = b - a
+        L2 = np.einsum("ij,ij->i", ab, ab)
+        c = self.centroid
+        t = np.where(L2 > 0, np.clip(np.einsum("ij,ij->i", c - a, ab) / np.where(L2 > 0, L2, 1), 0, 1), 0)
+        q = a + t[:, None] * ab
+        return q, self.distance(q)
+
     def closest_to_polyline(self, poly: np.ndarray):
         """``(segment index, ring point, goal point, distance)`` of the closest pair between the
         closed polyline ``poly`` (k, 2) and the goal."""
         a = poly
         b = np.roll(poly, -1, axis=0)
-        ab = b - a
-        L2 = np.einsum("ij,ij->i", ab, ab)
         if self.poly is None:
-            c = self.centroid
-            t = np.where(L2 > 0, np.clip(np.einsum("ij,ij->i", c - a, ab) / np.where(L2 > 0, L2, 1), 0, 1), 0)
-            q = a + t[:, None] * ab
-            dist = self.distance(q)
+            q, dist = self.nearest_on_segments(a, b)
             s = int(np.argmin(dist))
             return s, q[s], self.nearest(q[s]), float(dist[s])
         import shapely
@@ -644,17 +649,13 @@ def _ring_goal_pair(paths: MapPaths, goal: _Goal, nodes, cells, batch: int = 4):
     b = np.roll(nodes, -1, axis=0)
     free = paths.map.segment_free(a, b)
     b = np.where(free[:, None], b, a)
-    ab = b - a
-    L2 = np.einsum("ij,ij->i", ab, ab)
     if goal.poly is None:
-        c = goal.centroid
-        t = np.where(L2 > 0, np.clip(np.einsum("ij,ij->i", c - a, ab) / np.where(L2 > 0, L2, 1), 0, 1), 0)
-        pr_all = a + t[:, None] * ab
-        e = goal.distance(pr_all)
-        pg_all = np.asarray([goal.nearest(q) for q in pr_all]) if goal.disk is not None else np.repeat(c[None], len(a), 0)
+        pr_all, e = goal.nearest_on_segments(a, b)
+        pg_all = np.asarray([goal.nearest(q) for q in pr_all]) if goal.disk is not None else \
+            np.repeat(goal.centroid[None], len(a), 0)
     else:
         segs = np.empty(len(a), dtype=object)
-        same = L2 == 0
+        same = np.all(a == b, axis=1)
         segs[~same] = shapely.linestrings(np.stack([a[~same], b[~same]], axis=1))
         segs[same] = shapely.points(a[same])
         e = shapely.distance(segs, goal.poly)
