@@ -585,12 +585,12 @@ class WatchmanRoute(Model):
 
     @method("som-wrp", kind="heuristic")
     def _method_som_wrp(self, *, time_limit=None, seed=None, threads=None, max_edge=None, max_epochs=None,
-                        patch: bool = True, **options):
+                        patch: bool = True, simplify: bool = True, **options):
         """A2's d-WRP SOM: visible-area initialisation, coverage by the cover set, three-phase adaptation."""
         if options:
             raise TypeError(f"unknown option(s) for som-wrp: {', '.join(sorted(options))}")
         return _wrp_som(self, time_limit=time_limit, seed=seed, max_edge=max_edge, max_epochs=max_epochs,
-                        patch=patch)
+                        patch=patch, simplify=simplify)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -682,6 +682,47 @@ class _Coverage:
             np.add.at(self.poly_count, self.seg_polys[i], -1)
             np.add.at(self.poly_count, p, 1)
             self.seg_polys[i], self.seg_paths[i] = p, path
+
+    def simplify(self, ring, max_passes: int = 3) -> int:
+        """Delete ring nodes whose removal keeps every triangle covered and shortens the ring (the
+        two segments at the node replaced by the path between its neighbours); returns the number
+        of nodes removed.  Not part of A2: a coverage-preserving clean-up of the final ring."""
+        removed = 0
+        T = self.tri_poly.shape[0]
+        lengths = [_polyline_length(p) for p in self.seg_paths]
+        for _ in range(max_passes):
+            before = removed
+            i = 0
+            while i < ring.m and ring.m > 3:
+                m = ring.m
+                prev, nxt = (i - 1) % m, (i + 1) % m
+                from .som.inspection import _segment_path
+
+                a, b = ring.nodes[prev], ring.nodes[nxt]
+                path = (np.array([a, b]) if self.oracle.map.segment_free(a[None], b[None])[0] else
+                        _segment_path(self.oracle, a, ring.cells[prev], b, ring.cells[nxt]))
+                new_len = _polyline_length(path)
+                if new_len >= lengths[prev] + lengths[i] - 1e-12:
+                    i += 1
+                    continue
+                polys = self.polys_of([path])[0]
+                count = self.poly_count.copy()
+                np.add.at(count, self.seg_polys[prev], -1)
+                np.add.at(count, self.seg_polys[i], -1)
+                np.add.at(count, polys, 1)
+                if (np.asarray(self.tri_poly @ (count > 0).astype(np.int32)).ravel() > 0).sum() < T:
+                    i += 1
+                    continue
+                self.poly_count = count
+                self.seg_paths[prev], self.seg_polys[prev], lengths[prev] = path, polys, new_len
+                del self.seg_paths[i], self.seg_polys[i], lengths[i]
+                mask = np.zeros(m, dtype=bool)
+                mask[i] = True
+                ring.delete(mask)
+                removed += 1
+            if removed == before:
+                break
+        return removed
 
     def covered(self) -> np.ndarray:
         return np.asarray(self.tri_poly @ (self.poly_count > 0).astype(np.int32)).ravel() > 0
@@ -808,7 +849,7 @@ def _place_on(poly: np.ndarray, m: int, rng) -> np.ndarray:
 
 
 def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=None, max_epochs=None,
-             patch: bool = True) -> Result:
+             patch: bool = True, simplify: bool = True) -> Result:
     r"""A2's SOM for the d-WRP (A2 §3.5 and Algorithm 1 with the d-WRP changes; digest §3).
 
     * **Supporting structures**: the triangular mesh (:meth:`WatchmanRoute.mesh`, longest edge
@@ -953,14 +994,19 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     if expired or not covered.all():
         cov.rebuild(ring)
         covered = cov.covered()
+    ring_length = _polyline_length(cov.route())
+    n_removed = cov.simplify(ring) if simplify and covered.all() else 0
     route = cov.route()
     n_unc = int((~covered).sum())
     msg = (f"som-wrp: {stop} after {k} epoch(s), phase {phase}, m = {ring.m} nodes, {T} triangles, "
            f"{len(cover.polygons)} cover polygons, {n_unc} triangle(s) uncovered by the ring; "
-           f"T_init {t_init:.2f} s")
+           f"T_init {t_init:.2f} s; ring length {ring_length:.6g}"
+           + (f", {n_removed} redundant node(s) removed -> {_polyline_length(route):.6g}" if simplify else ""))
     if n_unc and patch:
         cent = np.array([cover.polygons[int(cover.covering[t][0])].centroid.coords[0]
                          for t in np.flatnonzero(~covered)])
         route = problem._with_detours(route, np.unique(cent, axis=0))
         msg += f"; patched with detours to the cover polygons of the {n_unc} uncovered triangle(s)"
-    return problem._finish(route, ring.nodes.copy(), msg, patch=patch)
+    return problem._finish(route, ring.nodes.copy(), msg, patch=patch,
+                           raw={"ring_length": ring_length, "epochs": k, "phase": phase, "nodes": ring.m,
+                                "triangles": T, "cover_polygons": len(cover.polygons), "t_init": t_init})
