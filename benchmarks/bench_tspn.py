@@ -1,6 +1,6 @@
 """TSP with neighbourhoods benchmark (issue 7, item 8): seconds and gaps of every method.
 
-Four markdown tables, written to ``benchmarks/results/tspn.md``:
+Five markdown tables, written to ``benchmarks/results/tspn.md``:
 
 * **small**: random disk and box instances (obstacle-free, n = 6..10): every heuristic's gap to the
   exact optimum of ``"bnb"`` (the anchor, measured in the same run) and its time ratio to ``bnb``;
@@ -10,9 +10,13 @@ Four markdown tables, written to ``benchmarks/results/tspn.md``:
   without the touring polish;
 * **potholes**: convex goals in the thesis's potholes map: the sampled GTSP on geodesic distances
   against the obstacle-free optimum (a proven lower bound);
-* **gtsplib**: the GTSPLIB check: ``"gtsp-lkh"`` (Noon–Bean + LKH) against the best-known values of
-  ``glns_reference_bks.csv``, and the exact branch-and-cut ``"gtsp"`` under a time limit (its proven
-  bound, seeded with the LKH tour).
+* **a4**: A4's comparison (digest_003.md §5, Tables 2–3) on potholes problems built as A4 describes
+  (:func:`formulations.tspn.a4_goals`, n = 9–21, 35 with ``--large``, d = 2 m): each SOM rule (A4's
+  three and A3's) over 10 seeds (PDM, PDB
+  against A4's reference ``"reference"``, seconds), the reference, ``"gtsp-lkh"`` in the map, and
+  the proven lower bound of ``"bnb"`` on the same regions without obstacles; beside it A4 Table 2's
+  numbers for potholes_2-A and whether Table 3's ordering (interior > attraction > alternate)
+  is reproduced.  (The GTSPLIB check lives in ``benchmarks/bench_gtsp.py``.)
 
 Gap = (objective − bound) / objective, in percent; every answer is verified by the model.
 Usage: ``python benchmarks/bench_tspn.py [--quick] [--large]``.
@@ -29,7 +33,6 @@ import numpy as np
 from shapely.geometry import box
 
 from formulations.tspn import TSPN, Disk
-from solvers import solve
 
 RESULTS = Path(__file__).resolve().parent / "results" / "tspn.md"
 SOMS = ["som-interior", "som-attraction", "som-alternate", "som-polygonal"]
@@ -126,12 +129,15 @@ def cetsp_table(quick: bool) -> str:
                     objs.append(r.objective)
                     ts.append(t)
                 cells.append(f"{pct(min(objs), bound):.2f} ({pct(np.mean(objs), bound):.2f}) {np.mean(ts):.2f}s")
+            elif m == "gtsp-lkh":
+                lkh, t_lkh = timed(p, m, seed=1, resolution=1.5)
+                cells.append(f"{pct(lkh.objective, bound):.2f} {t_lkh:.2f}s")
+            elif m == "gtsp-lkh+touring":  # the LKH tour's order polished by the touring SOCP
+                r, t = timed(p, "touring", order=list(lkh.solution.order))
+                best = min(r.objective, lkh.objective)
+                cells.append(f"{pct(best, bound):.2f} {t_lkh + t:.2f}s")
             else:
-                base = m.split("+")[0]
-                opts = {"seed": 1} if base == "gtsp-lkh" else {}
-                if base == "gtsp-lkh":
-                    opts.update(polish=m.endswith("touring"), resolution=1.5)
-                r, t = timed(p, base, **opts)
+                r, t = timed(p, m)
                 cells.append(f"{pct(r.objective, bound):.2f} {t:.2f}s")
         out.append(f"| {name} | {p.n} | {bound:.3f} | {b.objective:.3f} ({b.status.name}, {tb:.0f}s) | "
                    + " | ".join(cells) + " |")
@@ -174,51 +180,107 @@ def potholes_table(quick: bool) -> str:
     return "\n".join(out)
 
 
-def gtsplib_table(quick: bool, large: bool = False) -> str:
-    from instances.gtsplib import gtsplib_best_known, gtsplib_dir, read_gtsplib
+A4_PROBLEMS = [  # (name, n, d, seed of a4_goals); potholes_2-A is formulations.tspn.a4_potholes_2a
+    ("potholes_2-9", 9, 2.0, 1),
+    ("potholes_2-A", 13, 2.0, 2),
+    ("potholes_2-21", 21, 2.0, 3),
+]
+A4_LARGE = [("potholes_2-35", 35, 2.0, 4)]   # with --large (about 3 more minutes)
+A4_RULES = ["som-interior", "som-attraction", "som-alternate"]
+SOM_RULES = A4_RULES + ["som-polygonal"]
+#: A4 Table 2 (digest_003.md §5), potholes_2-A: L_ref and (PDM, PDB, T_a ms) per rule
+A4_TABLE2 = {"L_ref": 68.4, "som-interior": (7.58, 4.57, 18), "som-attraction": (3.12, 0.91, 23),
+             "som-alternate": (3.01, 0.53, 29)}
 
-    folder = gtsplib_dir()
-    if folder is None:
-        return "### GTSPLIB\n\n(skipped: ../shared/instances absent)"
-    bks = gtsplib_best_known()
-    names = ["tiny", "39rat195"] + (["107si535"] if large else [])
-    bc_limit = 30 if quick else 90
-    out = ["### GTSPLIB: Noon–Bean + LKH against the best-known values; branch-and-cut bound", "",
-           f"`gtsp` (branch-and-cut on HiGHS) runs at most {bc_limit} s, seeded with the LKH tour; its "
-           "bound is proven.  Anchor: `gtsp-lkh` time.", "",
-           "| instance | nodes | clusters | best known | gtsp-lkh | gap to BKS % | s | gtsp status | "
-           "gtsp bound | gap % | s | time / lkh |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name in names:
-        inst = read_gtsplib(folder / f"{name}.gtsp")
-        tp = inst.tour_problem()
-        t0 = time.perf_counter()
-        lk = solve(tp, "gtsp-lkh", seed=1, runs=1 if inst.n > 300 else 5)
-        t_lk = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        bc = solve(tp, "gtsp", time_limit=bc_limit, initial_tour=lk.solution)
-        t_bc = time.perf_counter() - t0
-        best = bks.get(inst.name, bks.get(name))
-        best_s = f"{best:.0f}" if best is not None else "–"
-        gap_bks = f"{100 * (lk.objective - best) / best:.2f}" if best is not None else "–"
-        bound = f"{bc.bound:.1f}" if bc.bound is not None else "–"
-        gap = f"{100 * bc.gap:.2f}" if bc.gap is not None else "–"
-        out.append(f"| {name} | {inst.n} | {len(inst.clusters)} | {best_s} | {lk.objective:.0f} | {gap_bks} | "
-                   f"{t_lk:.1f} | {bc.status.name} | {bound} | {gap} | {t_bc:.1f} | {t_bc / max(t_lk, 1e-9):.1f} |")
-        print(f"gtsplib {name}: lkh {lk.objective} bc {bc.status.name} {bc.bound}", file=sys.stderr)
-    return "\n".join(out)
+
+def a4_tables(quick: bool, large: bool = False) -> str:
+    """A4's comparison (Table 2 protocol) on potholes problems built as A4 describes."""
+    from scipy.stats import mannwhitneyu
+
+    from formulations.geometry import PolygonMap
+    from formulations.tspn import a4_goals, border_samples
+    from instances import shared_instances_dir
+
+    d = shared_instances_dir()
+    if d is None:
+        return "### A4 on potholes\n\n(skipped: ../shared/instances absent)"
+    m = PolygonMap.read(d / "polygon_maps" / "potholes.txt")
+    problems = A4_PROBLEMS[:2] if quick else A4_PROBLEMS + (A4_LARGE if large else [])
+    seeds = list(range(3 if quick else 10))
+    bnb_limit = 5 if quick else 20
+    rows, order_rows = [], []
+    for name, n, diam, gseed in problems:
+        p = TSPN(map=m, regions=a4_goals(m, n, diameter=diam, seed=gseed))
+        lb = TSPN(regions=p.regions).solve("bnb", time_limit=bnb_limit)
+        bound = lb.bound
+        ref, t_ref = timed(p, "reference")
+        L_ref = ref.objective
+        n_p = sum(len(border_samples(r, 0.1, m)) for r in p.regions)
+        lk, t_lk = timed(p, "gtsp-lkh", resolution=0.5, seed=1)
+        cells, lengths = [], {}
+        for rule in SOM_RULES:
+            objs, ts = [], []
+            for seed in seeds:
+                r, t = timed(p, rule, seed=seed)
+                assert r.verdict.feasible and r.objective >= bound * (1 - 1e-9), (rule, r.objective, bound)
+                objs.append(r.objective)
+                ts.append(t)
+            lengths[rule] = np.array(objs)
+            pdm = 100 * (np.mean(objs) - L_ref) / L_ref
+            pdb = 100 * (np.min(objs) - L_ref) / L_ref
+            cells.append(f"{pdm:.2f} | {pdb:.2f} | {pct(np.min(objs), bound):.1f} | {np.mean(ts):.2f}")
+        rows.append(f"| {name} | {n} | {n_p} | {bound:.2f} ({lb.status.name[:4]}) | {L_ref:.2f} ({pct(L_ref, bound):.1f}) "
+                    f"| {t_ref:.2f} | " + " | ".join(cells) + f" | {lk.objective:.2f} ({pct(lk.objective, bound):.1f}) "
+                    f"| {t_lk:.1f} |")
+        mi, ma, mal = (lengths[r].mean() for r in A4_RULES)
+        mp = lengths["som-polygonal"].mean()
+        p1 = mannwhitneyu(lengths["som-attraction"], lengths["som-interior"], alternative="less").pvalue
+        p2 = mannwhitneyu(lengths["som-alternate"], lengths["som-attraction"], alternative="less").pvalue
+        order_rows.append(f"| {name} | {mi:.2f} | {ma:.2f} | {mal:.2f} | {'yes' if mi > ma > mal else 'no'} | "
+                          f"{p1:.2g} | {p2:.2g} | {mp:.2f} | "
+                          + " | ".join(f"{pct(lengths[r].mean(), bound):.1f}" for r in SOM_RULES) + " |")
+        print(f"a4 {name}: bound {bound:.2f} ref {L_ref:.2f} lkh {lk.objective:.2f}", file=sys.stderr)
+    t2 = A4_TABLE2
+    thesis = (f"| potholes_2-A, A4 Table 2 (thesis's goals) | 13 | 644 | – | {t2['L_ref']} | 0.51 | "
+              + " | ".join(f"{t2[r][0]} | {t2[r][1]} | – | {t2[r][2] / 1000:.3f}" for r in A4_RULES)
+              + " | – | – | – | – | – | – |")
+    head = ["### A4 on potholes: A4's three SOM rules and A3's against the reference (A4 Table 2 protocol)", "",
+            f"Problems built as A4 describes (`a4_goals`: convex goals of diameter < d = 2 m from the convex "
+            f"cover set of a triangular mesh of the potholes map; `potholes_2-A` = `a4_potholes_2a`).  "
+            f"`L_ref`: A4's reference (optimal geodesic centroid TSP by `highs-bc`, border samples every "
+            f"ρ = 0.1 m, refinement with ε = 0; `n_p` samples).  SOM rules: {len(seeds)} seeds each; "
+            "PDM = (mean L − L_ref)/L_ref, PDB = (min L − L_ref)/L_ref in %; `gap` = best SOM length's "
+            "gap to the proven lower bound.  Lower bound: `bnb` (exact touring-SOCP branch-and-bound) on "
+            f"the same regions without obstacles ({bnb_limit} s limit; OPTI = solved, FEAS = its proven "
+            "bound at the limit); geodesics are never shorter, so it bounds the map problem.  Every length "
+            "in brackets is its gap to that bound in %.  `gtsp-lkh`: boundary samples every 0.5 m on exact "
+            "geodesics.  Times in seconds (the thesis's are C++ on an i7 and count adaptation only).", "",
+            "| problem | n | n_p | lower bound | L_ref (gap %) | ref s | interior PDM | PDB | gap % | s | "
+            "attraction PDM | PDB | gap % | s | alternate PDM | PDB | gap % | s | A3 polygonal PDM | PDB | gap % | s "
+            "| gtsp-lkh (gap %) | s |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    order = ["", "#### A4 Table 3's claim: interior > attraction > alternate in length", "",
+             "Mean lengths per rule; one-sided Mann–Whitney (Wilcoxon rank-sum) p-values for "
+             "\"attraction shorter than interior\" and \"alternate shorter than attraction\" (A4 finds "
+             "both with p < 0.001 on all 10 of its problems, over 100 trials); A3's rule beside them; mean gap "
+             "to the lower bound %.", "",
+             "| problem | interior | attraction | alternate | ordering holds | p (attr < int) | p (alt < attr) | "
+             "A3 polygonal | gap int % | gap attr % | gap alt % | gap A3 % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    return "\n".join(head + rows + [thesis] + order + order_rows)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a small run")
-    ap.add_argument("--large", action="store_true", help="add GTSPLIB 107si535 (several minutes)")
+    ap.add_argument("--large", action="store_true", help="add the n = 35 potholes problem (about 3 minutes)")
     args = ap.parse_args(argv)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     parts = [f"## TSP with neighbourhoods ({'quick' if args.quick else 'full'} run)", "",
              small_table(args.quick), "", cetsp_table(args.quick), "", potholes_table(args.quick), "",
-             gtsplib_table(args.quick, args.large)]
-    parts += ["", f"Total {time.perf_counter() - t0:.0f} s on the shared 2-core machine."]
+             a4_tables(args.quick, args.large)]
+    parts += ["", f"Total {time.perf_counter() - t0:.0f} s wall clock ({time.process_time() - c0:.0f} s CPU) on the "
+                  "shared 2-core machine."]
     text = "\n".join(parts) + "\n"
     print(text)
     RESULTS.parent.mkdir(exist_ok=True)

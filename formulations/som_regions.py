@@ -339,7 +339,8 @@ class MapPaths:
         """Row-wise primal path: length and the cell vertices ``w`` (node side), ``u`` (target side)."""
         V, cv_all = self.V, self.partition.cell_vertices
         b = len(nodes)
-        cv, qv = cv_all[cells], cv_all[qcells]
+        cv, qv = cv_all[np.maximum(cells, 0)], cv_all[np.maximum(qcells, 0)]
+        cv[cells < 0], qv[qcells < 0] = -1, -1  # a point outside W (by more than rounding): no path
         cvv, qvv = np.maximum(cv, 0), np.maximum(qv, 0)
         head = np.linalg.norm(nodes[:, None, :] - V[cvv], axis=2)
         head[cv < 0] = np.inf
@@ -361,7 +362,7 @@ class MapPaths:
         cells = np.asarray(cells, dtype=np.int64)
         direct = np.linalg.norm(nodes - q, axis=1)
         # straight when in one convex cell, else a visibility test; the primal path otherwise
-        straight = (cells == qcells) | (qcells < 0) | (cells < 0)
+        straight = (cells == qcells) & (cells >= 0)
         rest = np.flatnonzero(~straight)
         if rest.size and test_direct:
             straight[rest] = self.map.segment_free(nodes[rest], q[rest])
@@ -393,9 +394,10 @@ class MapPaths:
         cand = np.flatnonzero(~straight)
         if cand.size == 0:
             return out, cand
-        _, w, u = self._primal(nodes[cand], cells[cand], q[cand], qcells[cand])
+        length, w, u = self._primal(nodes[cand], cells[cand], q[cand], qcells[cand])
         polys = [np.vstack([self.vertex_paths.path(int(a), int(c)) if a != c else self.V[a][None], q[i][None]])
-                 for i, a, c in zip(cand, w, u)]
+                 if np.isfinite(L) else np.vstack([nodes[i], nodes[i]])  # no path known: stay
+                 for i, a, c, L in zip(cand, w, u, length)]
         second = np.asarray([p[1] if len(p) > 2 else p[-1] for p in polys]).reshape(-1, 2)
         h = cand.size
         vis = self.map.segment_free(np.vstack([nodes[cand], nodes[cand]]), np.vstack([q[cand], second]))
@@ -418,7 +420,10 @@ class MapPaths:
         polys, hard = self._refined(prepared, [None] * len(nodes))
         if hard.size:
             new[hard] = _walk([polys[i] for i in hard], fraction[hard])
-        return new, self.locate(new)
+        cells_new = self.locate(new)
+        lost = cells_new < 0  # never leave W (a rounding error at an obstacle's corner): stay
+        new[lost], cells_new[lost] = nodes[lost], np.asarray(prepared[1])[lost]
+        return new, cells_new
 
 
 def _walk(polys: list, fraction: np.ndarray) -> np.ndarray:
