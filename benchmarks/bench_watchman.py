@@ -68,7 +68,8 @@ def fmt_d(d):
 
 def run(maps, ranges, seeds, time_limit) -> str:
     head = ("| map | d (m) | L_ref (m) | TSP n / status / gap | T_ref (s) | som-wrp runs verified | PDM % | PDB % "
-            "| s_L % | ring PDM % | T (s) | cover-tspn PD % | T (s) | A2 T4 PDM/PDB jh | ta | pb |")
+            "| s_L % | ring PDM % | T (s) | som-wrp vis PD % | T (s) | cover-tspn PD % | T (s) "
+            "| A2 T4 PDM/PDB jh | ta | pb |")
     rows = [head, "|" + "|".join(["---"] * (head.count("|") - 1)) + "|"]
     for name, m in maps:
         for d in ranges:
@@ -86,6 +87,8 @@ def run(maps, ranges, seeds, time_limit) -> str:
                 lengths.append(r.objective)
                 rings.append(r.raw["ring_length"])
                 times.append(t)
+            vis, t_vis = timed(p, "som-wrp", seed=seeds[0], time_limit=time_limit, coverage="visibility")
+            ok_vis = bool(vis.verdict and vis.verdict.feasible)
             L = np.array(lengths)
             cov, t_cov = timed(p, "cover-tspn", seed=seeds[0], time_limit=time_limit)
             ok_cov = bool(cov.verdict and cov.verdict.feasible)
@@ -95,6 +98,7 @@ def run(maps, ranges, seeds, time_limit) -> str:
             rows.append(f"| {name} | {fmt_d(d)} | {L_ref:.2f} | {tsp_txt} | {t_ref:.1f} | {ok}/{len(seeds)} "
                         f"| {pd(L.mean(), L_ref):+.2f} | {pd(L.min(), L_ref):+.2f} | {s_l:.2f} "
                         f"| {pd(np.mean(rings), L_ref):+.2f} | {np.mean(times):.1f} "
+                        f"| {pd(vis.objective, L_ref):+.2f}{'' if ok_vis else ' (not verified)'} | {t_vis:.1f} "
                         f"| {pd(cov.objective, L_ref):+.2f}{'' if ok_cov else ' (not verified)'} | {t_cov:.1f} | {t4} |")
             print(rows[-1], flush=True)
     return "\n".join(rows)
@@ -119,7 +123,9 @@ def main() -> None:
     text = (f"## Watchman routes (d-WRP), {'quick' if args.quick else 'full'} run\n\n"
             f"Anchor `L_ref` = the `decoupled` route (sensing locations + exact TSP by `highs-bc`), same run. "
             f"PDM/PDB/`s_L` over {len(seeds)} seeds of `som-wrp` (negative = shorter than `L_ref`); "
-            f"'ring PDM' = the SOM ring before the coverage-preserving node clean-up. "
+            f"'ring PDM' = the SOM ring before the coverage-preserving node clean-up; "
+            f"'som-wrp vis' = one run (seed {seeds[0]}) with `coverage=\"visibility\"` (our sound extension: a "
+            f"polygon also covers the triangles it fully d-sees, not only those inside it). "
             f"A2 Table 4 columns are the thesis's proposed SOM on its maps jh/ta/pb (different maps: "
             f"trend only). Every route verified for full coverage. Total {total:.0f} s.\n\n{table}\n")
     print(text)

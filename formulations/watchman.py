@@ -26,7 +26,8 @@ Methods (all take ``seed``; see :meth:`WatchmanRoute.methods`):
     all of it, so the route covers ``W``.
 ``"som-wrp"``
     A2's self-organising map for the d-WRP with its initialisation by visible areas and its
-    three-phase adaptation.
+    three-phase adaptation (options ``coverage="cover-set"|"visibility"``, ``simplify``,
+    ``max_epochs``, ``patch``; see :func:`_wrp_som`).
 
 No method here is exact (the d-WRP is NP-hard for finite ``d``); the decoupled route is **not** a
 lower bound: A2 reports d-WRP routes up to 50 % shorter than it (Table 4).
@@ -167,12 +168,8 @@ class WatchmanTour:
 
                 spacing = _default_spacing(self.map, self.visibility_range)
                 cov = covered_region(self.map, _samples_along(self.polyline, spacing), self.visibility_range)
-            for g in getattr(cov, "geoms", [cov]):
-                if g.is_empty or g.geom_type != "Polygon":
-                    continue
-                ax.fill(*g.exterior.xy, color="C2", alpha=0.25, lw=0, zorder=1.5)
-                for r in g.interiors:  # uncovered pockets inside the covered area
-                    ax.fill(*r.xy, color="#f4f4f4", lw=0, zorder=1.6)
+            _fill(ax, cov, color="C2", alpha=0.3, zorder=1.5)
+            _fill(ax, shapely.difference(self.map.free_space, cov), color="C3", alpha=0.5, zorder=1.6)
         p = np.asarray(self.polyline)
         ax.plot(p[:, 0], p[:, 1], "-" if len(p) > 1 else "o", color=color, lw=1.5, zorder=3)
         if self.nodes is not None and len(self.nodes):
@@ -180,6 +177,20 @@ class WatchmanTour:
         d = "∞" if not math.isfinite(self.visibility_range) else f"{self.visibility_range:g}"
         ax.set_title(f"watchman route, d = {d}: length {self.length:.2f}")
         return ax
+
+
+def _fill(ax, geom, **kw) -> None:
+    """Fill a shapely (multi)polygon with its holes left open."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    for g in getattr(geom, "geoms", [geom]):
+        if g.is_empty or g.geom_type != "Polygon" or g.area <= 0:
+            continue
+        g = shapely.geometry.polygon.orient(g, 1.0)
+        rings = [np.asarray(g.exterior.coords)] + [np.asarray(r.coords) for r in g.interiors]
+        path = Path.make_compound_path(*[Path(r, closed=True) for r in rings])
+        ax.add_patch(PathPatch(path, lw=0, **kw))
 
 
 def _default_spacing(map: PolygonMap, d: float) -> float:
@@ -585,12 +596,14 @@ class WatchmanRoute(Model):
 
     @method("som-wrp", kind="heuristic")
     def _method_som_wrp(self, *, time_limit=None, seed=None, threads=None, max_edge=None, max_epochs=None,
-                        patch: bool = True, simplify: bool = True, **options):
+                        patch: bool = True, simplify: bool = True, coverage: str = "cover-set", **options):
         """A2's d-WRP SOM: visible-area initialisation, coverage by the cover set, three-phase adaptation."""
         if options:
             raise TypeError(f"unknown option(s) for som-wrp: {', '.join(sorted(options))}")
+        if coverage not in ("cover-set", "visibility"):
+            raise ValueError(f"coverage must be 'cover-set' or 'visibility', got {coverage!r}")
         return _wrp_som(self, time_limit=time_limit, seed=seed, max_edge=max_edge, max_epochs=max_epochs,
-                        patch=patch, simplify=simplify)
+                        patch=patch, simplify=simplify, coverage=coverage)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -605,7 +618,7 @@ class _Coverage:
     segments.  ``seg_polys[i]`` holds the polygons visited by segment ``i -> i+1``.
     """
 
-    def __init__(self, cover, oracle):
+    def __init__(self, cover, oracle, seen=None):
         self.cover = cover
         self.oracle = oracle
         mesh = cover.mesh
@@ -613,8 +626,11 @@ class _Coverage:
         T, P = mesh.n_triangles, len(cover.polygons)
         rows = np.concatenate([np.full(len(m), j) for j, m in enumerate(cover.members)])
         cols = np.concatenate(cover.members)
-        #: (T, P): triangle t lies in polygon j
-        self.tri_poly = sp.csr_matrix((np.ones(len(rows), dtype=np.int32), (cols, rows)), shape=(T, P))
+        #: (T, P): triangle t lies in polygon j (a segment through t visits j)
+        self.contains = sp.csr_matrix((np.ones(len(rows), dtype=np.int32), (cols, rows)), shape=(T, P))
+        #: (T, P): every point of polygon j d-sees all of triangle t (A2: t lies in j; with
+        #: ``seen``, also the pairs of :func:`_seen_pairs`)
+        self.tri_poly = self.contains if seen is None else ((self.contains + seen) > 0).astype(np.int32).tocsr()
         self.poly_count = np.zeros(P, dtype=np.int64)
         self.seg_polys: list[np.ndarray] = []
         self.seg_paths: list[np.ndarray] = []
@@ -653,8 +669,8 @@ class _Coverage:
         si, ti = self.tree.query(geoms, predicate="intersects")
         if not si.size:
             return [np.empty(0, dtype=np.int64) for _ in paths]
-        inc = sp.csr_matrix((np.ones(si.size, dtype=np.int32), (si, ti)), shape=(len(paths), self.tri_poly.shape[0]))
-        sp_ = (inc @ self.tri_poly).tocsr()
+        inc = sp.csr_matrix((np.ones(si.size, dtype=np.int32), (si, ti)), shape=(len(paths), self.contains.shape[0]))
+        sp_ = (inc @ self.contains).tocsr()
         return [sp_.indices[sp_.indptr[k]:sp_.indptr[k + 1]].astype(np.int64) for k in range(len(paths))]
 
     def rebuild(self, ring) -> None:
@@ -731,6 +747,34 @@ class _Coverage:
         if not self.seg_paths:
             return np.empty((0, 2))
         return np.vstack([p[:-1] for p in self.seg_paths] + [self.seg_paths[-1][-1:]])
+
+
+def _seen_pairs(problem: WatchmanRoute, cover) -> sp.csr_matrix:
+    """``(T, P)`` pairs (triangle t, cover polygon j) such that every point of j d-sees all of t:
+    the farthest pair of their vertices is at most ``d`` apart (the farthest points of two convex
+    polygons are vertices) and the convex hull of both lies in ``W`` (so every segment between
+    them does).  A sound extension of A2's coverage, which counts only the triangles inside j."""
+    mesh = cover.mesh
+    tri = mesh.triangles
+    T, P = len(tri), len(cover.polygons)
+    verts = [np.asarray(p.exterior.coords)[:-1] for p in cover.polygons]
+    kmax = max(len(v) for v in verts)
+    pv = np.stack([np.vstack([v, np.repeat(v[:1], kmax - len(v), axis=0)]) for v in verts])  # (P, k, 2)
+    d = problem.visibility_range
+    rows, cols = [], []
+    for s in range(0, P, 64):
+        block = pv[s:s + 64]
+        far = np.sqrt(((block[:, None, :, None, :] - tri[None, :, None, :, :]) ** 2).sum(-1)).max(axis=(2, 3))
+        j, t = np.nonzero(far <= d) if math.isfinite(d) else np.nonzero(np.ones_like(far, dtype=bool))
+        rows.append(t)
+        cols.append(j + s)
+    t, j = np.concatenate(rows), np.concatenate(cols)
+    if t.size:
+        pts = np.concatenate([pv[j], tri[t]], axis=1)
+        hulls = shapely.convex_hull(shapely.multipoints(pts))
+        ok = shapely.covers(problem.map.free_space, hulls)
+        t, j = t[ok], j[ok]
+    return sp.csr_matrix((np.ones(t.size, dtype=np.int32), (t, j)), shape=(T, P))
 
 
 def _visiting_region(poly, shrink: float):
@@ -849,7 +893,7 @@ def _place_on(poly: np.ndarray, m: int, rng) -> np.ndarray:
 
 
 def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=None, max_epochs=None,
-             patch: bool = True, simplify: bool = True) -> Result:
+             patch: bool = True, simplify: bool = True, coverage: str = "cover-set") -> Result:
     r"""A2's SOM for the d-WRP (A2 §3.5 and Algorithm 1 with the d-WRP changes; digest §3).
 
     * **Supporting structures**: the triangular mesh (:meth:`WatchmanRoute.mesh`, longest edge
@@ -880,6 +924,11 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
       yet a winner in the epoch).  Phases never go back.
     * ``σ ← σ(1 − 0.001k)`` after epoch ``k`` (A2 §4.4; the ``α = 0.1`` listed there is not used by
       this rule), ``μ = 0.6``, ``f = 8``.
+    * ``coverage="visibility"`` (not in A2, off by default): a cover polygon also covers every
+      triangle it fully d-sees (:func:`_seen_pairs`), a sound and larger coverage relation.
+    * ``simplify=True`` (not in A2): after full coverage, ring nodes whose removal keeps every
+      triangle covered and shortens the ring are deleted (the raw ring's length is in the message
+      and in ``Result.raw["ring_length"]``).
     * **Termination**: every triangle covered, 180 epochs, or ``time_limit`` (checked per goal).
       A ring that still leaves triangles uncovered is patched with detours to their cover polygons
       (said in the message), so the route always verifies.
@@ -904,9 +953,14 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     oracle = problem._cached(("wrp-oracle", id(mesh)), lambda: ApproximatePaths(
         problem.map, centroids, refinement="pa", partition=partition, graph=problem.visibility_graph))
     t_init = time.perf_counter() - t0
-    cov = _Coverage(cover, oracle)
+    seen = None
+    if coverage == "visibility":
+        seen = problem._cached(("wrp-seen", id(mesh)), lambda: _seen_pairs(problem, cover))
+    elif coverage != "cover-set":
+        raise ValueError(f"coverage must be 'cover-set' or 'visibility', got {coverage!r}")
+    cov = _Coverage(cover, oracle, seen)
     # visible area a_i: the triangles of the polygons holding triangle i (each counted once)
-    reach = (cov.tri_poly @ cov.tri_poly.T).tocsr()
+    reach = (cov.contains @ cov.tri_poly.T).tocsr()
     reach.data[:] = 1
     a = np.asarray(reach @ mesh.areas).ravel()
     chosen = np.flatnonzero(a >= a.max() - np.median(a) - 1e-12 * a.max())
@@ -962,7 +1016,8 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
                     cov.update(ring, [pos - 1, pos])
             # alternate goal: where the winner's path first enters a polygon holding triangle g
             if g not in union_cache:
-                union_cache[g] = shapely.union_all([cover.polygons[j] for j in cover.covering[g]])
+                seers = cov.tri_poly.indices[cov.tri_poly.indptr[g]:cov.tri_poly.indptr[g + 1]]
+                union_cache[g] = shapely.union_all([cover.polygons[j] for j in seers])
             path = oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(g))
             frac = _alternate_fraction(path, union_cache[g])
             if phase == 3:

@@ -124,6 +124,13 @@ def test_som_wrp_stopped_early_is_patched_and_verifies(small):
     assert "phase" in r.message
 
 
+def test_som_wrp_visibility_coverage_model(small):
+    r = small[4.0].solve("som-wrp", seed=1, coverage="visibility")
+    assert r.verdict.feasible and r.raw["ring_length"] > 0
+    with pytest.raises(ValueError, match="coverage"):
+        small[4.0].solve("som-wrp", coverage="nope")
+
+
 def test_json_round_trip(small):
     for p in (small[math.inf], WatchmanRoute(two_holes(), 2.5, start=(1, 1), coverage_tolerance=2e-3)):
         q = model_from_json(model_to_json(p))
