@@ -352,8 +352,9 @@ def a4_goals(map, n: int, diameter: float = 2.0, seed: int | None = None, overla
     The candidates are the polygons of the convex cover set (:func:`~formulations.geometry.mesh.
     convex_cover_set`) of a mesh of ``W`` with triangle edges ``≤ max_edge`` (default ``d / 2``):
     convex unions of mesh triangles whose vertices are all closer than ``d = diameter`` (A4 §6.1:
-    "map_d-variant means all vertices of each goal are closer than d").  The larger half of them
-    (diameter ``≥ d/2``) are kept; a random first goal, then the candidate farthest from the
+    "map_d-variant means all vertices of each goal are closer than d").  The large, fat ones are
+    kept (diameter ``≥ d/2`` and area ``≥ D²/4`` for the enclosing circle's diameter ``D``; no
+    slivers); a random first goal, then the candidate farthest from the
     goals chosen so far (distance scaled by a random factor in [0.8, 1]), spread the goals over
     the map; the last ``round(overlapping · n)`` goals overlap an earlier goal (A4's goals "may
     overlap").  Every goal lies in the free space.  Seeded: the same seed gives the same goals.
@@ -412,8 +413,13 @@ def a4_goals(map, n: int, diameter: float = 2.0, seed: int | None = None, overla
             _COVERS.pop(next(iter(_COVERS)))
         hit = _COVERS[key] = (map, convex_cover_set(triangulate(map, max_edge=edge), diameter))
     polys = list(hit[1].polygons)
-    diam = np.array([np.ptp(np.asarray(p.exterior.coords), axis=0).max() for p in polys])
-    cand = np.flatnonzero(diam >= diameter / 2.0)
+    verts = [np.asarray(p.exterior.coords) for p in polys]
+    diam = np.array([np.linalg.norm(v[:, None] - v[None], axis=2).max() for v in verts])
+    # fat goals (area / (enclosing circle diameter)^2 >= 0.25: a square is 0.5, a sliver near 0)
+    fat = shapely.area(np.array(polys, dtype=object)) / (2 * shapely.minimum_bounding_radius(np.array(polys, dtype=object))) ** 2
+    cand = np.flatnonzero((diam >= diameter / 2.0) & (fat >= 0.25))
+    if len(cand) < 2 * n:
+        cand = np.flatnonzero(diam >= diameter / 2.0)
     if len(cand) < 2 * n:
         cand = np.arange(len(polys))
     if len(cand) < n:
@@ -427,18 +433,23 @@ def a4_goals(map, n: int, diameter: float = 2.0, seed: int | None = None, overla
         score = d * rng.uniform(0.8, 1.0, len(cand))
         score[chosen] = -np.inf
         chosen.append(int(np.argmax(score)))
-    geoms = np.array([polys[i] for i in cand], dtype=object)
+    goals = [int(cand[i]) for i in chosen]
+    # the overlapping goals: any polygon of the cover set of diameter >= d/2 sharing 10-60 % of
+    # the smaller one's area with a goal chosen above (else any overlap, else any polygon)
+    pool = np.flatnonzero(diam >= diameter / 2.0)
+    geoms = np.array(polys, dtype=object)
     areas = shapely.area(geoms)
-    while len(chosen) < n:
-        base = chosen[int(rng.integers(n - n_over))]
-        inter = shapely.area(shapely.intersection(geoms, geoms[base]))
-        share = inter / np.minimum(areas, areas[base])
-        ok = np.flatnonzero((share > 0.1) & (share < 0.6))
-        ok = ok[~np.isin(ok, chosen)]
+    while len(goals) < n:
+        base = goals[int(rng.integers(n - n_over))]
+        share = shapely.area(shapely.intersection(geoms[pool], geoms[base])) / np.minimum(areas[pool], areas[base])
+        fresh = ~np.isin(pool, goals)
+        ok = pool[fresh & (share > 0.1) & (share < 0.6)]
         if ok.size == 0:
-            ok = np.setdiff1d(np.arange(len(cand)), chosen)
-        chosen.append(int(rng.choice(ok)))
-    return tuple(polys[int(cand[i])] for i in chosen)
+            ok = pool[fresh & (share > 1e-9) & (share < 1 - 1e-9)]
+        if ok.size == 0:
+            ok = np.setdiff1d(np.arange(len(polys)), goals)
+        goals.append(int(rng.choice(ok)))
+    return tuple(polys[i] for i in goals)
 
 
 def a4_potholes_2a(map) -> "TSPN":
