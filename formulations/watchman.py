@@ -436,21 +436,32 @@ class WatchmanRoute(Model):
 
     def _with_detours(self, polyline: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Insert an out-and-back shortest-path detour to each target from the route vertex
-        geodesically nearest to it (coverage can only grow)."""
+        geodesically nearest to it (coverage can only grow).
+
+        Geodesic distances from the few targets to the many route vertices come from the
+        visibility graph (target → graph node, then node → vertex when visible, or target → vertex
+        directly), without the all-pairs matrix of the route vertices."""
+        from .geometry.visibility_graph import _minplus, _pairwise
+
         route = _drop_repeats(_closed(polyline))
         body = route[:-1] if len(route) > 1 else route
         targets = np.asarray(targets, dtype=float).reshape(-1, 2)
         if not len(targets):
             return route
-        pp = self._geodesics(np.vstack([targets, body]))
-        nt = len(targets)
-        dist = pp.lengths[:nt, nt:]
+        vg = self.visibility_graph
+        nt, nb = len(targets), len(body)
+        direct = self.map.segment_free(np.repeat(targets, nb, axis=0), np.tile(body, (nt, 1))).reshape(nt, nb)
+        dist = np.where(direct, _pairwise(targets, body), np.inf)
+        if vg.n_nodes:
+            to_nodes = vg.point_paths(targets).to_nodes                      # (nt, K)
+            e_bn = np.where(vg.visible(body), _pairwise(body, vg.nodes), np.inf)  # (nb, K)
+            dist = np.minimum(dist, _minplus(to_nodes, e_bn.T)[0])
         at = dist.argmin(axis=1)
         pieces = []
-        for v in range(len(body)):
+        for v in range(nb):
             pieces.append(body[v:v + 1])
             for k in np.flatnonzero(at == v):
-                out = pp.path(nt + v, int(k))
+                out = vg.shortest_path(body[v], targets[k])[1]
                 pieces.append(out[1:])
                 pieces.append(out[::-1][1:])
         new = np.vstack(pieces)
