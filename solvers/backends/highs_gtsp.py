@@ -765,22 +765,9 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                             np.full(nactive, highspy.HighsVarType.kInteger))
     bound = root_bound
 
-    def give_start(order):
-        xs = np.zeros(ncol)
-        a = np.asarray(order)
-        b = np.roll(a, -1)
-        if model.symmetric:
-            a, b = np.minimum(a, b), np.maximum(a, b)
-        pos = np.searchsorted(model.keys, a * model.n + b)
-        xs[pos] = 1.0
-        xs[model.L + np.asarray(order)] = 1.0
-        sol = highspy.HighsSolution()
-        sol.col_value = xs[~fixed]
-        sol.value_valid = True
-        h.setSolution(sol)
-
-    if nfixed == 0:
-        give_start(ub_tour)  # with fixing, the incumbent itself may be cut off (only better ones remain)
+    # (no starting incumbent is handed to HiGHS: with columns fixed, HiGHS 1.16 given a start by
+    # setSolution has returned "optimal" solutions worse than the true optimum, e.g. on
+    # random_gtsp(28, 5, 2, symmetric=False); the incumbent is kept here instead)
     best_order, best_len = ub_tour, ub
     rounds = 0
     while True:
@@ -830,5 +817,3 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         order = _patch(model, tours)
         if tp.length(order) < best_len:
             best_order, best_len = order, tp.length(order)
-        if nfixed == 0:
-            give_start(best_order)

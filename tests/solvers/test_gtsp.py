@@ -153,3 +153,94 @@ def test_asymmetric_instances_that_reduced_cost_fixing_once_got_wrong(seed):
     r = solve(TourProblem(d, clusters=clusters), "gtsp")
     assert r.status is Status.OPTIMAL
     assert r.objective == pytest.approx(brute_force(d, clusters))
+
+
+def _tour_vectors(model, m):
+    """Every generalised tour of a small model as a 0/1 vector over its columns (links, then nodes)."""
+    vectors = []
+    for perm in itertools.permutations(range(1, m)):
+        order = (0,) + perm
+        if model.symmetric and perm[0] > perm[-1]:
+            continue  # the reversed tour is the same edge set
+        for nodes in itertools.product(*[model.clusters[k] for k in order]):
+            vectors.append(_point(model, [list(nodes)]))
+    return np.array(vectors)
+
+
+def _point(model, cycles, weight=1.0):
+    """The 0/1 (times ``weight``) column vector of node cycles."""
+    v = np.zeros(model.L + model.n)
+    for c in cycles:
+        a = np.asarray(c)
+        b = np.roll(a, -1)
+        if model.symmetric:
+            a, b = np.minimum(a, b), np.maximum(a, b)
+        v[np.searchsorted(model.keys, a * model.n + b)] += weight
+        v[model.L + np.asarray(c)] += weight
+    return v
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
+    """The cut families of the root (cluster subtours, fans, generalised subtour elimination cuts,
+    cluster-graph blossoms) are valid: each row found at points with subtours and at fractional
+    points is satisfied by every generalised tour, and each is violated where it was found."""
+    from solvers.backends.highs_gtsp import _Model
+
+    m = 6
+    d, clusters = random_gtsp(seed, m, 2, symmetric)
+    model = _Model(TourProblem(d, clusters=clusters), tuple(clusters))
+    tours = _tour_vectors(model, m)
+    rng = np.random.default_rng(seed)
+    first = [int(rng.choice(c)) for c in clusters]
+    second = [int(rng.choice(c)) for c in clusters]
+    points = [
+        _point(model, [first[:3], first[3:]]),                                     # two subtours
+        0.5 * _point(model, [first[:3], first[3:]]) + 0.5 * _point(model, [second]),  # half tour, half not
+        0.5 * _point(model, [first]) + 0.5 * _point(model, [second[:3], second[3:]]),
+        0.5 * _point(model, [[first[0], first[1], first[2]], first[3:]])
+        + 0.5 * _point(model, [[second[0], second[3], second[1], second[4], second[2], second[5]]]),
+        # a fan point: v (half visited) has half an edge to each node of cluster 1 (for edges)
+        _point(model, [[first[0], clusters[1][0], first[2], clusters[1][1]]], 0.5)
+        + _point(model, [[first[3], first[4], first[5]]]),
+        # the Petersen-like blossom point on the clusters: two half triangles joined by three whole edges
+        _point(model, [first[:3], first[3:]], 0.5) + _links(model, [(first[0], first[3]), (first[1], first[4]),
+                                                                   (first[2], first[5])]),
+    ]
+    if not symmetric:
+        points = points[:-1]  # the blossom point has no directed counterpart with in = out degrees
+    found = {"subtour": 0, "gsec": 0, "fan": 0, "blossom": 0}
+    for x in points:
+        rows = [("subtour", model.cut_row(mask)) for mask in model.separate(x)]
+        rows += [("gsec", model.gsec_row(ins, a, b)) for ins, a, b in model.separate_gsec(x)[0]]
+        for v, k in model.violated_fans(x):
+            idx = model.fan_row(v, k)
+            rows.append(("fan", (np.concatenate([idx, [model.L + v]]), np.concatenate([np.ones(idx.size), [-1.0]]),
+                                 0.0)))
+        rows += [("blossom", row) for row in model.violated_cluster_blossoms(x)]
+        for kind, (cols, vals, upper) in rows:
+            assert x[cols] @ vals > upper + 1e-6  # violated where it was separated
+            assert (tours[:, cols] @ vals <= upper + 1e-9).all(), kind  # valid for every tour
+            found[kind] += 1
+    # (for arcs, fans are implied by the out-degree equations and the blossom point does not exist)
+    assert all(found[k] > 0 for k in (["subtour", "gsec"] + (["fan", "blossom"] if symmetric else []))), found
+
+
+def _links(model, pairs):
+    """The column vector with 1 on the links (edges) of ``pairs``."""
+    v = np.zeros(model.L + model.n)
+    for a, b in pairs:
+        a, b = (min(a, b), max(a, b)) if model.symmetric else (a, b)
+        v[np.searchsorted(model.keys, a * model.n + b)] = 1.0
+    return v
+
+
+def test_time_limit_in_the_root_of_39rat195_gives_a_valid_bound(shared_instances):
+    from instances.gtsplib import read_gtsplib
+
+    tp = read_gtsplib(shared_instances / "gtsp" / "glns_examples" / "39rat195.gtsp").tour_problem()
+    r = solve(tp, "gtsp", time_limit=1.0)
+    assert r.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert r.objective >= 854
+    assert r.bound is not None and r.bound <= 854 + 1e-9  # a proven lower bound on the optimum
