@@ -919,7 +919,10 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
       ``a_i ≥ a_max − median(a)``; the convex hull of their centroids joined by shortest paths;
       ``m = 0.1 × n_triangles`` nodes placed equidistantly from a random point (``seed``).
     * **Epoch**: the centroids of the triangles uncovered at its start, in random order; a goal
-      covered meanwhile is skipped.  Winner: A2 Algorithm 1 (regular candidate by node–goal
+      covered meanwhile is skipped, and so is a goal whose triangle lies in a polygon holding an
+      earlier goal of the epoch (A2 §3.5: "the coverage is updated by adding all triangles
+      associated to the convex polygons that are incident with the presented triangle after the
+      winner node adaptation").  Winner: A2 Algorithm 1 (regular candidate by node–goal
       distance, the closest points on the paths to its two ring neighbours may create a new node,
       an inhibited candidate is duplicated).  *Alternate goal*: the first point where the winner's
       path to the centroid enters a cover polygon holding the goal triangle; the winner moves
@@ -989,6 +992,10 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     k = 0
     stop = "epoch limit"
     union_cache: dict[int, Any] = {}
+
+    def seers_of(t):
+        return cov.tri_poly.indices[cov.tri_poly.indptr[t]:cov.tri_poly.indptr[t + 1]]
+
     epochs = max_epochs if max_epochs is not None else P["max_epochs"]
     covered = cov.covered()
     expired = False
@@ -1003,11 +1010,14 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
         m_ref = ring.m if phase == 1 else m_last_deletion
         limit = 0.99 ** k * m_ref / f
         inhibited = np.zeros(ring.m, dtype=bool)
+        assumed = np.zeros(len(cover.polygons), dtype=bool)  # reached by a winner in this epoch
         for g in rng.permutation(np.flatnonzero(~covered)):
             if clock.expired:
                 expired = True
                 break
             if cov.covered()[g]:
+                continue
+            if assumed[seers_of(g)].any():
                 continue
             excluded = inhibited if phase == 3 and not inhibited.all() else None
             cand, dist = ring.select_winner(int(g), excluded=excluded)
@@ -1027,8 +1037,7 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
                     cov.update(ring, [pos - 1, pos])
             # alternate goal: where the winner's path first enters a polygon holding triangle g
             if g not in union_cache:
-                seers = cov.tri_poly.indices[cov.tri_poly.indptr[g]:cov.tri_poly.indptr[g + 1]]
-                union_cache[g] = shapely.union_all([cover.polygons[j] for j in seers])
+                union_cache[g] = shapely.union_all([cover.polygons[j] for j in seers_of(g)])
             path = oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(g))
             frac = _alternate_fraction(path, union_cache[g])
             if phase == 3:
@@ -1042,6 +1051,7 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
             cov.update(ring, np.r_[moved - 1, moved])
             last_won[w] = k
             inhibited[w] = True
+            assumed[cov.contains.indices[cov.contains.indptr[g]:cov.contains.indptr[g + 1]]] = True
         if expired:
             stop = "time limit"
             break
