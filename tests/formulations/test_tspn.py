@@ -334,7 +334,10 @@ def test_a4_on_potholes_2a(shared_instances):
 
     m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
     p = a4_potholes_2a(m)
-    assert p.n == 13 and p.all_convex and p.start is None
+    assert p.n == 13 and p.all_convex and p.start is None   # TSPN checked the goals lie in free space
+    for g in p.regions:
+        v = np.asarray(g.exterior.coords)
+        assert np.linalg.norm(v[:, None] - v[None], axis=2).max() <= 2.0 + 1e-9   # map_2: diameter < d = 2 m
     lower = TSPN(regions=p.regions).solve("bnb", time_limit=20)
     ref = p.solve("reference")
     assert ref.verdict.feasible and ref.objective >= lower.bound - 1e-9
