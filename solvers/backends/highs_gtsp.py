@@ -624,7 +624,8 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     ub = tp.length(ub_tour)
 
     def proves(lb):
-        return lb > ub - step + 1e-6 * max(1.0, abs(ub)) if step else lb >= ub - 1e-9 * max(1.0, abs(ub))
+        """True when the lower bound ``lb`` proves the incumbent optimal."""
+        return lb > ub - step + 1e-6 * max(1.0, abs(ub)) if step else lb >= ub - 1e-6 * max(1.0, abs(ub))
 
     def fix_by_reduced_cost(lb):
         """Fix to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
@@ -758,8 +759,11 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                           message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
         fix_by_reduced_cost(lb)
     nfixed = int(fixed.sum())
-    # integer phase
+    # integer phase; HiGHS's default relative gap (1e-4) would stop short of a proof: close it fully
+    # (with integer lengths an absolute gap below 1 is a proof)
     h.setOptionValue("presolve", options.get("presolve", "choose"))
+    h.setOptionValue("mip_rel_gap", float(options.get("mip_rel_gap", 0.0)))
+    h.setOptionValue("mip_abs_gap", float(options.get("mip_abs_gap", 1.0 - 1e-6 if step else 1e-7 * max(1.0, abs(ub)))))
     nactive = h.getNumCol()
     h.changeColsIntegrality(nactive, np.arange(nactive, dtype=np.int32),
                             np.full(nactive, highspy.HighsVarType.kInteger))
@@ -768,7 +772,6 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     # (no starting incumbent is handed to HiGHS: with columns fixed, HiGHS 1.16 given a start by
     # setSolution has returned "optimal" solutions worse than the true optimum, e.g. on
     # random_gtsp(28, 5, 2, symmetric=False); the incumbent is kept here instead)
-    best_order, best_len = ub_tour, ub
     rounds = 0
     while True:
         rounds += 1
@@ -777,43 +780,38 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         info = h.getInfo()
         if status == M.kInfeasible:
             if nfixed:  # reduced-cost fixing removed every solution not better than the incumbent
-                return Result(Status.OPTIMAL, objective=best_len, bound=best_len, solution=best_order,
+                return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                               message=f"gtsp: incumbent optimal ({nfixed} columns fixed, {cuts_message()} cuts, "
                                       f"{rounds} MILP rounds)")
             return Result(Status.INFEASIBLE, message=f"gtsp: infeasible after {cuts_message()} cuts")
         if status not in (M.kOptimal, M.kTimeLimit, M.kInterrupt, M.kIterationLimit, M.kSolutionLimit):
             return Result(Status.ERROR, message=f"gtsp: HiGHS {h.modelStatusToString(status)}")
+        tours = []
+        if info.primal_solution_status == 2:
+            tours = model.subtours(np.round(solution_values()))
+            order = tours[0] if len(tours) == 1 and len(tours[0]) == m else _patch(model, tours)
+            if tp.length(order) < ub:
+                ub_tour, ub = order, tp.length(order)
         db = float(info.mip_dual_bound)
-        if np.isfinite(db):  # after fixing it bounds only the tours shorter than the incumbent
-            db = min(db, best_len)
-            bound = db if bound is None else max(bound, db)
-        if info.primal_solution_status != 2:
-            return Result(Status.FEASIBLE, objective=best_len, bound=bound, solution=best_order,
-                          message=f"gtsp: time limit; incumbent kept ({cuts_message()} cuts)")
-        x = np.round(solution_values())
-        tours = model.subtours(x)
-        one_tour = len(tours) == 1 and len(tours[0]) == m
-        if status == M.kOptimal and one_tour:
-            order = tours[0]
-            length = tp.length(order)
-            if length > best_len:  # fixing keeps only solutions better than the incumbent
-                order, length = best_order, best_len
-            return Result(Status.OPTIMAL, objective=length, bound=length, solution=order,
-                          message=f"gtsp: optimal after {rounds} MILP rounds, {cuts_message()} cuts, "
-                                  f"{nfixed} columns fixed")
-        if status != M.kOptimal:
-            order = tours[0] if one_tour else _patch(model, tours)
-            if tp.length(order) > best_len:
-                order = best_order
-            return Result(Status.FEASIBLE, objective=tp.length(order), bound=bound, solution=order,
-                          message=f"gtsp: time limit after {rounds} MILP rounds, {cuts_message()} cuts")
+        if np.isfinite(db):  # with columns fixed it bounds only the tours shorter than the incumbent
+            bound = min(db, ub) if bound is None else max(bound, min(db, ub))
+            if proves(db):
+                return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
+                              message=f"gtsp: optimal after {rounds} MILP rounds, {cuts_message()} cuts, "
+                                      f"{nfixed} columns fixed")
+        if status != M.kOptimal or not tours:
+            return Result(Status.FEASIBLE, objective=ub, bound=bound, solution=ub_tour,
+                          message=f"gtsp: {h.modelStatusToString(status)} after {rounds} MILP rounds, "
+                                  f"{cuts_message()} cuts")
+        if len(tours) == 1 and len(tours[0]) == m:
+            # optimal for the MILP but not proved to the tolerance (a gap option was given)
+            return Result(Status.FEASIBLE, objective=ub, bound=bound, solution=ub_tour,
+                          message=f"gtsp: MILP optimal to the requested gap after {rounds} rounds, "
+                                  f"{cuts_message()} cuts")
+        # an optimum with subtours: cut each off (the union of the clusters it visits) and re-solve
         masks = []
         for t in tours:
             mask = np.zeros(m, dtype=bool)
             mask[model.cluster_of[t]] = True
             masks.append(mask)
         add_rows("subtour", [model.cut_row(mask) for mask in masks])
-        # keep the best of the patched tour and the incumbent
-        order = _patch(model, tours)
-        if tp.length(order) < best_len:
-            best_order, best_len = order, tp.length(order)
