@@ -308,6 +308,9 @@ def test_som_rules_in_a_map_are_deterministic_by_seed_and_handle_non_convex_goal
     for m in MAP_SOMS:
         a, b = p.solve(m, seed=5), p.solve(m, seed=5)
         assert a.objective == b.objective and a.solution.order == b.solution.order, m
+        # a time limit stops the adaptation after the epoch it expires in; the tour still verifies
+        limited = p.solve(m, seed=5, time_limit=1e-6)
+        assert "time limit after 1 epochs" in limited.message and limited.verdict.feasible, m
     ell = Polygon([(7, 1), (9.5, 1), (9.5, 2), (8, 2), (8, 4), (7, 4)])   # non-convex, centroid inside
     u = Polygon([(0.5, 6), (3, 6), (3, 9), (2.5, 9), (2.5, 6.5), (1, 6.5), (1, 9), (0.5, 9)])  # centroid outside
     q = TSPN(map=small_map(), regions=(ell, u, box(7, 7, 8, 8), Disk((5, 9), 0.5)), start=(5, 1))
