@@ -14,7 +14,7 @@ Columns: status, tour length, proven lower bound, gap of the length to the best-
 ``glns_reference_bks.csv`` (``-`` where the file has none) and to the bound, seconds, and seconds
 relative to the anchor on the same instance.  Every tour is checked against the instance (one node
 of every cluster, length recomputed from the file's distances).
-Usage: ``python benchmarks/bench_gtsp.py [--quick] [--time-limit 60]``.
+Usage: ``python benchmarks/bench_gtsp.py [--quick] [--time-limit 45]`` (the full run takes about 4 min).
 """
 
 from __future__ import annotations
@@ -93,7 +93,7 @@ def table(names, time_limit: float) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="tiny and 39rat195 only")
-    ap.add_argument("--time-limit", type=float, default=60.0, help="seconds per exact run (default 60)")
+    ap.add_argument("--time-limit", type=float, default=45.0, help="seconds per exact run (default 45)")
     args = ap.parse_args(argv)
     if shared_instances_dir() is None:
         print("../shared/instances is absent: nothing to benchmark", file=sys.stderr)

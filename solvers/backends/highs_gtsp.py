@@ -543,9 +543,36 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     reduced-cost fixing against the incumbent shrinks the model and the MILP is re-solved with the
     subtour cuts of its integer solutions until its optimum is one tour.
 
-    ``initial_tour`` (a node order, e.g. from ``"gtsp-lkh"``) replaces the built-in heuristic as the
-    first incumbent when it is shorter.  Other options are passed to HiGHS verbatim (e.g.
-    ``mip_rel_gap``).  The raw solution is the node order.
+    Parameters
+    ----------
+    tp : TourProblem
+        A closed single-salesman tour problem; ``tp.clusters`` (every node its own cluster when
+        absent) are visited exactly once each.
+    time_limit, seed, threads
+        Seconds for the whole solve (a limit that is hit gives ``FEASIBLE`` with the best tour and
+        the proven bound), HiGHS's random seed and thread count.
+    max_root_rounds, root_stall_rounds, root_stall_tolerance
+        The root cut loop stops after ``max_root_rounds`` LP solves, or when the bound has risen by
+        at most ``root_stall_tolerance`` (relative) over the last ``root_stall_rounds``.
+    initial_tour : sequence of int, optional
+        A node order (e.g. from ``"gtsp-lkh"``) that replaces the built-in heuristic as the first
+        incumbent when it is shorter.
+    **options
+        Passed to HiGHS verbatim (e.g. ``mip_rel_gap``: a positive gap gives ``FEASIBLE`` unless the
+        bound still proves the tour).
+
+    Returns
+    -------
+    Result
+        ``OPTIMAL`` with ``bound == objective`` when proved; the raw solution is the node order.
+
+    Examples
+    --------
+    >>> d = np.array([[0, 3, 4, 7, 8, 2], [3, 0, 6, 5, 3, 9], [4, 6, 0, 4, 2, 6],
+    ...               [7, 5, 4, 0, 1, 7], [8, 3, 2, 1, 0, 4], [2, 9, 6, 7, 4, 0]], float)
+    >>> r = solve_gtsp(TourProblem(d, clusters=[np.array([0, 1]), np.array([2, 3]), np.array([4, 5])]))
+    >>> r.status.name, r.objective, r.bound
+    ('OPTIMAL', 9.0, 9.0)
     """
     from .highs import new_highs
     import highspy
@@ -695,6 +722,8 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         lb = float(h.getInfo().objective_function_value)
         history.append(lb)
         purge_slack_cuts()
+        if out_of_time():
+            break
         cand = _lp_guided_tour(model, x, D)
         if tp.length(cand) < ub:
             ub_tour, ub = cand, tp.length(cand)
@@ -742,6 +771,9 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
             break
     # after fixing, an LP value bounds only the tours shorter than the incumbent: min(lb, ub) is global
     root_bound = min(max(history), ub) if history else None
+    if root_bound is not None and proves(max(history)):
+        return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
+                      message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
     if out_of_time():
         return Result(Status.FEASIBLE, objective=ub, bound=root_bound, solution=ub_tour,
                       message=f"gtsp: time limit in the root cut loop ({cuts_message()} cuts); heuristic tour kept")
