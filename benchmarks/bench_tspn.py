@@ -276,7 +276,8 @@ def main(argv=None):
     ap.add_argument("--large", action="store_true", help="add the n = 35 potholes problem (about 3 minutes)")
     args = ap.parse_args(argv)
     t0, c0 = time.perf_counter(), time.process_time()
-    parts = [f"## TSP with neighbourhoods ({'quick' if args.quick else 'full'} run)", "",
+    kind = "quick" if args.quick else "full" + (", --large" if args.large else "")
+    parts = [f"## TSP with neighbourhoods ({kind} run)", "",
              small_table(args.quick), "", cetsp_table(args.quick), "", potholes_table(args.quick), "",
              a4_tables(args.quick, args.large)]
     parts += ["", f"Total {time.perf_counter() - t0:.0f} s wall clock ({time.process_time() - c0:.0f} s CPU) on the "
