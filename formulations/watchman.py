@@ -68,7 +68,7 @@ from solvers import Model, Result, Status, Verdict, method
 
 from .geometry.polygon_map import PolygonMap
 
-__all__ = ["WatchmanRoute", "WatchmanTour", "WRP_SOM_PARAMETERS"]
+__all__ = ["WatchmanRoute", "WatchmanTour", "WatchmanBound", "WRP_SOM_PARAMETERS"]
 
 #: A2 §4.4 and §3 (digest §3): parameters of the d-WRP SOM
 WRP_SOM_PARAMETERS = dict(
@@ -196,6 +196,47 @@ def _fill(ax, geom, **kw) -> None:
 def _default_spacing(map: PolygonMap, d: float) -> float:
     """Sampling step along a route for the coverage check: ``min(d, √A / 4) / 8``."""
     return min(d, math.sqrt(map.area) / 4.0) / 8.0
+
+
+@dataclass
+class WatchmanBound:
+    """A proven lower bound on the d-WRP optimum (see :meth:`WatchmanRoute.lower_bound`).
+
+    Attributes
+    ----------
+    value : float
+        Every feasible route is at least this long.
+    status : str
+        Status of the exact TSPN behind it (``"OPTIMAL"``: the witness TSPN was solved exactly;
+        ``"FEASIBLE"``: its time limit stopped it and ``value`` is its proven bound).
+    witnesses : ndarray, shape (k, 2)
+    regions : tuple of shapely.Polygon
+        The (enlarged) convex hulls of the witnesses' d-visibility regions.
+    message : str
+    """
+
+    value: float
+    status: str
+    witnesses: np.ndarray
+    regions: tuple = field(repr=False)
+    message: str = ""
+
+    def plot(self, ax=None, map: PolygonMap | None = None):
+        """Draw the witness points and their hulls (over ``map`` when given); returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if map is not None:
+            ax = map.plot(ax)
+        elif ax is None:
+            _, ax = plt.subplots(figsize=(5, 5))
+        for g in self.regions:
+            x, y = g.exterior.xy
+            ax.fill(x, y, color="C1", alpha=0.25, lw=0.8, ec="C1", zorder=2)
+        if len(self.witnesses):
+            ax.plot(self.witnesses[:, 0], self.witnesses[:, 1], "x", color="C1", ms=5, zorder=4)
+        ax.set_aspect("equal")
+        ax.set_title(f"lower bound {self.value:.2f} from {len(self.regions)} witnesses")
+        return ax
 
 
 @dataclass(frozen=True, eq=False)
@@ -550,14 +591,22 @@ class WatchmanRoute(Model):
     # ---- methods ---------------------------------------------------------------------------------
     @method("decoupled", kind="heuristic")
     def _method_decoupled(self, *, time_limit=None, seed=None, threads=None, tsp_method: str = "highs-bc",
-                          **options):
-        """A2's reference: sensing locations for range d, then the optimal TSP through them."""
+                          placement: str = "ka", **options):
+        """A2's reference: sensing locations for range d, then the optimal TSP through them.
+
+        ``placement="ka"`` (default) is Kazazakis & Argyros's placement as A2 uses it, one location
+        per piece of the split convex partition; ``"set-cover"`` keeps a greedy set cover of them
+        (fewer locations, a shorter reference; see
+        :func:`~formulations.geometry.partition.sensing_locations`).
+        """
         from solvers import solve
 
         from .geometry.partition import sensing_locations
         from .multigoal import MultiGoalTour
 
-        goals = sensing_locations(self.map, self.visibility_range)
+        if placement not in ("ka", "set-cover"):
+            raise ValueError(f"placement must be 'ka' or 'set-cover', got {placement!r}")
+        goals = sensing_locations(self.map, self.visibility_range, reduce=placement == "set-cover")
         start = self.start_point
         if start is not None:
             goals = np.vstack([start, goals[~np.all(goals == start, axis=1)]])
@@ -615,6 +664,94 @@ class WatchmanRoute(Model):
             raise ValueError(f"coverage must be 'cover-set' or 'visibility', got {coverage!r}")
         return _wrp_som(self, time_limit=time_limit, seed=seed, max_edge=max_edge, max_epochs=max_epochs,
                         patch=patch, simplify=simplify, coverage=coverage)
+
+    # ---- a proven lower bound ----------------------------------------------------------------
+    def lower_bound(self, n_witnesses: int = 12, *, candidates=None, time_limit: float | None = 30.0,
+                    seed: int | None = 0) -> "WatchmanBound":
+        r"""A proven lower bound on the length of every feasible route, from *witness* points.
+
+        d-visibility is symmetric, so a route sees a point ``q`` only if it passes through
+        :math:`V_d(q)`, and then through its convex hull :math:`H(q)`.  Every feasible route is
+        therefore a closed curve meeting :math:`H(q_1), \dots, H(q_k)` (and through ``start``), and
+        no shorter than the optimal obstacle-free TSP with neighbourhoods of those convex regions,
+        which :class:`~formulations.tspn.TSPN`'s exact ``"bnb"`` bounds from below (its proven
+        bound also when its time limit stops it).  Each hull is enlarged by the error of the
+        computed visibility polygon (the inscribed disk polygon, the ±10⁻⁹ rad rays), so the value
+        stays a bound of the true problem.
+
+        Witnesses: the candidates (default: the mesh's triangle centroids and 200 random free
+        points drawn with ``seed``) in increasing order of hull area, each kept if its hull is
+        disjoint from the hulls kept so far, up to ``n_witnesses`` (small hulls deep in corners
+        and dead ends make strong bounds; the choice only affects the strength, never validity).
+
+        Parameters
+        ----------
+        n_witnesses : int
+            At most this many witnesses (the exact TSPN behind the bound is exponential in it).
+        candidates : array_like, shape (c, 2), optional
+            Candidate witness points in the free space.
+        time_limit : float, optional
+            Seconds for ``"bnb"``.
+        seed : int, optional
+            For the random candidates.
+
+        Returns
+        -------
+        WatchmanBound
+
+        Examples
+        --------
+        >>> from formulations.geometry import PolygonMap
+        >>> m = PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]])
+        >>> p = WatchmanRoute(m, visibility_range=4.0)
+        >>> lb = p.lower_bound(6)
+        >>> r = p.solve("decoupled")
+        >>> 0 < lb.value <= r.objective
+        True
+
+        References
+        ----------
+        The witness-set bound of watchman-route lower bounds (e.g. Carlsson, Jonsson, Nilsson,
+        "Finding the shortest watchman route in a simple polygon", 1999: a route must visit the
+        visibility region of every point); the TSPN bound: this package's ``TSPN`` ``"bnb"``.
+        """
+        from .geometry.mesh import visibility_polygon
+        from .tspn import TSPN
+
+        from .validation import check_int
+
+        check_int("n_witnesses", n_witnesses, minimum=1)
+        d = self.visibility_range
+        if candidates is None:
+            cand = np.vstack([self.mesh().centroids, self.map.random_free_points(200, seed=seed)])
+        else:
+            cand = np.asarray(candidates, dtype=float).reshape(-1, 2)
+            inside = self.map.contains(cand)
+            if not inside.all():
+                raise ValueError(f"candidates[{int(np.flatnonzero(~inside)[0])}] is not in the free space")
+        scale = max(1.0, float(np.ptp(self.map.vertices, axis=0).max()))
+        grow = 1e-6 * scale + (d * (1 - math.cos(math.pi / 256)) if math.isfinite(d) else 0.0)
+        hulls = [visibility_polygon(self.map, q, d).convex_hull for q in cand]
+        area = np.array([h.area for h in hulls])
+        chosen: list[int] = []
+        for i in np.argsort(area, kind="stable"):
+            if area[i] <= 0:
+                continue
+            if all(not hulls[i].intersects(hulls[j]) for j in chosen):
+                chosen.append(int(i))
+                if len(chosen) >= n_witnesses:
+                    break
+        regions = tuple(shapely.geometry.polygon.orient(hulls[i].buffer(grow, quad_segs=4).convex_hull)
+                        for i in chosen)
+        witnesses = cand[chosen]
+        if not regions:
+            return WatchmanBound(0.0, "trivial", witnesses, regions, "no witness with a visibility region")
+        if self.start is None and len(regions) == 1:
+            return WatchmanBound(0.0, "OPTIMAL", witnesses, regions, "one witness: a single point can see it")
+        r = TSPN(regions=regions, start=self.start).solve("bnb", time_limit=time_limit)
+        value = float(r.bound) if r.bound is not None else 0.0
+        return WatchmanBound(max(value, 0.0), r.status.name, witnesses, regions,
+                             f"obstacle-free TSPN of {len(regions)} witness hulls by bnb: {r.status.name}; {r.message}")
 
 
 # ---------------------------------------------------------------------------------------------------

@@ -439,7 +439,8 @@ def _split_cell(poly, rho: float, out: list) -> None:
         _split_cell(shapely.orient_polygons(piece), rho, out)
 
 
-def sensing_locations(map: PolygonMap, visibility_range: float, partition: ConvexPartition | None = None) -> np.ndarray:
+def sensing_locations(map: PolygonMap, visibility_range: float, partition: ConvexPartition | None = None,
+                      reduce: bool = True) -> np.ndarray:
     r"""Sensing locations covering ``W`` with an omnidirectional sensor of range ``ρ``.
 
     The decoupled reference of A2 (after Kazazakis & Argyros): take a convex partition of ``W`` and
@@ -450,13 +451,17 @@ def sensing_locations(map: PolygonMap, visibility_range: float, partition: Conve
     are the candidate goals; a greedy set cover keeps the fewest candidates such that every piece
     is covered by one (all its corners and its centre visible from the goal within ``ρ``).  This gives the ``map_ρ``
     instances of the thesis (``potholes_2``, ``potholes_1``); the goal sets are not identical to
-    the thesis's, whose exact placement code is not published.
+    the thesis's, whose exact placement code is not published.  With ``reduce=False`` the set-cover
+    step is skipped: one goal per piece, Kazazakis & Argyros's placement as A2 uses it (its goal
+    counts grow as ``ρ`` shrinks, e.g. A2 Table 3), and the same rule as ``ρ = inf`` always uses.
 
     Parameters
     ----------
     map : PolygonMap
     visibility_range : float
         ``ρ`` in metres (``inf``: one goal per convex cell).
+    reduce : bool
+        Keep only a greedy set cover of the pieces' centres (default); ``False``: every centre.
 
     Returns
     -------
@@ -486,7 +491,7 @@ def sensing_locations(map: PolygonMap, visibility_range: float, partition: Conve
             c = np.asarray(piece.centroid.coords[0])
         centres.append(c)
     centres = np.array(centres).reshape(-1, 2)
-    if not np.isfinite(visibility_range) or len(pieces) <= 1:
+    if not np.isfinite(visibility_range) or len(pieces) <= 1 or not reduce:
         return centres
     # greedy set cover: a centre covers a piece when it sees all its corners and its centre within rho
     probes = [np.vstack([np.asarray(p.exterior.coords)[:-1], c]) for p, c in zip(pieces, centres)]

@@ -193,3 +193,48 @@ def test_potholes_routes_cover_the_map(shared_instances, method):
     assert r.status is Status.FEASIBLE and r.verdict.feasible
     assert m.polyline_free(r.solution.polyline)
     assert r.objective > 0
+
+
+# --- the witness lower bound ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("d", [math.inf, 4.0])
+def test_lower_bound_never_exceeds_any_route(small, d):
+    p = small[d]
+    lb = p.lower_bound(8, seed=2)
+    assert lb.status == "OPTIMAL" and len(lb.regions) == len(lb.witnesses) >= 1
+    for method in METHODS:
+        r = p.solve(method, seed=1)
+        assert r.verdict.feasible
+        assert lb.value <= r.objective + 1e-9, (method, lb.value, r.objective)
+    # every witness region is convex and contains its witness's d-visible points
+    from formulations.geometry.mesh import visibility_polygon
+    for q, h in zip(lb.witnesses, lb.regions):
+        assert abs(h.convex_hull.area - h.area) < 1e-9
+        assert h.covers(visibility_polygon(p.map, q, d))
+
+
+def test_lower_bound_of_a_corridor_is_positive_and_tight():
+    """In a 20 x 1 corridor with d = 2 the route must reach within ~2 m of both ends and come back:
+    at least 2 (20 - 2 - 2) minus the witnesses' slack; the decoupled route is near it."""
+    p = WatchmanRoute(PolygonMap.rectangle(20, 1), 2.0)
+    lb = p.lower_bound(6)
+    r = p.solve("decoupled")
+    assert 0.8 * 2 * (20 - 2 * 2) < lb.value <= r.objective + 1e-9
+    assert lb.value > 0.75 * r.objective
+
+
+def test_lower_bound_trivial_cases_and_errors():
+    convex = WatchmanRoute(PolygonMap.rectangle(4, 3), math.inf)
+    assert convex.lower_bound().value == 0.0        # one point sees the room
+    with pytest.raises(ValueError, match="n_witnesses"):
+        convex.lower_bound(0)
+    with pytest.raises(ValueError, match="candidates"):
+        convex.lower_bound(candidates=[(9.0, 9.0)])
+
+
+def test_decoupled_placements(small):
+    ka = small[4.0].solve("decoupled")
+    sc = small[4.0].solve("decoupled", placement="set-cover")
+    assert ka.verdict.feasible and sc.verdict.feasible
+    with pytest.raises(ValueError, match="placement"):
+        small[4.0].solve("decoupled", placement="grid")
