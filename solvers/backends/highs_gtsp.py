@@ -209,7 +209,8 @@ def _greedy_cluster_order(W: np.ndarray, D: np.ndarray) -> list[int]:
 
 
 class _Model:
-    """The growing MILP: links, rows, and the cut separation."""
+    """The node–edge model of a tour problem: its links (edges, or arcs when asymmetric), the base
+    rows, and the separation and row of every cut family."""
 
     def __init__(self, tp: TourProblem, clusters):
         self.d = tp.distances
