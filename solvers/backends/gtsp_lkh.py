@@ -56,21 +56,23 @@ def noon_bean_matrix(distances: np.ndarray, clusters) -> tuple[np.ndarray, float
     d = np.asarray(distances, dtype=float)
     n = d.shape[0]
     m = len(clusters)
-    finite = d[np.isfinite(d)]
-    dmax = float(finite.max()) if finite.size else 1.0
-    resolution = max(100.0, min(10_000.0, _TOUR_BUDGET / (5.0 * max(m, 1))))
-    scale = resolution / dmax if dmax > 0 else 1.0
-    ds = np.round(np.minimum(d, dmax) * scale).astype(np.int64)
-    big_m = int(4 * resolution) + 1     # a cluster entered twice pays M once more
-    forbidden = 20 * big_m
     cluster_of = np.empty(n, dtype=np.int64)
     succ = np.empty(n, dtype=np.int64)
     for k, c in enumerate(clusters):
         c = np.asarray(c)
         cluster_of[c] = k
         succ[c] = np.roll(c, -1)
-    mat = ds[succ, :] + big_m  # leaving from v costs the distance from its successor (the entry node)
     same = cluster_of[:, None] == cluster_of[None, :]
+    # the scale comes from the arcs a tour can use (between clusters): GTSPLIB files put huge
+    # values between nodes of one cluster, which would otherwise round every real distance away
+    finite = d[np.isfinite(d) & ~same]
+    dmax = float(finite.max()) if finite.size else 1.0
+    resolution = max(100.0, min(10_000.0, _TOUR_BUDGET / (5.0 * max(m, 1))))
+    scale = resolution / dmax if dmax > 0 else 1.0
+    ds = np.round(np.minimum(d, dmax) * scale).astype(np.int64)
+    big_m = int(4 * resolution) + 1     # a cluster entered twice pays M once more
+    forbidden = 20 * big_m
+    mat = ds[succ, :] + big_m  # leaving from v costs the distance from its successor (the entry node)
     mat[same] = forbidden
     sizes = np.bincount(cluster_of, minlength=m)
     multi = sizes[cluster_of] > 1
