@@ -1,8 +1,9 @@
 """Watchman routes with a restricted visibility range (A2's d-WRP, issue 7 item 5).
 
 For each map and range ``d``: the anchor ``L_ref`` is the ``"decoupled"`` route (A2's reference:
-sensing locations for ``d``, then the exact TSP through them by ``highs-bc``; its TSP status and
-gap are shown), measured in the same run; then ``"som-wrp"`` over several seeds (A2's
+Kazazakis–Argyros sensing locations for ``d``, then the exact TSP through them by ``highs-bc``; its
+TSP status and gap are shown), measured in the same run, and the same with set-cover-reduced
+locations; a proven lower bound (:meth:`WatchmanRoute.lower_bound`) gives every route a gap; then ``"som-wrp"`` over several seeds (A2's
 ``PDM = (mean − L_ref)/L_ref·100``, ``PDB`` for the best run, ``s_L`` = standard deviation of the
 lengths in percent of their mean; negative = shorter than the reference) and ``"cover-tspn"``.
 Every route is verified by :meth:`WatchmanRoute.verify` (full coverage measured with shapely);
@@ -66,12 +67,13 @@ def fmt_d(d):
     return "inf" if not math.isfinite(d) else f"{d:g}"
 
 
-def run(maps, ranges, seeds, time_limit) -> str:
-    head = ("| map | d (m) | L_ref (m) | TSP n / status / gap | T_ref (s) | som-wrp runs verified | PDM % | PDB % "
+def run(maps, seeds, time_limit) -> str:
+    head = ("| map | d (m) | L_ref (m) | TSP n / status / gap | T_ref (s) | set-cover ref PD % (n) "
+            "| som-wrp runs verified | PDM % | PDB % "
             "| s_L % | ring PDM % | T (s) | som-wrp vis PD % | T (s) | cover-tspn PD % | T (s) "
-            "| A2 T4 PDM/PDB jh | ta | pb |")
+            "| lower bound (m) | best route gap to bound % | A2 T4 PDM/PDB jh | ta | pb |")
     rows = [head, "|" + "|".join(["---"] * (head.count("|") - 1)) + "|"]
-    for name, m in maps:
+    for name, m, ranges in maps:
         for d in ranges:
             p = WatchmanRoute(m, d)
             ref, t_ref = timed(p, "decoupled", time_limit=time_limit)
@@ -80,6 +82,9 @@ def run(maps, ranges, seeds, time_limit) -> str:
             n_goals = len(ref.solution.nodes) if ref.solution.nodes is not None else 0
             tsp_txt = (f"{n_goals} / {tsp.status.name} / {100 * tsp.gap:.2g} %" if tsp is not None and tsp.gap is not None
                        else f"{n_goals} / - / -")
+            sc, _ = timed(p, "decoupled", time_limit=time_limit, placement="set-cover")
+            n_sc = len(sc.solution.nodes) if sc.solution.nodes is not None else 0
+            lb = p.lower_bound(12, time_limit=60)
             lengths, rings, times, ok = [], [], [], 0
             for s in seeds:
                 r, t = timed(p, "som-wrp", seed=s, time_limit=time_limit)
@@ -95,11 +100,15 @@ def run(maps, ranges, seeds, time_limit) -> str:
             t4 = " | ".join(f"{TABLE4[k][d][0]:.1f} / {TABLE4[k][d][1]:.1f}" if d in TABLE4[k] else "-"
                             for k in ("jh", "ta", "pb"))
             s_l = 100.0 * L.std(ddof=1) / L.mean() if len(L) > 1 else 0.0
-            rows.append(f"| {name} | {fmt_d(d)} | {L_ref:.2f} | {tsp_txt} | {t_ref:.1f} | {ok}/{len(seeds)} "
+            best = min([L_ref, sc.objective, cov.objective, vis.objective, *lengths])
+            gap_lb = 100.0 * (best - lb.value) / best
+            rows.append(f"| {name} | {fmt_d(d)} | {L_ref:.2f} | {tsp_txt} | {t_ref:.1f} "
+                        f"| {pd(sc.objective, L_ref):+.2f} ({n_sc}) | {ok}/{len(seeds)} "
                         f"| {pd(L.mean(), L_ref):+.2f} | {pd(L.min(), L_ref):+.2f} | {s_l:.2f} "
                         f"| {pd(np.mean(rings), L_ref):+.2f} | {np.mean(times):.1f} "
                         f"| {pd(vis.objective, L_ref):+.2f}{'' if ok_vis else ' (not verified)'} | {t_vis:.1f} "
-                        f"| {pd(cov.objective, L_ref):+.2f}{'' if ok_cov else ' (not verified)'} | {t_cov:.1f} | {t4} |")
+                        f"| {pd(cov.objective, L_ref):+.2f}{'' if ok_cov else ' (not verified)'} | {t_cov:.1f} "
+                        f"| {lb.value:.2f} | {gap_lb:.1f} | {t4} |")
             print(rows[-1], flush=True)
     return "\n".join(rows)
 
@@ -110,18 +119,21 @@ def main() -> None:
     args = ap.parse_args()
     maps = []
     inst = shared_instances_dir()
+    full_ranges = [math.inf, 3.0] if args.quick else [math.inf, 5.0, 3.0, 2.0]
     if inst is not None and (inst / "polygon_maps" / "potholes.txt").exists():
-        maps.append(("potholes", PolygonMap.read(inst / "polygon_maps" / "potholes.txt")))
-    maps.append(("hall-0", generated_map(0)))
-    if args.quick:
-        ranges, seeds = [math.inf, 3.0], [1, 2]
-    else:
-        ranges, seeds = [math.inf, 5.0, 3.0, 2.0], [1, 2, 3]
+        maps.append(("potholes", PolygonMap.read(inst / "polygon_maps" / "potholes.txt"), full_ranges))
+    maps.append(("hall-0", generated_map(0), [math.inf, 3.0]))
+    seeds = [1, 2] if args.quick else [1, 2, 3]
     t0 = time.perf_counter()
-    table = run(maps, ranges, seeds, time_limit=120)
+    table = run(maps, seeds, time_limit=120)
     total = time.perf_counter() - t0
     text = (f"## Watchman routes (d-WRP), {'quick' if args.quick else 'full'} run\n\n"
-            f"Anchor `L_ref` = the `decoupled` route (sensing locations + exact TSP by `highs-bc`), same run. "
+            f"Anchor `L_ref` = the `decoupled` route (A2's reference: Kazazakis–Argyros sensing locations, one per "
+            f"piece of the split convex partition, + exact TSP by `highs-bc`), same run; 'set-cover ref' = the same "
+            f"with a greedy set cover of the locations (fewer goals, a stronger reference than A2's). "
+            f"'lower bound' = `WatchmanRoute.lower_bound()` (12 witness points: every route must enter the hull of "
+            f"each witness's d-visibility region; exact obstacle-free TSPN by `bnb`), a proven bound, so the last "
+            f"gap is an upper bound on how far the best route found is from the optimum. "
             f"PDM/PDB/`s_L` over {len(seeds)} seeds of `som-wrp` (negative = shorter than `L_ref`); "
             f"'ring PDM' = the SOM ring before the coverage-preserving node clean-up; "
             f"'som-wrp vis' = one run (seed {seeds[0]}) with `coverage=\"visibility\"` (our sound extension: a "
