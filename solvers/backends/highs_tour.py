@@ -22,10 +22,16 @@ symmetric transformation of Jonker & Volgenant, with each node's in/out edge fix
    * ``"branch"``: the project's own best-first branch-and-cut on the same HiGHS LP
      (warm-started dual simplex): subtour and blossom separation at every node, cuts kept as global
      rows, branching on the edge closest to 1/2, pruning by the incumbent;
-   * ``"mip"`` (default; faster on the hard cases here, pr76 and kroB150, thanks to HiGHS's own
-     cuts and branching): HiGHS's MIP solver on the remaining model with the heuristic tour as incumbent
-     (``mip_rel_gap = 0``); an integer point with subtours (seen by HiGHS's improving-solution
-     callback, which interrupts the search) gets its subtour constraints and the MIP is solved again.
+   * ``"mip"`` (default): HiGHS's MIP solver on a *fresh* model holding only the edges left
+     after reduced-cost fixing (the others are deleted, not bounded at 0), the degree rows and the
+     root cuts tight at the root LP optimum; ``mip_rel_gap = 0``.  No start solution is handed to
+     HiGHS (``setSolution`` on a model with fixed or deleted columns and presolve on has returned
+     wrong "optimal" answers in HiGHS 1.16, see :mod:`solvers.backends.highs_gtsp`): the
+     incumbent is kept here, and HiGHS gets the cutoff ``objective_bound`` (strictly shorter than
+     the incumbent, by at least 1 for integral data: a bound ``> UB - 1`` proves ``UB``), so that
+     a MIP found infeasible proves the incumbent optimal.  An integer point with subtours (seen by
+     HiGHS's improving-solution callback, which interrupts the search; HiGHS has no lazy-constraint
+     callback) gets the subtour constraints of its components and the MIP is solved again.
 
 The result carries the proven bound (``OPTIMAL`` with gap 0, or ``FEASIBLE`` with the bound so far
 when ``time_limit`` is hit).
@@ -195,6 +201,20 @@ def _blossom_rows(combs, u, v, m_cols):
     return A, np.array(rhs)
 
 
+def _configured_highs(threads, seed, options):
+    """A quiet HiGHS object with the run's ``threads``, ``seed`` and verbatim options."""
+    from .highs import new_highs
+
+    h = new_highs()
+    if threads is not None:
+        h.setOptionValue("threads", int(threads))
+    if seed is not None:
+        h.setOptionValue("random_seed", int(seed))
+    for name, val in options.items():
+        h.setOptionValue(name, val)
+    return h
+
+
 def _add_rows(h, A, rhs):
     import highspy
 
@@ -241,8 +261,6 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     ('OPTIMAL', 0.0)
     """
     import highspy
-
-    from .highs import new_highs
 
     _require_single(tp, "highs-bc")
     t0 = time.perf_counter()
@@ -312,13 +330,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
                       message=msg)
 
     # -- LP with degree rows
-    h = new_highs()
-    if threads is not None:
-        h.setOptionValue("threads", int(threads))
-    if seed is not None:
-        h.setOptionValue("random_seed", int(seed))
-    for k, val in options.items():
-        h.setOptionValue(k, val)
+    h = _configured_highs(threads, seed, options)
     inf = highspy.kHighsInf
     deg = sp.csc_matrix((np.ones(2 * E), (np.concatenate([u, v]), np.tile(np.arange(E), 2))), shape=(N, E))
     lp = highspy.HighsLp()
@@ -353,6 +365,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     rounds = 0
     M = h.getModelStatus
     MS = highspy.HighsModelStatus
+    pool: list = []  # the cut rows, in the LP's order after the degree rows
     while rounds < max_lp_rounds:
         rounds += 1
         if not run():
@@ -368,6 +381,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         if cuts:
             A, rhs = _sec_rows(cuts, u, v, E)
             _add_rows(h, A, rhs)
+            pool.append((A, rhs))
             n_cuts += len(cuts)
             continue
         combs = violated_blossoms(N, u, v, x) if blossoms else []
@@ -375,6 +389,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
             break
         A, rhs = _blossom_rows(combs, u, v, E)
         _add_rows(h, A, rhs)
+        pool.append((A, rhs))
         n_blossoms += len(combs)
     lb_r = np.ceil(lb - 1e-6) if integral else lb
     sel = x > 0.5
@@ -386,12 +401,14 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         return result(Status.OPTIMAL, ub_x, ub, f"subtour bound meets the heuristic tour; {n_cuts} subtour cuts")
     # -- reduced-cost fixing
     n_fixed = 0
+    drop = np.zeros(E, dtype=bool)
     if ub_x is not None:
         rc = np.asarray(h.getSolution().col_dual)
         slack = ub - lb + 1e-6 * max(1.0, abs(ub))
         if integral:
             slack = ub - 1 - lb + 1e-6  # only strictly better (integral) tours are of interest now
-        drop = (rc > slack) & (x < 1e-9) & (ub_x < 0.5) & ~fixed
+        # (the incumbent's own edges may go too: it is kept outside the LP, only shorter tours are sought)
+        drop = (rc > slack) & (x < 1e-9) & ~fixed
         if drop.any():
             idx = np.flatnonzero(drop).astype(np.int32)
             h.changeColsBounds(idx.size, idx, np.zeros(idx.size), np.zeros(idx.size))
@@ -399,96 +416,158 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     if search == "branch":
         return _branch_and_bound(h, run, remaining, N, u, v, cost, integral, fixed, ub_x, lb, blossoms, result,
                                  n_cuts + n_blossoms, n_fixed)
-    # -- MIP rounds
-    h.changeColsIntegrality(E, np.arange(E, dtype=np.int32), np.full(E, highspy.HighsVarType.kInteger))
-    mip_phase[0] = True
-    h.setOptionValue("mip_rel_gap", 0.0)  # HiGHS's default 1e-4 would stop short of a proof
-    h.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if integral else 1e-9 * max(1.0, abs(lb)))
+    # -- MIP rounds, on a fresh model (see :func:`_mip_search`)
+    return _mip_search(h, N, u, v, cost, fixed, integral, ub_x, lb, drop, pool, threads, seed, options,
+                       remaining, interrupt_on_subtour, result,
+                       f"{n_cuts} subtour cuts, {n_blossoms} blossoms, {n_fixed} edges fixed by reduced cost")
+
+
+def _mip_search(h, N, u, v, cost, fixed, integral, ub_x, lb, drop, pool, threads, seed, options, remaining,
+                interrupt_on_subtour, result, done_msg):
+    """HiGHS's MIP on a fresh model: the edges left after reduced-cost fixing (fixed edges are
+    *deleted*, not bounded), the degree rows and the root cuts tight at the root LP optimum.
+
+    No start solution is handed to HiGHS (``setSolution`` on a model with fixed/deleted columns
+    and presolve on has returned wrong "optimal" answers in HiGHS 1.16, see ``highs_gtsp``): the
+    incumbent is kept here, and HiGHS gets the cutoff ``objective_bound`` instead (a tour must be
+    strictly shorter than the incumbent, by at least 1 for integral data: *bound > UB - 1 proves
+    UB*), so that a MIP found infeasible proves the incumbent optimal.  An integer point with
+    subtours (seen by the improving-solution callback, which interrupts HiGHS) gets the subtour
+    constraints of its components, and the MIP is solved again.
+    """
+    import highspy
+
+    MS = highspy.HighsModelStatus
+    E = u.size
+    keep = np.flatnonzero(~drop)
+    k = keep.size
+    ku, kv, kfixed = u[keep], v[keep], fixed[keep]
+    # root cuts tight at the root LP optimum, restricted to the kept columns
+    rows = np.asarray(h.getSolution().row_value)[N:]
+    if pool:
+        P = sp.vstack([A for A, _ in pool]).tocsr()
+        prhs = np.concatenate([r for _, r in pool])
+        tight = rows >= prhs - 1e-6 if rows.size == prhs.size else np.ones(prhs.size, dtype=bool)
+        P, prhs = P[tight][:, keep], prhs[tight]
+    else:
+        P, prhs = sp.csr_matrix((0, k)), np.zeros(0)
+    m = _configured_highs(threads, seed, options)
+    inf = highspy.kHighsInf
+    deg = sp.csr_matrix((np.ones(2 * k), (np.concatenate([ku, kv]), np.tile(np.arange(k), 2))), shape=(N, k))
+    m.addVars(k, kfixed.astype(float), np.ones(k))
+    m.changeColsCost(k, np.arange(k, dtype=np.int32), cost[keep])
+    m.addRows(N, np.full(N, 2.0), np.full(N, 2.0), deg.nnz, deg.indptr[:-1].astype(np.int32),
+              deg.indices.astype(np.int32), deg.data)
+    if P.shape[0]:
+        _add_rows(m, P, prhs)
+    m.changeColsIntegrality(k, np.arange(k, dtype=np.int32), np.full(k, highspy.HighsVarType.kInteger))
+    m.setOptionValue("mip_rel_gap", 0.0)  # HiGHS's default 1e-4 would stop short of a proof
+    m.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if integral else 1e-9 * max(1.0, abs(lb)))
+
+    def full(xk):
+        x = np.zeros(E)
+        x[keep] = np.round(xk[:k])
+        return x
+
+    def is_tour(x):
+        sel_ = x > 0.5
+        return tour_from_edges(N, u[sel_], v[sel_]) is not None
+
     best_x = ub_x
-    mip_rounds = 0
+    n_fixed_cols = E - k
     bound = lb
     found: list[np.ndarray] = []  # integer points with subtours seen by the callback this round
     tours_found: list[np.ndarray] = []
     interrupted = [False]
 
     def on_improving(e):
-        xs = np.round(np.asarray(e.data_out.mip_solution)[:E])
-        sel_ = xs > 0.5
-        if tour_from_edges(N, u[sel_], v[sel_]) is None:
+        xs = full(np.asarray(e.data_out.mip_solution))
+        if is_tour(xs):
+            tours_found.append(xs)
+        else:
             found.append(xs)
             if interrupt_on_subtour:
                 interrupted[0] = True
-        else:
-            tours_found.append(xs)
 
     def on_interrupt(e):
         e.data_in.user_interrupt = bool(interrupted[0])
 
-    h.cbMipImprovingSolution.subscribe(on_improving)
-    h.cbMipInterrupt.subscribe(on_interrupt)
+    m.cbMipImprovingSolution.subscribe(on_improving)
+    m.cbMipInterrupt.subscribe(on_interrupt)
 
     def incumbent_value():
         return np.inf if best_x is None else float(cost @ best_x)
 
+    def cutoff(value):
+        if not np.isfinite(value):
+            return inf
+        return value - 0.5 if integral else value - 1e-9 * max(1.0, abs(value))
+
+    def proves(b):
+        ub = incumbent_value()
+        return np.isfinite(ub) and (b > ub - 1 + 1e-6 if integral else b >= ub - 1e-9 * max(1.0, abs(ub)))
+
+    n_sec = 0
+    mip_rounds = 0
+    round_seconds = []
     while True:
         mip_rounds += 1
         found.clear()
+        tours_found.clear()
         interrupted[0] = False
-        if best_x is not None:
-            sol = highspy.HighsSolution()
-            sol.col_value = list(best_x)
-            sol.value_valid = True
-            h.setSolution(sol)
-        ran = run()
+        m.setOptionValue("objective_bound", float(cutoff(incumbent_value())))
+        rem = remaining()
+        if rem is not None:
+            if rem <= 0:
+                return result(Status.FEASIBLE, best_x, bound, f"time limit before MIP round {mip_rounds}")
+            m.setOptionValue("time_limit", float(rem))
+        t_run = time.perf_counter()
+        m.run()
+        round_seconds.append(time.perf_counter() - t_run)
         for xs in tours_found:
             if float(cost @ xs) < incumbent_value() - 1e-9:
                 best_x = xs
-        tours_found.clear()
-        if not ran:
-            return result(Status.FEASIBLE, best_x, bound, f"time limit in MIP round {mip_rounds}")
-        st = M()
-        info = h.getInfo()
-        has = info.primal_solution_status == 2
-        mb = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else None
-        if mb is not None:
-            bound = max(bound, mb)
-        done = (f"{n_cuts} subtour cuts, {n_blossoms} blossoms, {n_fixed} edges fixed by reduced cost, "
-                f"{mip_rounds} MIP rounds")
+        st = m.getModelStatus()
+        info = m.getInfo()
+        msg = (f"{done_msg}; MIP on {k} of {E} edges ({n_fixed_cols} deleted) with "
+               f"{P.shape[0]} root cuts, {n_sec} more subtour cuts, {mip_rounds} MIP rounds "
+               f"({', '.join(f'{t:.2f}' for t in round_seconds)} s)")
         if st == MS.kInfeasible:
-            if best_x is not None:  # everything better than the incumbent was pruned
-                return result(Status.OPTIMAL, best_x, ub, done)
+            if best_x is not None:  # nothing shorter than the incumbent is left
+                return result(Status.OPTIMAL, best_x, incumbent_value(), msg)
             return Result(Status.INFEASIBLE, message="no tour satisfies the fixed edges")
+        db = float(info.mip_dual_bound)
+        if np.isfinite(db):  # with the cutoff and fixing it bounds only the tours shorter than the incumbent
+            bound = max(bound, min(db, incumbent_value()))
         if interrupted[0] and found:
             pass  # a subtour point: cut it off and solve again
-        elif not has:
-            return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
-                          f"MIP stopped: {h.modelStatusToString(st)}")
-        else:
-            x = np.round(np.asarray(h.getSolution().col_value))
-            sel = x > 0.5
-            if tour_from_edges(N, u[sel], v[sel]) is not None:
+        elif info.primal_solution_status == 2:
+            x = full(np.asarray(m.getSolution().col_value))
+            if is_tour(x):
                 if float(cost @ x) < incumbent_value() - 1e-9:
                     best_x = x
                 if st == MS.kOptimal:
-                    return result(Status.OPTIMAL, best_x, bound, done)
-                return result(Status.FEASIBLE, best_x, bound, f"MIP stopped: {h.modelStatusToString(st)}")
-            if st == MS.kOptimal and best_x is not None:
-                bnd = float(cost @ x)
-                bnd = np.ceil(bnd - 1e-6) if integral else bnd
-                if bnd >= incumbent_value() - 1e-6 * max(1.0, abs(ub)):
-                    return result(Status.OPTIMAL, best_x, bnd, done)
+                    return result(Status.OPTIMAL, best_x, incumbent_value(), msg)
+                return result(Status.FEASIBLE, best_x, bound, f"MIP stopped: {m.modelStatusToString(st)}; {msg}")
             if st != MS.kOptimal:
                 return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
-                              f"MIP stopped: {h.modelStatusToString(st)}")
+                              f"MIP stopped: {m.modelStatusToString(st)}; {msg}")
             found.append(x)
+        else:
+            if st == MS.kOptimal and proves(db):
+                return result(Status.OPTIMAL, best_x, incumbent_value(), msg)
+            return result(Status.FEASIBLE if best_x is not None else Status.NO_SOLUTION, best_x, bound,
+                          f"MIP stopped: {m.modelStatusToString(st)}; {msg}")
+        if proves(bound):
+            return result(Status.OPTIMAL, best_x, incumbent_value(), msg)
         masks = []
         for xs in found:
             sel_ = xs > 0.5
             count, labels = edge_components(N, u[sel_], v[sel_])
-            masks += [labels == c for c in range(count)]
-        A, rhs = _sec_rows(masks, u, v, E)
-        _add_rows(h, A, rhs)
-        n_cuts += len(masks)
+            masks += [labels == c if 2 * (labels == c).sum() <= N else labels != c for c in range(count)]
+        A, rhs = _sec_rows(masks, ku, kv, k)
+        _add_rows(m, A, rhs)
+        n_sec += len(masks)
 
 
 def _separate_and_resolve(h, run, N, u, v, E, blossoms, max_rounds, ub_cut):

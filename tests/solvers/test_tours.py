@@ -95,6 +95,26 @@ def test_branch_and_cut_mid_size_and_heuristics_never_below(n):
         assert h.objective >= r.objective - 1e-9
 
 
+@pytest.mark.parametrize("seed", [11, 25, 32])
+def test_mip_phase_without_start_solution_equals_mtz(seed):
+    """Asymmetric instances whose root bound does not prove the heuristic tour: the MIP phase runs on
+    a fresh HiGHS model with the reduced-cost-fixed edges deleted and the incumbent kept outside
+    HiGHS (no ``setSolution``; a cutoff instead), with subtour re-solves; its answer is the MTZ
+    optimum whether the incumbent is LKH's, local search's or absent."""
+    n = 11
+    d = euclid(n, seed) + np.random.default_rng(seed + 1).integers(0, 300, (n, n))
+    tp = TourProblem(d)
+    ref = solve(tp, "mtz")
+    assert ref.status is Status.OPTIMAL
+    for kw in (dict(), dict(upper_bound="local"), dict(upper_bound="none")):
+        r = solve(tp, "highs-bc", seed=0, **kw)
+        assert r.status is Status.OPTIMAL, (kw, r.message)
+        assert r.objective == pytest.approx(ref.objective) and r.bound == pytest.approx(ref.objective), kw
+        assert not tp.violations(r.solution)
+        if not kw:
+            assert "deleted" in r.message, r.message  # the MIP phase was reached, on the reduced model
+
+
 def test_asymmetric_branch_and_cut_open_path():
     d = euclid(25, 7) + np.random.default_rng(8).integers(0, 100, (25, 25))
     tp = TourProblem(d, closed=False, start=0, end=24)
