@@ -258,7 +258,16 @@ def _family_multigoal(quick: bool):
     return out
 
 
+def _two_holes_map():
+    from .geometry import PolygonMap
+
+    return PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]],
+                                name="two-holes")
+
+
 def _family_tspn(quick: bool):
+    from shapely.geometry import box
+
     from .tspn import TSPN, Disk
 
     out = []
@@ -266,14 +275,27 @@ def _family_tspn(quick: bool):
         c = np.random.default_rng(s).uniform(0, 10, (5, 2))
         out.append((f"tspn-s{s}", TSPN(regions=tuple(Disk((float(x), float(y)), 0.7) for x, y in c),
                                        start=(0.0, 0.0))))
+    # region goals among obstacles (A4): the SOM rules, the reference and the sampled GTSP in a map
+    out.append(("tspn-map", TSPN(map=_two_holes_map(), start=(0.2, 5.8),
+                                 regions=(box(0.5, 0.5, 1.5, 1.5), box(8, 4.5, 9, 5.5), box(4.5, 2.5, 5.5, 3.5),
+                                          box(8.5, 0.5, 9.5, 1.2)))))
     return out
+
+
+def _family_watchman(quick: bool):
+    import math
+
+    from .watchman import WatchmanRoute
+
+    ranges = (math.inf,) if quick else (math.inf, 4.0)
+    return [(f"watchman-d{'inf' if math.isinf(d) else f'{d:g}'}", WatchmanRoute(_two_holes_map(), d)) for d in ranges]
 
 
 #: builders for families that define no ``suite_examples``: module → builder
 _FAMILY_BUILDERS = {"disjoint_paths": _family_disjoint_paths,
                     "landmark_placement": _family_landmark_placement, "set_cover": _family_set_cover,
                     "landmark_selection": _family_landmark_selection, "multi_robot": _family_multi_robot,
-                    "multigoal": _family_multigoal, "tspn": _family_tspn}
+                    "multigoal": _family_multigoal, "tspn": _family_tspn, "watchman": _family_watchman}
 
 
 @register_suite("models", "seeded generated instances of every model family present")

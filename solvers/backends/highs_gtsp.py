@@ -575,7 +575,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     >>> r.status.name, r.objective, r.bound
     ('OPTIMAL', 9.0, 9.0)
     """
-    from .highs import new_highs
+    from .highs import new_highs, set_thread_pool
     import highspy
 
     if not tp.closed or tp.salesmen != 1:
@@ -602,6 +602,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     if seed is not None:
         h.setOptionValue("random_seed", int(seed))
     if threads is not None:
+        set_thread_pool(threads)   # HiGHS's process-wide scheduler keeps its first size otherwise ("Not Set")
         h.setOptionValue("threads", int(threads))
     for k, v in options.items():
         h.setOptionValue(k, v)
@@ -817,6 +818,10 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                               message=f"gtsp: incumbent optimal ({nfixed} columns fixed, {cuts_message()} cuts, "
                                       f"{rounds} MILP rounds)")
             return Result(Status.INFEASIBLE, message=f"gtsp: infeasible after {cuts_message()} cuts")
+        if status == M.kNotset and out_of_time():
+            # HiGHS stopped at once (its time limit was already spent): keep the incumbent
+            return Result(Status.FEASIBLE, objective=ub, bound=bound, solution=ub_tour,
+                          message=f"gtsp: time limit before MILP round {rounds} ({cuts_message()} cuts)")
         if status not in (M.kOptimal, M.kTimeLimit, M.kInterrupt, M.kIterationLimit, M.kSolutionLimit):
             return Result(Status.ERROR, message=f"gtsp: HiGHS {h.modelStatusToString(status)}")
         tours = []

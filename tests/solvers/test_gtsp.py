@@ -244,3 +244,20 @@ def test_time_limit_in_the_root_of_39rat195_gives_a_valid_bound(shared_instances
     assert r.status in (Status.FEASIBLE, Status.OPTIMAL)
     assert r.objective >= 854
     assert r.bound is not None and r.bound <= 854 + 1e-9  # a proven lower bound on the optimum
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_tight_time_limits_give_a_tour_never_an_error(symmetric):
+    """A time limit that runs out anywhere (root loop, between MILP rounds, inside HiGHS) ends with
+    the incumbent tour and a valid bound, not an ERROR.  The untimed solve first initialises HiGHS's
+    process-wide scheduler with every core; ``threads=1`` afterwards made HiGHS refuse to run ('Not
+    Set') until the back-end reset the scheduler."""
+    for seed in range(3 if QUICK else 8):
+        d, clusters = random_gtsp(seed, 12, 4, symmetric)
+        tp = TourProblem(d, clusters=clusters)
+        exact = solve(tp, "gtsp")
+        for tl in (0.002, 0.01, 0.04, 0.16):
+            r = solve(tp, "gtsp", time_limit=tl, threads=1)
+            assert r.status in (Status.FEASIBLE, Status.OPTIMAL), (seed, tl, r.message)
+            assert r.objective >= exact.objective - 1e-9
+            assert r.bound is None or r.bound <= exact.objective + 1e-9
