@@ -5,7 +5,9 @@ Kazazakis–Argyros sensing locations for ``d``, then the exact TSP through them
 TSP status and gap are shown), measured in the same run, and the same with set-cover-reduced
 locations; a proven lower bound (:meth:`WatchmanRoute.lower_bound`) gives every route a gap; then ``"som-wrp"`` over several seeds (A2's
 ``PDM = (mean − L_ref)/L_ref·100``, ``PDB`` for the best run, ``s_L`` = standard deviation of the
-lengths in percent of their mean; negative = shorter than the reference) and ``"cover-tspn"``.
+lengths in percent of their mean; negative = shorter than the reference) with its default coverage
+rule ``"reach"``, one run with A2's own rule ``coverage="cover-set"`` and one with
+``coverage="visibility"``, and ``"cover-tspn"``.
 Every route is verified by :meth:`WatchmanRoute.verify` (full coverage measured with shapely);
 the "verified" column counts the routes that passed.  Beside it, A2 Table 4's numbers for its
 maps jh/ta/pb at the same ``d`` (proposed SOM: PDM / PDB) — our maps differ (potholes is an
@@ -70,7 +72,8 @@ def fmt_d(d):
 def run(maps, seeds, time_limit) -> str:
     head = ("| map | d (m) | L_ref (m) | TSP n / status / gap | T_ref (s) | set-cover ref PD % (n) "
             "| som-wrp runs verified | PDM % | PDB % "
-            "| s_L % | ring PDM % | T (s) | som-wrp vis PD % | T (s) | cover-tspn PD % | T (s) "
+            "| s_L % | ring PDM % | T (s) | A2 rule (cover-set) PD % | ring PD % | T (s) "
+            "| som-wrp vis PD % | T (s) | cover-tspn PD % | T (s) "
             "| lower bound (m) | best route gap to bound % | A2 T4 PDM/PDB jh | ta | pb |")
     rows = [head, "|" + "|".join(["---"] * (head.count("|") - 1)) + "|"]
     for name, m, ranges in maps:
@@ -92,6 +95,8 @@ def run(maps, seeds, time_limit) -> str:
                 lengths.append(r.objective)
                 rings.append(r.raw["ring_length"])
                 times.append(t)
+            a2, t_a2 = timed(p, "som-wrp", seed=seeds[0], time_limit=time_limit, coverage="cover-set")
+            ok_a2 = bool(a2.verdict and a2.verdict.feasible)
             vis, t_vis = timed(p, "som-wrp", seed=seeds[0], time_limit=time_limit, coverage="visibility")
             ok_vis = bool(vis.verdict and vis.verdict.feasible)
             L = np.array(lengths)
@@ -100,12 +105,14 @@ def run(maps, seeds, time_limit) -> str:
             t4 = " | ".join(f"{TABLE4[k][d][0]:.1f} / {TABLE4[k][d][1]:.1f}" if d in TABLE4[k] else "-"
                             for k in ("jh", "ta", "pb"))
             s_l = 100.0 * L.std(ddof=1) / L.mean() if len(L) > 1 else 0.0
-            best = min([L_ref, sc.objective, cov.objective, vis.objective, *lengths])
+            best = min([L_ref, sc.objective, cov.objective, vis.objective, a2.objective, *lengths])
             gap_lb = 100.0 * (best - lb.value) / best
             rows.append(f"| {name} | {fmt_d(d)} | {L_ref:.2f} | {tsp_txt} | {t_ref:.1f} "
                         f"| {pd(sc.objective, L_ref):+.2f} ({n_sc}) | {ok}/{len(seeds)} "
                         f"| {pd(L.mean(), L_ref):+.2f} | {pd(L.min(), L_ref):+.2f} | {s_l:.2f} "
                         f"| {pd(np.mean(rings), L_ref):+.2f} | {np.mean(times):.1f} "
+                        f"| {pd(a2.objective, L_ref):+.2f}{'' if ok_a2 else ' (not verified)'} "
+                        f"| {pd(a2.raw['ring_length'], L_ref):+.2f} | {t_a2:.1f} "
                         f"| {pd(vis.objective, L_ref):+.2f}{'' if ok_vis else ' (not verified)'} | {t_vis:.1f} "
                         f"| {pd(cov.objective, L_ref):+.2f}{'' if ok_cov else ' (not verified)'} | {t_cov:.1f} "
                         f"| {lb.value:.2f} | {gap_lb:.1f} | {t4} |")
@@ -134,8 +141,13 @@ def main() -> None:
             f"'lower bound' = `WatchmanRoute.lower_bound()` (12 witness points: every route must enter the hull of "
             f"each witness's d-visibility region; exact obstacle-free TSPN by `bnb`), a proven bound, so the last "
             f"gap is an upper bound on how far the best route found is from the optimum. "
-            f"PDM/PDB/`s_L` over {len(seeds)} seeds of `som-wrp` (negative = shorter than `L_ref`); "
+            f"PDM/PDB/`s_L` over {len(seeds)} seeds of `som-wrp` with its default coverage rule "
+            f"`coverage=\"reach\"` (sound: a ring segment through a triangle of a finer probe mesh covers every "
+            f"mesh triangle that each point of the probe triangle d-sees whole) (negative = shorter than `L_ref`); "
             f"'ring PDM' = the SOM ring before the coverage-preserving node clean-up; "
+            f"'A2 rule (cover-set)' = one run (seed {seeds[0]}) with A2's own coverage rule "
+            f"(`coverage=\"cover-set\"`: a segment covers the triangles of the convex cover polygons of "
+            f"diameter <= d it passes through), its final and its ring PD; "
             f"'som-wrp vis' = one run (seed {seeds[0]}) with `coverage=\"visibility\"` (our sound extension: a "
             f"polygon also covers the triangles it fully d-sees, not only those inside it). "
             f"A2 Table 4 columns are the thesis's proposed SOM on its maps jh/ta/pb (different maps: "

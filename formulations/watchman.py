@@ -26,8 +26,11 @@ Methods (all take ``seed``; see :meth:`WatchmanRoute.methods`):
     all of it, so the route covers ``W``.
 ``"som-wrp"``
     A2's self-organising map for the d-WRP with its initialisation by visible areas and its
-    three-phase adaptation (options ``coverage="cover-set"|"visibility"``, ``simplify``,
-    ``max_epochs``, ``patch``; see :func:`_wrp_som`).
+    three-phase adaptation (options ``coverage="reach"|"cover-set"|"visibility"``, ``probe_edge``,
+    ``simplify``, ``max_epochs``, ``patch``; see :func:`_wrp_som`).  ``coverage="cover-set"`` is
+    A2's coverage rule verbatim; the default ``"reach"`` is a sound, much less conservative rule
+    (:func:`_reach_pairs`) with which the SOM's routes are as much shorter than the reference as
+    A2 Table 4 reports (``benchmarks/results/watchman.md``).
 
 No method here is exact (the d-WRP is NP-hard for finite ``d``); the decoupled route is **not** a
 lower bound: A2 reports d-WRP routes up to 50 % shorter than it (Table 4).
@@ -656,14 +659,16 @@ class WatchmanRoute(Model):
 
     @method("som-wrp", kind="heuristic")
     def _method_som_wrp(self, *, time_limit=None, seed=None, threads=None, max_edge=None, max_epochs=None,
-                        patch: bool = True, simplify: bool = True, coverage: str = "cover-set", **options):
-        """A2's d-WRP SOM: visible-area initialisation, coverage by the cover set, three-phase adaptation."""
+                        patch: bool = True, simplify: bool = True, coverage: str = "reach",
+                        probe_edge: float | None = None, **options):
+        """A2's d-WRP SOM: visible-area initialisation, three-phase adaptation; ring coverage by the
+        sound probe-mesh rule (``coverage="reach"``, default) or A2's cover set (``"cover-set"``)."""
         if options:
             raise TypeError(f"unknown option(s) for som-wrp: {', '.join(sorted(options))}")
-        if coverage not in ("cover-set", "visibility"):
-            raise ValueError(f"coverage must be 'cover-set' or 'visibility', got {coverage!r}")
+        if coverage not in ("cover-set", "visibility", "reach"):
+            raise ValueError(f"coverage must be 'cover-set', 'visibility' or 'reach', got {coverage!r}")
         return _wrp_som(self, time_limit=time_limit, seed=seed, max_edge=max_edge, max_epochs=max_epochs,
-                        patch=patch, simplify=simplify, coverage=coverage)
+                        patch=patch, simplify=simplify, coverage=coverage, probe_edge=probe_edge)
 
     # ---- a proven lower bound ----------------------------------------------------------------
     def lower_bound(self, n_witnesses: int = 12, *, candidates=None, time_limit: float | None = 30.0,
@@ -761,25 +766,47 @@ class WatchmanRoute(Model):
 class _Coverage:
     """Which triangles the ring covers, kept per ring segment (A2 §3.5).
 
-    A segment passing through mesh triangle ``t`` visits every cover polygon containing ``t``, so
-    it d-sees every triangle of those polygons; the coverage of the ring is the union over its
-    segments.  ``seg_polys[i]`` holds the polygons visited by segment ``i -> i+1``.
+    The ring's segments pass through *cells*; a cell covers a set of goal triangles.  A2's rule
+    (``reach=None``): the cells are the cover polygons, a segment through mesh triangle ``t``
+    visits every cover polygon containing ``t``, and a polygon covers the triangles inside it
+    (diameter ``≤ d``: every point of it d-sees all of it).  With ``reach`` (``coverage="reach"``,
+    :func:`_reach_pairs`) the cells are the triangles of a finer probe mesh, and a probe triangle
+    covers every goal triangle that each of its points d-sees whole.  The coverage of the ring is
+    the union over its segments; ``seg_polys[i]`` holds the cells visited by segment ``i -> i+1``.
     """
 
-    def __init__(self, cover, oracle, seen=None):
+    def __init__(self, cover, oracle, seen=None, reach=None):
         self.cover = cover
         self.oracle = oracle
         mesh = cover.mesh
-        self.tree = mesh._tree()
         T, P = mesh.n_triangles, len(cover.polygons)
         rows = np.concatenate([np.full(len(m), j) for j, m in enumerate(cover.members)])
         cols = np.concatenate(cover.members)
-        #: (T, P): triangle t lies in polygon j (a segment through t visits j)
-        self.contains = sp.csr_matrix((np.ones(len(rows), dtype=np.int32), (cols, rows)), shape=(T, P))
-        #: (T, P): every point of polygon j d-sees all of triangle t (A2: t lies in j; with
-        #: ``seen``, also the pairs of :func:`_seen_pairs`)
-        self.tri_poly = self.contains if seen is None else ((self.contains + seen) > 0).astype(np.int32).tocsr()
-        self.poly_count = np.zeros(P, dtype=np.int64)
+        #: (T, P): triangle t lies in polygon j (A2's cover-set relation)
+        in_poly = sp.csr_matrix((np.ones(len(rows), dtype=np.int32), (cols, rows)), shape=(T, P))
+        self.in_poly = in_poly
+        if reach is None:
+            # cells = the cover polygons; a segment through triangle t visits every polygon holding t
+            self.tree = mesh._tree()
+            #: (triangles of ``tree``, cells): a segment through the triangle visits the cell
+            self.contains = in_poly
+            #: (T, cells): a segment visiting the cell d-sees all of goal triangle t (A2: t lies in
+            #: the polygon; with ``seen``, also the pairs of :func:`_seen_pairs`)
+            self.tri_poly = in_poly if seen is None else ((in_poly + seen) > 0).astype(np.int32).tocsr()
+            #: (T, cells): the cells holding goal triangle t (A2's "incident polygons")
+            self.goal_cells = in_poly
+            self.cell_geoms = list(cover.polygons)
+        else:
+            # cells = the triangles of a finer probe mesh (:func:`_reach_pairs`)
+            probe, rel, inside = reach
+            U = probe.n_triangles
+            self.tree = probe._tree()
+            self.contains = sp.identity(U, dtype=np.int32, format="csr")
+            self.tri_poly = rel
+            self.goal_cells = inside
+            self.cell_geoms = probe.polygons()
+        self.n_cells = self.contains.shape[1]
+        self.poly_count = np.zeros(self.n_cells, dtype=np.int64)
         self.seg_polys: list[np.ndarray] = []
         self.seg_paths: list[np.ndarray] = []
 
@@ -925,6 +952,73 @@ def _seen_pairs(problem: WatchmanRoute, cover) -> sp.csr_matrix:
     return sp.csr_matrix((np.ones(t.size, dtype=np.int32), (t, j)), shape=(T, P))
 
 
+def _probe_edge(problem: WatchmanRoute, probe_edge) -> float:
+    """The probe mesh's longest edge: ``probe_edge``, by default ``min(d, √A/4)/3``."""
+    if probe_edge is None:
+        return _default_spacing(problem.map, problem.visibility_range) * 8.0 / 3.0
+    if isinstance(probe_edge, bool) or not isinstance(probe_edge, (int, float, np.integer, np.floating)) \
+            or not (probe_edge > 0 and math.isfinite(probe_edge)):
+        raise ValueError(f"probe_edge must be a positive finite number of metres, got {probe_edge!r}")
+    return float(probe_edge)
+
+
+def _reach_pairs(problem: WatchmanRoute, mesh, probe_edge: float):
+    r"""The sound segment-coverage relation of ``coverage="reach"`` (not in A2).
+
+    A probe mesh of the free space (:func:`~formulations.geometry.mesh.triangulate` with
+    ``max_edge = probe_edge``) and the pairs (goal triangle ``t``, probe triangle ``u``) such that
+    **every point of u d-sees all of t**: the farthest pair of their vertices is at most
+    ``d cos(π/256)`` apart (the farthest points of two convex polygons are vertices; the factor is
+    the inscribed 256-gon :meth:`WatchmanRoute.verify` uses for the range disk) and the convex hull
+    of both lies in ``W`` (so does every segment between them).  A ring segment that passes through
+    ``u`` (a point of it lies in ``u``) therefore d-sees all of ``t``.  A2's convex cover set is the
+    special case of cells of diameter ``≤ d`` covering only the triangles inside them; here a probe
+    triangle of diameter ``h`` covers the goal triangles up to about ``d − h − diam(t)`` away in
+    every visible direction, close to the true range for a fine probe mesh.
+
+    Returns
+    -------
+    (probe, rel, inside)
+        The probe mesh, the ``(T, U)`` relation and the ``(T, U)`` matrix of probe triangles whose
+        centroid lies in goal triangle ``t`` (the cells "incident with" the goal).
+    """
+    from scipy.spatial import cKDTree
+
+    from .geometry.mesh import triangulate
+
+    d = problem.visibility_range
+    probe = triangulate(problem.map, probe_edge)
+    tri, ptri = mesh.triangles, probe.triangles
+    T, U = len(tri), len(ptri)
+    if math.isfinite(d):
+        lim = d * math.cos(math.pi / 256)
+        # a pair within range has its centroids within range too
+        pairs = cKDTree(mesh.centroids).query_ball_tree(cKDTree(probe.centroids), lim)
+        t = np.repeat(np.arange(T), [len(p) for p in pairs])
+        u = np.fromiter((x for p in pairs for x in p), dtype=np.int64, count=t.size)
+        far = np.sqrt(((tri[t][:, :, None, :] - ptri[u][:, None, :, :]) ** 2).sum(-1)).max(axis=(1, 2))
+        keep = far <= lim
+        t, u = t[keep], u[keep]
+    else:
+        t, u = np.repeat(np.arange(T), U), np.tile(np.arange(U), T)
+    if t.size:
+        # necessary for the hull test (the hull holds the centroids' segment), and much cheaper
+        vis = problem.map.segment_free(mesh.centroids[t], probe.centroids[u])
+        t, u = t[vis], u[vis]
+    if t.size:
+        hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([tri[t], ptri[u]], axis=1)))
+        free = problem.map.free_space
+        shapely.prepare(free)
+        ok = shapely.covers(free, hulls)
+        t, u = t[ok], u[ok]
+    rel = sp.csr_matrix((np.ones(t.size, dtype=np.int32), (t, u)), shape=(T, U))
+    loc = mesh.locate(probe.centroids)
+    good = loc >= 0
+    inside = sp.csr_matrix((np.ones(int(good.sum()), dtype=np.int32), (loc[good], np.flatnonzero(good))),
+                           shape=(T, U))
+    return probe, rel, inside
+
+
 def _visiting_region(poly, shrink: float):
     """The hull of the (at most four) extreme vertices of a convex polygon, scaled by ``shrink``
     about the polygon's centroid."""
@@ -1041,7 +1135,8 @@ def _place_on(poly: np.ndarray, m: int, rng) -> np.ndarray:
 
 
 def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=None, max_epochs=None,
-             patch: bool = True, simplify: bool = True, coverage: str = "cover-set") -> Result:
+             patch: bool = True, simplify: bool = True, coverage: str = "reach",
+             probe_edge: float | None = None) -> Result:
     r"""A2's SOM for the d-WRP (A2 §3.5 and Algorithm 1 with the d-WRP changes; digest §3).
 
     * **Supporting structures**: the triangular mesh (:meth:`WatchmanRoute.mesh`, longest edge
@@ -1075,8 +1170,21 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
       yet a winner in the epoch).  Phases never go back.
     * ``σ ← σ(1 − 0.001k)`` after epoch ``k`` (A2 §4.4; the ``α = 0.1`` listed there is not used by
       this rule), ``μ = 0.6``, ``f = 8``.
-    * ``coverage="visibility"`` (not in A2, off by default): a cover polygon also covers every
-      triangle it fully d-sees (:func:`_seen_pairs`), a sound and larger coverage relation.
+    * ``coverage="visibility"`` (not in A2): a cover polygon also covers every triangle it fully
+      d-sees (:func:`_seen_pairs`), a sound and larger coverage relation.
+    * ``coverage="reach"`` (not in A2; the default): the ring's segments are located in a finer
+      *probe* mesh (longest edge ``probe_edge``, default ``min(d, √A/4)/3``) and a probe triangle
+      covers every goal triangle all of whose points each of its points d-sees
+      (:func:`_reach_pairs`): sound, and close to the sensor's real reach.  Why: A2's rule only
+      credits a segment with the cover polygons it passes through, of diameter ``≤ d``; on
+      potholes at d = 3 m they hold 2.9 triangles (1.9 m²) on average, so a goal triangle counts
+      as covered only from a few m² around it while the sensor sees a disk of 28 m²; the ring
+      must then wind through nearly every polygon, and the SOM's routes came out 3 % (d = 3) and
+      13.5 % (d = 2) *longer* than the decoupled reference, where A2 reports 5–18 % and up to
+      7.5 % shorter.  With ``"reach"`` they are 20–30 % and ~15 % shorter.  The visible-area
+      initialisation, the goals, the phases and the alternate goal (the entry of the winner's path
+      into the union of the cells covering the goal) are A2's in every mode; the cells "incident
+      with the presented triangle" of the epoch bookkeeping are the probe triangles inside it.
     * ``simplify=True`` (not in A2): after full coverage, ring nodes whose removal keeps every
       triangle covered and shortens the ring are deleted (the raw ring's length is in the message
       and in ``Result.raw["ring_length"]``).
@@ -1103,15 +1211,19 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     partition = problem._cached("partition", lambda: ConvexPartition(problem.map))
     oracle = problem._cached(("wrp-oracle", id(mesh)), lambda: ApproximatePaths(
         problem.map, centroids, refinement="pa", partition=partition, graph=problem.visibility_graph))
-    t_init = time.perf_counter() - t0
-    seen = None
+    seen = reach_rel = None
     if coverage == "visibility":
         seen = problem._cached(("wrp-seen", id(mesh)), lambda: _seen_pairs(problem, cover))
+    elif coverage == "reach":
+        h = _probe_edge(problem, probe_edge)
+        reach_rel = problem._cached(("wrp-reach", id(mesh), h), lambda: _reach_pairs(problem, mesh, h))
     elif coverage != "cover-set":
-        raise ValueError(f"coverage must be 'cover-set' or 'visibility', got {coverage!r}")
-    cov = _Coverage(cover, oracle, seen)
-    # visible area a_i: the triangles of the polygons holding triangle i (each counted once)
-    reach = (cov.contains @ cov.tri_poly.T).tocsr()
+        raise ValueError(f"coverage must be 'cover-set', 'visibility' or 'reach', got {coverage!r}")
+    t_init = time.perf_counter() - t0
+    cov = _Coverage(cover, oracle, seen, reach_rel)
+    # visible area a_i: the triangles of the polygons holding triangle i (each counted once); A2's
+    # cover-set relation in every coverage mode
+    reach = (cov.in_poly @ (cov.tri_poly if reach_rel is None else cov.in_poly).T).tocsr()
     reach.data[:] = 1
     a = np.asarray(reach @ mesh.areas).ravel()
     chosen = np.flatnonzero(a >= a.max() - np.median(a) - 1e-12 * a.max())
@@ -1133,6 +1245,9 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     def seers_of(t):
         return cov.tri_poly.indices[cov.tri_poly.indptr[t]:cov.tri_poly.indptr[t + 1]]
 
+    def cells_in(t):
+        return cov.goal_cells.indices[cov.goal_cells.indptr[t]:cov.goal_cells.indptr[t + 1]]
+
     epochs = max_epochs if max_epochs is not None else P["max_epochs"]
     covered = cov.covered()
     expired = False
@@ -1147,7 +1262,7 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
         m_ref = ring.m if phase == 1 else m_last_deletion
         limit = 0.99 ** k * m_ref / f
         inhibited = np.zeros(ring.m, dtype=bool)
-        assumed = np.zeros(len(cover.polygons), dtype=bool)  # reached by a winner in this epoch
+        assumed = np.zeros(cov.n_cells, dtype=bool)  # cells reached by a winner in this epoch
         for g in rng.permutation(np.flatnonzero(~covered)):
             if clock.expired:
                 expired = True
@@ -1174,7 +1289,7 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
                     cov.update(ring, [pos - 1, pos])
             # alternate goal: where the winner's path first enters a polygon holding triangle g
             if g not in union_cache:
-                union_cache[g] = shapely.union_all([cover.polygons[j] for j in seers_of(g)])
+                union_cache[g] = shapely.union_all([cov.cell_geoms[j] for j in seers_of(g)])
             path = oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(g))
             frac = _alternate_fraction(path, union_cache[g])
             if phase == 3:
@@ -1188,7 +1303,7 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
             cov.update(ring, np.r_[moved - 1, moved])
             last_won[w] = k
             inhibited[w] = True
-            assumed[cov.contains.indices[cov.contains.indptr[g]:cov.contains.indptr[g + 1]]] = True
+            assumed[cells_in(g)] = True
         if expired:
             stop = "time limit"
             break
@@ -1212,7 +1327,9 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     route = cov.route()
     n_unc = int((~covered).sum())
     msg = (f"som-wrp: {stop} after {k} epoch(s), phase {phase}, m = {ring.m} nodes, {T} triangles, "
-           f"{len(cover.polygons)} cover polygons, {n_unc} triangle(s) uncovered by the ring; "
+           f"{len(cover.polygons)} cover polygons, coverage {coverage!r}"
+           + (f" ({cov.n_cells} probe triangles)" if reach_rel is not None else "")
+           + f", {n_unc} triangle(s) uncovered by the ring; "
            f"T_init {t_init:.2f} s; ring length {ring_length:.6g}"
            + (f", {n_removed} redundant node(s) removed -> {_polyline_length(route):.6g}" if simplify else ""))
     if n_unc and patch:
@@ -1222,4 +1339,5 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
         msg += f"; patched with detours to the cover polygons of the {n_unc} uncovered triangle(s)"
     return problem._finish(route, ring.nodes.copy(), msg, patch=patch,
                            raw={"ring_length": ring_length, "epochs": k, "phase": phase, "nodes": ring.m,
-                                "triangles": T, "cover_polygons": len(cover.polygons), "t_init": t_init})
+                                "triangles": T, "cover_polygons": len(cover.polygons), "cells": cov.n_cells,
+                                "t_init": t_init})

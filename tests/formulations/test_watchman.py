@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 
 import formulations as F
 from formulations.geometry import PolygonMap
@@ -126,9 +127,72 @@ def test_som_wrp_stopped_early_is_patched_and_verifies(small):
 
 def test_som_wrp_visibility_coverage_model(small):
     r = small[4.0].solve("som-wrp", seed=1, coverage="visibility")
-    assert r.verdict.feasible and r.raw["ring_length"] > 0
+    assert r.verdict.feasible and r.raw["ring_length"] > 0 and "coverage 'visibility'" in r.message
     with pytest.raises(ValueError, match="coverage"):
         small[4.0].solve("som-wrp", coverage="nope")
+
+
+@pytest.mark.parametrize("d", [math.inf, 4.0])
+@pytest.mark.parametrize("coverage", ["reach", "cover-set"])
+def test_som_wrp_ring_called_covering_verifies_unpatched(small, d, coverage):
+    """Soundness of the SOM's coverage rules: a ring the rule calls covering verifies as it is
+    (no patch), with and without the clean-up that deletes nodes while the rule still holds."""
+    p = small[d]
+    for simplify in (True, False):
+        r = p.solve("som-wrp", seed=4, coverage=coverage, patch=False, simplify=simplify)
+        assert "all triangles covered" in r.message and " 0 triangle(s) uncovered" in r.message
+        assert f"coverage {coverage!r}" in r.message
+        assert r.verdict.feasible, (d, coverage, simplify, r.verdict.violations)
+
+
+def test_reach_pairs_every_point_of_the_probe_triangle_sees_the_goal_triangle(small):
+    """The relation of coverage="reach": for sampled pairs (goal t, probe u) random points of u
+    d-see the whole of t (t inside the d-visibility polygon of the point), and u = t's own probe
+    triangles are among t's coverers."""
+    from formulations.geometry.mesh import visibility_polygon
+    from formulations.watchman import _reach_pairs
+
+    p = small[4.0]
+    mesh = p.mesh()
+    probe, rel, inside = _reach_pairs(p, mesh, 1.0)
+    assert probe.longest_edges.max() <= 1.0 + 1e-12
+    assert (rel.getnnz(axis=1) > 0).all()                          # every goal triangle coverable
+    assert ((rel.multiply(inside)).getnnz(axis=1) > 0).all()       # from inside itself
+    rng = np.random.default_rng(0)
+    t, u = rel.nonzero()
+    for k in rng.choice(t.size, size=12 if QUICK else 40, replace=False):
+        w = rng.dirichlet(np.ones(3), size=3)
+        for x in w @ probe.triangles[u[k]]:
+            vis = visibility_polygon(p.map, x, p.visibility_range)
+            goal = shapely.Polygon(mesh.triangles[t[k]])
+            assert shapely.difference(goal, vis).area <= 1e-9 * goal.area + 1e-12
+    # and it reaches farther than A2's rule: the area a ring segment may pass through to cover a
+    # goal triangle (its coverers' union) is larger on average than the cover polygons holding it
+    cover = p.cover_set()
+    a2 = np.mean([shapely.union_all([cover.polygons[j] for j in cover.covering[i]]).area
+                  for i in range(mesh.n_triangles)])
+    assert np.asarray(rel @ probe.areas).mean() > 1.5 * a2
+
+
+def test_som_wrp_beats_the_reference_on_potholes(shared_instances):
+    """On potholes at d = 3 m the SOM with the sound probe-mesh rule (the default) gives a route
+    > 10 % shorter than the decoupled reference (A2 Table 4: negative PDM at d = 3; with A2's
+    cover-set rule it was 3 % longer, see the benchmark); it verifies and is never below the
+    proven witness lower bound."""
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    p = WatchmanRoute(m, 3.0)
+    reach = p.solve("som-wrp", seed=1, time_limit=60)
+    ref = p.solve("decoupled", time_limit=60)
+    assert reach.verdict.feasible and ref.verdict.feasible
+    assert reach.objective < 0.9 * ref.objective
+    lb = p.lower_bound(6, time_limit=20)
+    assert lb.value <= reach.objective
+
+
+def test_som_wrp_bad_probe_edge(small):
+    for bad in (0.0, -1.0, math.inf, "1"):
+        with pytest.raises(ValueError, match="probe_edge"):
+            small[4.0].solve("som-wrp", probe_edge=bad)
 
 
 def test_json_round_trip(small):
