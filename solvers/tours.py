@@ -10,7 +10,8 @@ and every tour-building model uses these pieces, so each is written once:
 * :func:`violated_subtours` separates subtour-elimination constraints: connected components of the
   support graph, and on a connected fractional point the phase cuts of Stoer–Wagner's minimum-cut
   algorithm (Padberg & Rinaldi's shrinking of ``x_e = 1`` edges first);
-* :func:`violated_blossoms` separates blossom inequalities (Padberg & Hong's odd-component heuristic);
+* :func:`violated_blossoms` separates blossom inequalities (Padberg & Hong's odd-component heuristic),
+  :func:`violated_blossoms_by_threshold` with Grötschel & Holland's thresholds and best teeth;
 * :func:`nearest_neighbour_tour`, :func:`two_opt`, :func:`or_opt` and :func:`polish` are the local
   search (numpy-vectorised over the second move index, valid for asymmetric matrices);
 * :func:`tour_problem_to_mtz` is the Miller–Tucker–Zemlin MILP of a :class:`TourProblem`, for the
@@ -40,7 +41,7 @@ from .forms import LinearProgram
 from .tour import TourProblem
 
 __all__ = ["ClosedReduction", "reduce_to_closed", "tour_from_edges", "edge_components", "violated_subtours",
-           "violated_blossoms",
+           "violated_blossoms", "violated_blossoms_by_threshold",
            "stoer_wagner_phase_cuts", "nearest_neighbour_tour", "two_opt", "or_opt", "polish",
            "tour_problem_to_mtz", "integer_matrix", "fixed_edge_penalty", "tour_edges"]
 
@@ -350,6 +351,96 @@ def violated_blossoms(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: 
         rhs = int(H.sum()) + (t - 1) // 2
         if lhs > rhs + tol:
             out.append((H, teeth, rhs))
+    return out
+
+
+def violated_blossoms_by_threshold(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: float = 1e-6,
+                                   thresholds: Sequence[float] = (1e-6, 0.1, 0.2, 0.3, 0.4)):
+    r"""Violated blossom inequalities by Grötschel & Holland's threshold heuristic, with the best
+    teeth of each handle.
+
+    For each threshold :math:`\varepsilon`, the handles are the connected components ``H`` of the
+    edges with :math:`\varepsilon < x_e < 1 - \varepsilon`.  For a handle, the blossom
+    :math:`x(E(H)) + \sum_i x(T_i) \le |H| + (t - 1)/2` is violated iff
+    :math:`\sum_i (x(T_i) - 1/2) > |H| - x(E(H)) - 1/2`, so the teeth are picked greedily among
+    the edges leaving ``H`` by decreasing :math:`x_e > 1/2`, pairwise disjoint; an even count is
+    made odd by dropping the weakest tooth or adding the best remaining one, whichever is better.
+    Every returned inequality is valid for every tour (any odd number :math:`t \ge 3` of disjoint
+    edges leaving ``H``) and violated at ``x`` by more than ``tol``; it complements
+    :func:`violated_blossoms` (which takes only the :math:`x_e = 1` edges as teeth).
+
+    Returns
+    -------
+    list of (ndarray of bool, ndarray of int, int)
+        ``(handle mask over nodes, teeth edge indices, right-hand side)``, as :func:`violated_blossoms`.
+
+    References
+    ----------
+    .. [1] Grötschel, Holland (1991), "Solution of large-scale symmetric travelling salesman
+       problems", Math. Programming 51, 141–202 (the threshold heuristic for 2-matching inequalities).
+    .. [2] Padberg, Rinaldi (1991), SIAM Review 33(1) (blossom separation).
+
+    Examples
+    --------
+    >>> u = np.array([0, 1, 0, 3, 4, 3, 0, 1, 2])
+    >>> v = np.array([1, 2, 2, 4, 5, 5, 3, 4, 5])
+    >>> x = np.array([.5, .5, .5, .5, .5, .5, 1, 1, 1])
+    >>> [(np.flatnonzero(h).tolist(), t.tolist(), r) for h, t, r in violated_blossoms_by_threshold(6, u, v, x)]
+    [([0, 1, 2], [6, 7, 8], 4), ([3, 4, 5], [6, 7, 8], 4)]
+    """
+    x = np.asarray(x, dtype=float)
+    sup = np.flatnonzero(x > tol)
+    us, vs, xs = u[sup], v[sup], x[sup]
+    out, seen = [], set()
+    for eps in thresholds:
+        frac = (xs > eps) & (xs < 1 - eps)
+        if not frac.any():
+            continue
+        count, labels = edge_components(n, us[frac], vs[frac])
+        touched = np.zeros(n, dtype=bool)
+        touched[us[frac]] = True
+        touched[vs[frac]] = True
+        for c in np.unique(labels[touched]):
+            H = labels == c
+            hsize = int(H.sum())
+            if hsize < 2:
+                continue
+            key = H.tobytes()
+            if key in seen:
+                continue
+            seen.add(key)
+            hu, hv = H[us], H[vs]
+            inside_x = float(xs[hu & hv].sum())
+            cross = np.flatnonzero(hu != hv)
+            cross = cross[np.argsort(-xs[cross], kind="stable")]
+            used = set()
+            teeth, rest = [], []
+            for e in cross.tolist():
+                a, b = int(us[e]), int(vs[e])
+                if a in used or b in used:
+                    continue
+                if xs[e] > 0.5:
+                    teeth.append(e)
+                    used.update((a, b))
+                else:
+                    rest.append(e)
+                    break  # the best remaining disjoint edge: candidates come sorted by x
+            if len(teeth) % 2 == 0:
+                drop_gain = -(xs[teeth[-1]] - 0.5) if teeth else -np.inf
+                add_gain = xs[rest[0]] - 0.5 if rest else -np.inf
+                if not teeth and not rest:
+                    continue
+                if add_gain >= drop_gain and rest:
+                    teeth.append(rest[0])
+                else:
+                    teeth.pop()
+            t = len(teeth)
+            if t < 3:
+                continue
+            lhs = inside_x + float(xs[teeth].sum())
+            rhs = hsize + (t - 1) // 2
+            if lhs > rhs + tol:
+                out.append((H, sup[np.array(teeth)], rhs))
     return out
 
 

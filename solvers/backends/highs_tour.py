@@ -57,7 +57,8 @@ from ..registry import Backend
 from ..result import Result, Status
 from ..tour import TourProblem
 from ..tours import (fixed_edge_penalty, integer_matrix, nearest_neighbour_tour, reduce_to_closed, tour_from_edges,
-                     tour_problem_to_mtz, violated_blossoms, violated_subtours, edge_components, _local_search)
+                     tour_problem_to_mtz, violated_blossoms, violated_blossoms_by_threshold, violated_subtours,
+                     edge_components, _local_search)
 
 BACKENDS = [
     Backend("highs-bc", TourProblem, "solvers.backends.highs_tour:solve_branch_and_cut", ("highspy",), "highs",
@@ -186,6 +187,19 @@ def _sec_rows(masks, u, v, m_cols):
     cols = np.concatenate(cols) if cols else np.zeros(0, dtype=np.int64)
     A = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(len(masks), m_cols))
     return A, np.array(rhs)
+
+
+def _root_blossoms(N, u, v, x):
+    """Violated blossoms at the root: Padberg & Hong's (:func:`solvers.tours.violated_blossoms`) and
+    Grötschel & Holland's threshold ones (:func:`solvers.tours.violated_blossoms_by_threshold`),
+    without repeats."""
+    out, seen = [], set()
+    for H, teeth, rhs in violated_blossoms(N, u, v, x) + violated_blossoms_by_threshold(N, u, v, x):
+        key = (H.tobytes(), tuple(sorted(teeth.tolist())))
+        if key not in seen:
+            seen.add(key)
+            out.append((H, teeth, rhs))
+    return out
 
 
 def _blossom_rows(combs, u, v, m_cols):
@@ -384,7 +398,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
             pool.append((A, rhs))
             n_cuts += len(cuts)
             continue
-        combs = violated_blossoms(N, u, v, x) if blossoms else []
+        combs = _root_blossoms(N, u, v, x) if blossoms else []
         if not combs:
             break
         A, rhs = _blossom_rows(combs, u, v, E)
@@ -419,7 +433,8 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     # -- MIP rounds, on a fresh model (see :func:`_mip_search`)
     return _mip_search(h, N, u, v, cost, fixed, integral, ub_x, lb, drop, pool, threads, seed, options,
                        remaining, interrupt_on_subtour, result,
-                       f"{n_cuts} subtour cuts, {n_blossoms} blossoms, {n_fixed} edges fixed by reduced cost")
+                       f"root bound {lb:.6g} after {rounds} LP rounds, {n_cuts} subtour cuts, {n_blossoms} blossoms, "
+                       f"{n_fixed} edges fixed by reduced cost")
 
 
 def _mip_search(h, N, u, v, cost, fixed, integral, ub_x, lb, drop, pool, threads, seed, options, remaining,

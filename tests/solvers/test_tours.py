@@ -220,6 +220,53 @@ def test_blossom_cuts_off_the_two_triangle_point_and_holds_for_tours():
             assert xt[inside].sum() + xt[teeth].sum() <= rhs
 
 
+@pytest.mark.parametrize("seed", [41, 73])
+def test_threshold_blossoms_are_violated_and_hold_for_every_tour(seed):
+    """Grötschel-Holland blossoms in a cutting-plane loop on a random symmetric matrix (seeds whose
+    subtour LP has a fractional blossom point): each found inequality is violated at its point and
+    holds for every tour (all 2520 tours of 8 nodes, enumerated)."""
+    from scipy.optimize import linprog
+
+    from solvers.tours import violated_blossoms_by_threshold
+
+    n = 8
+    r0 = np.random.default_rng(seed).integers(1, 100, (n, n))
+    d = r0 + r0.T
+    u, v = np.triu_indices(n, 1)
+    deg = np.zeros((n, u.size))
+    deg[u, np.arange(u.size)] = deg[v, np.arange(u.size)] = 1
+    A_ub, b_ub = np.zeros((0, u.size)), np.zeros(0)
+    x = None
+    found = []
+    for _ in range(30):  # subtour cuts until the point is connected, blossoms as they appear
+        x = linprog(d[u, v], A_ub=A_ub if len(b_ub) else None, b_ub=b_ub if len(b_ub) else None, A_eq=deg,
+                    b_eq=np.full(n, 2.0), bounds=(0, 1), method="highs").x
+        subtours = violated_subtours(n, u, v, x)
+        rows = [(S[u] & S[v]).astype(float) for S in subtours]
+        rhs = [float(S.sum() - 1) for S in subtours]
+        for H, teeth, r in violated_blossoms_by_threshold(n, u, v, x):
+            row = (H[u] & H[v]).astype(float)
+            row[teeth] += 1
+            assert row @ x > r + 1e-6  # violated at the point
+            assert len(set(u[teeth]) | set(v[teeth])) == 2 * teeth.size and teeth.size % 2 == 1
+            found.append((row, r))
+            rows.append(row)
+            rhs.append(float(r))
+        if not rows:
+            break
+        A_ub, b_ub = np.vstack([A_ub] + rows), np.concatenate([b_ub, rhs])
+    assert found
+    for perm in itertools.permutations(range(1, n)):
+        if perm[0] > perm[-1]:
+            continue
+        order = np.array((0,) + perm)
+        a, b = order, np.roll(order, -1)
+        xt = np.zeros(u.size)
+        xt[np.searchsorted(u * n + v, np.minimum(a, b) * n + np.maximum(a, b))] = 1
+        for row, r in found:
+            assert row @ xt <= r + 1e-9
+
+
 def test_tour_from_edges_and_nearest_neighbour():
     assert tour_from_edges(3, [0, 1, 2], [1, 2, 0]) == [0, 1, 2]
     assert tour_from_edges(4, [0, 1, 2, 0], [1, 2, 0, 3]) is None
