@@ -382,10 +382,14 @@ def violated_blossoms_by_threshold(n: int, u: np.ndarray, v: np.ndarray, x: np.n
 
     Examples
     --------
-    >>> u = np.array([0, 1, 0, 3, 4, 3, 0, 1, 2])
-    >>> v = np.array([1, 2, 2, 4, 5, 5, 3, 4, 5])
-    >>> x = np.array([.5, .5, .5, .5, .5, .5, 1, 1, 1])
-    >>> [(np.flatnonzero(h).tolist(), t.tolist(), r) for h, t, r in violated_blossoms_by_threshold(6, u, v, x)]
+    >>> # teeth at 0.9, not 1: Padberg & Hong's heuristic sees one handle with no teeth, the
+    >>> # threshold 0.1 splits it into the two triangles
+    >>> edges = np.array([(0, 1), (1, 2), (0, 2), (3, 4), (4, 5), (3, 5), (0, 3), (1, 4), (2, 5)])
+    >>> x = np.array([.55] * 6 + [.9] * 3)
+    >>> violated_blossoms(6, edges[:, 0], edges[:, 1], x)
+    []
+    >>> [(np.flatnonzero(h).tolist(), t.tolist(), r)
+    ...  for h, t, r in violated_blossoms_by_threshold(6, edges[:, 0], edges[:, 1], x)]
     [([0, 1, 2], [6, 7, 8], 4), ([3, 4, 5], [6, 7, 8], 4)]
     """
     x = np.asarray(x, dtype=float)
