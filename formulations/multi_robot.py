@@ -608,9 +608,40 @@ class MultiRobotAssignment(Model):
                       message=f"subset-dp: optimum {value:.6g}")
 
     @method("local-search", kind="heuristic")
-    def _local_search(self, *, time_limit=None, seed=None, threads=None, start: str | None = None, **options):
-        """Relocate goals between routes (and 2-opt the changed routes) while the objective improves,
-        from the routes of ``start`` (default: ``"ortools"`` when installed, else ``"iterative"``)."""
+    def _local_search(self, *, time_limit=None, seed=None, threads=None, start: str | None = None,
+                      start_share: float = 0.5, perturbations: int | None = None, stall: int | None = None,
+                      **options):
+        """Iterated inter-route local search from the routes of ``start`` (default ``"ortools"`` when
+        installed, else ``"iterative"``).
+
+        Neighbourhoods between two routes: *relocate* / *or-opt* (a segment of 1–3 goals, either
+        direction, to its best position in the other route), *exchange* (swap one goal of each route,
+        both at their best insertion positions) and *2-opt\\** (swap the route tails; open or closed
+        routes as the model defines).  After each accepted move both routes get intra-route 2-opt and
+        Or-opt.  Min-max accepts a move when the pair's (longest route, sum) drops lexicographically
+        (the longest route never grows; plateaus are crossed by the sum); min-sum when the pair gets
+        shorter.  Then, while time remains, *ruin and recreate* (seeded: the goals nearest a random
+        goal, or part of the longest route, reinserted min-max-aware) followed by the local search,
+        keeping the best routes (iterated local search).  The result is never worse than the start;
+        min-max stops early at the lower bound, which proves optimality.
+
+        Parameters
+        ----------
+        start : str, optional
+            Method giving the first routes; ``"ortools"`` gets ``start_share`` of ``time_limit``.
+        perturbations : int, optional
+            Most ruin-and-recreate rounds (default: unlimited with a ``time_limit``, else 50).
+        stall : int, optional
+            Stop after this many rounds without improvement (default ``max(100, 10 n)``).
+
+        References
+        ----------
+        Savelsbergh, "The vehicle routing problem with time windows: minimizing route duration",
+        ORSA J. Computing 4 (1992) (relocate, exchange, 2-opt* between routes); Taillard et al.,
+        "A tabu search heuristic for the VRP with soft time windows", Transp. Sci. 31 (1997)
+        (CROSS exchange); Schrimpf et al., "Record breaking optimization results using the ruin and
+        recreate principle", J. Comput. Phys. 159 (2000); the model: thesis A10 §III (digest §11).
+        """
         import importlib.util
         import time
 
@@ -619,7 +650,7 @@ class MultiRobotAssignment(Model):
             start = "ortools" if importlib.util.find_spec("ortools") else "iterative"
         from solvers import solve
 
-        share = None if time_limit is None else max(0.75 * time_limit, 0.1)
+        share = None if time_limit is None else max(start_share * time_limit, 0.1)
         kw = {"time_limit": share if share is not None else max(1.0, self.n / 25)} if start == "ortools" else {}
         first = solve(self, start, seed=seed, **kw)
         if not first.status.has_solution and start != "iterative":  # e.g. no routing solution in time
@@ -628,9 +659,17 @@ class MultiRobotAssignment(Model):
             return Result(first.status, message=f"local-search: start {start!r} gave {first.status.name}")
         deadline = None if time_limit is None else t0 + time_limit
         routes = [list(r) for r in first.solution.routes]
-        routes = self._relocate(routes, deadline)
-        res = self._result(routes, f"local-search from {start!r} ({first.objective:.6g})")
-        return res
+        search = _RouteSearch(self, float(self.route_lengths(routes).max(initial=0.0)))
+        if perturbations is None:
+            perturbations = 50 if deadline is None else 10 ** 9
+        stall = max(100, 10 * self.n) if stall is None else int(stall)
+        lb = self.lower_bound() if self.objective == "minmax" else None
+        rng = np.random.default_rng(seed)
+        best, _, rounds = search.iterated(routes, deadline, rng, int(perturbations), stall, stop_at=lb)
+        if not search.better(search.key(self.route_lengths(best)), search.key(self.route_lengths(routes))):
+            best = routes                                            # never worse than the start
+        return self._result(best, f"local-search from {start!r} ({first.objective:.6g}), "
+                                  f"{rounds} ruin-and-recreate rounds")
 
     def _polish_route(self, r: int, route: list[int]) -> list[int]:
         from solvers.tours import two_opt
@@ -750,6 +789,322 @@ class MultiRobotAssignment(Model):
         D = np.array([[np.inf if v is None else v for v in row] for row in data["distances"]], dtype=float)
         return cls(D, tuple(data["robots"]), tuple(data["goals"]), data.get("objective", "minmax"),
                    data.get("closed", False), data.get("coordinates"), data.get("name", ""))
+
+
+class _RouteSearch:
+    """Inter-route local search and iterated local search on the routes of a
+    :class:`MultiRobotAssignment` (private machinery of its ``"local-search"`` method).
+
+    Every route is held as a node sequence ``[start, g_1, ..., g_k, end]`` over an extended distance
+    matrix: ``end`` is the start for closed routes and a sentinel node at distance 0 from every node
+    for open routes, so one formula prices moves of both kinds.  Missing paths (``inf``) get a large
+    finite penalty; the model's :meth:`~MultiRobotAssignment.verify` judges the final routes.
+
+    Neighbourhoods between two routes ``A`` and ``B`` (all candidates of a pair priced at once with
+    numpy): *relocate / or-opt* (a segment of 1–3 goals of ``A``, either direction, to its best
+    position in ``B``), *exchange* (one goal of ``A`` against one of ``B``, each at its best position
+    in the other route) and *2-opt\\** (swap the tails of ``A`` and ``B``).  A changed route is then
+    improved by 2-opt and Or-opt.  Min-max accepts a move when the pair's (longer route, sum)
+    decreases lexicographically — the longest route never grows and plateaus of equal maxima are
+    crossed by shortening the sum; min-sum accepts a shorter pair.
+    """
+
+    def __init__(self, model, tol_scale: float):
+        D = np.array(model.distances, dtype=float)
+        fin = np.isfinite(D)
+        big = 10.0 * (float(D[fin].sum()) + 1.0)
+        N = D.shape[0]
+        X = np.zeros((N + 1, N + 1))
+        X[:N, :N] = np.where(fin, D, big)
+        self.D = X
+        self.sentinel = N
+        self.starts = list(model.robots)
+        self.ends = list(model.robots) if model.closed else [N] * model.m
+        self.m = model.m
+        self.minmax = model.objective == "minmax"
+        self.tol = 1e-9 * max(1.0, tol_scale)
+        self.big = big
+
+    # ---------------------------------------------------------------- basics
+    def seq(self, r, route):
+        return np.asarray([self.starts[r], *route, self.ends[r]], dtype=np.int64)
+
+    def length(self, r, route) -> float:
+        s = self.seq(r, route)
+        return float(self.D[s[:-1], s[1:]].sum())
+
+    def key(self, lengths):
+        return (float(lengths.max()), float(lengths.sum())) if self.minmax else (float(lengths.sum()), 0.0)
+
+    def better(self, a, b) -> bool:
+        """Key ``a`` strictly better than ``b`` (lexicographic with tolerance)."""
+        return a[0] < b[0] - self.tol or (a[0] <= b[0] + self.tol and a[1] < b[1] - self.tol)
+
+    def _pick(self, nA, nB, la, lb):
+        """The best candidate by the pair rule, or None: flat index into ``nA``/``nB``."""
+        if self.minmax:
+            prim, sec = np.maximum(nA, nB), nA + nB
+            cp, cs = max(la, lb), la + lb
+            ok = (prim < cp - self.tol) | ((prim <= cp + self.tol) & (sec < cs - self.tol))
+        else:
+            prim = sec = nA + nB
+            cp = cs = la + lb
+            ok = prim < cp - self.tol
+        if not ok.any():
+            return None
+        idx = np.flatnonzero(ok.ravel())
+        p, s = prim.ravel()[idx], sec.ravel()[idx]
+        return int(idx[np.lexsort((s, p))[0]])
+
+    def insertion(self, r, route, nodes):
+        """Best insertion position and cost of each node of ``nodes`` into ``route``."""
+        D = self.D
+        s = self.seq(r, route)
+        a, b = s[:-1], s[1:]
+        nodes = np.asarray(nodes, dtype=np.int64)
+        cost = D[a[None, :], nodes[:, None]] + D[nodes[:, None], b[None, :]] - D[a, b][None, :]
+        pos = np.argmin(cost, axis=1)
+        return pos, cost[np.arange(nodes.size), pos]
+
+    # ---------------------------------------------------------------- intra-route
+    def polish(self, r, route, oropt: bool = False):
+        """2-opt (then Or-opt) of one route (kept only if shorter)."""
+        from solvers.tours import or_opt, two_opt
+
+        if len(route) < 3:
+            return list(route)
+        s, e = self.starts[r], self.ends[r]
+        nodes = [s, *route] + ([e] if e == self.sentinel else [])
+        d = self.D[np.ix_(nodes, nodes)].copy()
+        if e == self.sentinel:  # the sentinel comes after the goals and before the start
+            k = len(nodes) - 1
+            d[k, 1:k] = self.big
+            d[0, k] = self.big
+            d[k, 0] = 0.0
+        order = list(range(len(nodes)))
+        best = float(d[order, np.roll(order, -1)].sum())
+        while True:
+            order = two_opt(d, order)
+            if oropt:
+                order = or_opt(d, order)
+            c = float(d[order, np.roll(order, -1)].sum())
+            if c >= best - 1e-12 or not oropt:
+                break
+            best = c
+        i = order.index(0)
+        order = order[i:] + order[:i]
+        new = [nodes[v] for v in order[1:] if v < len(route) + 1]
+        return new if self.length(r, new) < self.length(r, route) - 1e-12 else list(route)
+
+    # ---------------------------------------------------------------- inter-route moves
+    def relocate(self, A, B, routes, lengths):
+        """Best segment (1–3 goals, either direction) of route A moved into route B."""
+        D = self.D
+        rA = routes[A]
+        kA = len(rA)
+        if kA == 0:
+            return None
+        sA, sB = self.seq(A, rA), self.seq(B, routes[B])
+        a, b = sB[:-1], sB[1:]
+        ab = D[a, b]
+        best = None
+        for L in (1, 2, 3):
+            if L > kA:
+                break
+            i = np.arange(1, kA - L + 2)                       # segment sA[i .. i+L-1]
+            first, last = sA[i], sA[i + L - 1]
+            prev, nxt = sA[i - 1], sA[i + L]
+            seg = np.stack([sA[i + t] for t in range(L)], axis=1)
+            inner_f = D[seg[:, :-1], seg[:, 1:]].sum(axis=1) if L > 1 else np.zeros(i.size)
+            inner_b = D[seg[:, 1:], seg[:, :-1]].sum(axis=1) if L > 1 else np.zeros(i.size)
+            newA = lengths[A] - (D[prev, first] + inner_f + D[last, nxt] - D[prev, nxt])
+            ins_f = D[a[None, :], first[:, None]] + inner_f[:, None] + D[last[:, None], b[None, :]] - ab
+            ins_b = D[a[None, :], last[:, None]] + inner_b[:, None] + D[first[:, None], b[None, :]] - ab
+            rev = ins_b < ins_f
+            ins = np.where(rev, ins_b, ins_f)
+            nA = np.broadcast_to(newA[:, None], ins.shape)
+            nB = lengths[B] + ins
+            k = self._pick(nA, nB, lengths[A], lengths[B])
+            if k is None:
+                continue
+            si, e = divmod(k, ins.shape[1])
+            cand = (float(max(nA.flat[k], nB.flat[k])), float(nA.flat[k] + nB.flat[k]))
+            if best is None or cand < best[0]:
+                piece = [int(v) for v in seg[si]]
+                if rev[si, e]:
+                    piece = piece[::-1]
+                start = int(i[si]) - 1
+                newA_route = rA[:start] + rA[start + L:]
+                newB_route = routes[B][:e] + piece + routes[B][e:]
+                best = (cand, newA_route, newB_route)
+        return None if best is None else (best[1], best[2])
+
+    def exchange(self, A, B, routes, lengths):
+        """Best swap of one goal of A with one goal of B, each at its best position in the other route."""
+        D = self.D
+        rA, rB = routes[A], routes[B]
+        if not rA or not rB:
+            return None
+        sA, sB = self.seq(A, rA), self.seq(B, rB)
+
+        def after_swap(s, length, incoming):
+            k = s.size - 2
+            g = s[1:k + 1]
+            p, q = s[:k], s[2:k + 2]
+            rem = D[p, g] + D[g, q] - D[p, q]                                        # (k,)
+            a, b = s[:-1], s[1:]
+            ins = D[a[None, :], incoming[:, None]] + D[incoming[:, None], b[None, :]] - D[a, b][None, :]
+            edges = np.arange(k + 1)
+            adj = (edges[None, :] == np.arange(k)[:, None]) | (edges[None, :] == np.arange(1, k + 1)[:, None])
+            masked = np.where(adj[:, None, :], np.inf, ins[None, :, :]).min(axis=2)     # (k, len incoming)
+            repl = D[p[:, None], incoming[None, :]] + D[incoming[None, :], q[:, None]] - D[p, q][:, None]
+            return length - rem[:, None] + np.minimum(masked, repl)                  # (k, len incoming)
+
+        nA = after_swap(sA, lengths[A], sB[1:-1])            # (kA, kB): A without g_i, with h_j
+        nB = after_swap(sB, lengths[B], sA[1:-1]).T          # (kA, kB)
+        k = self._pick(nA, nB, lengths[A], lengths[B])
+        if k is None:
+            return None
+        i, j = divmod(k, len(rB))
+        g, h = rA[i], rB[j]
+        a_wo = rA[:i] + rA[i + 1:]
+        b_wo = rB[:j] + rB[j + 1:]
+        pa, _ = self.insertion(A, a_wo, [h])
+        pb, _ = self.insertion(B, b_wo, [g])
+        return a_wo[:int(pa[0])] + [h] + a_wo[int(pa[0]):], b_wo[:int(pb[0])] + [g] + b_wo[int(pb[0]):]
+
+    def two_opt_star(self, A, B, routes, lengths):
+        """Best exchange of the tails of A and B (cut after position i of A and j of B)."""
+        D = self.D
+        rA, rB = routes[A], routes[B]
+        sA, sB = self.seq(A, rA), self.seq(B, rB)
+        kA, kB = len(rA), len(rB)
+        pA = np.concatenate([[0.0], np.cumsum(D[sA[:-1], sA[1:]])])
+        pB = np.concatenate([[0.0], np.cumsum(D[sB[:-1], sB[1:]])])
+
+        def joined(sX, pX, sY, pY, kY, endX):
+            # head sX[0..i] + tail sY[j+1..kY] + endX, for i in 0..kX, j in 0..kY
+            i = np.arange(sX.size - 1)
+            j = np.arange(kY + 1)
+            head = pX[i][:, None]
+            t0 = np.minimum(j + 1, kY)            # first goal of the tail (when non-empty)
+            tail = D[sX[i][:, None], sY[t0][None, :]] + (pY[kY] - pY[t0])[None, :] + D[sY[kY], endX]
+            empty = D[sX[i], endX][:, None]
+            return head + np.where((j < kY)[None, :], tail, empty)
+
+        nA = joined(sA, pA, sB, pB, kB, self.ends[A])                 # (kA+1, kB+1)
+        nB = joined(sB, pB, sA, pA, kA, self.ends[B]).T               # (kA+1, kB+1)
+        k = self._pick(nA, nB, lengths[A], lengths[B])
+        if k is None:
+            return None
+        i, j = divmod(k, kB + 1)
+        return rA[:i] + rB[j:], rB[:j] + rA[i:]
+
+    # ---------------------------------------------------------------- drivers
+    def local_search(self, routes, deadline, max_moves=None):
+        """Apply improving inter-route moves (then 2-opt / Or-opt of the changed routes) until none
+        improves or the deadline passes."""
+        import time
+
+        routes = [list(r) for r in routes]
+        lengths = np.array([self.length(r, x) for r, x in enumerate(routes)])
+        ops = (self.relocate, self.exchange, self.two_opt_star)
+        moves = 0
+        limit = max_moves if max_moves is not None else 200 * (sum(map(len, routes)) + 1)
+        improved = True
+        while improved and moves < limit:
+            improved = False
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+            order = np.argsort(-lengths, kind="stable")
+            for A in order:
+                for B in order:
+                    if A == B:
+                        continue
+                    if deadline is not None and time.perf_counter() > deadline:
+                        return routes, lengths
+                    for op in ops:
+                        mv = op(int(A), int(B), routes, lengths)
+                        if mv is None:
+                            continue
+                        routes[A] = self.polish(int(A), mv[0])
+                        routes[B] = self.polish(int(B), mv[1])
+                        lengths[A] = self.length(int(A), routes[A])
+                        lengths[B] = self.length(int(B), routes[B])
+                        moves += 1
+                        improved = True
+                        break
+                    if improved:
+                        break
+                if improved:
+                    break
+            if not improved:              # a local optimum of the inter-route moves: Or-opt every route
+                for r in range(self.m):
+                    new = self.polish(r, routes[r], oropt=True)
+                    if new != routes[r]:
+                        routes[r] = new
+                        lengths[r] = self.length(r, new)
+                        improved = True
+        return routes, lengths
+
+    def recreate(self, routes, lengths, goals, rng):
+        """Insert ``goals`` one by one (random order): min-max at the cheapest position that does not
+        raise the longest route (else the one that raises it least), min-sum at the cheapest one."""
+        for g in rng.permutation(np.asarray(goals, dtype=np.int64)):
+            top = float(lengths.max())
+            best = None
+            for r in range(self.m):
+                pos, cost = self.insertion(r, routes[r], [int(g)])
+                new = lengths[r] + float(cost[0])
+                cand = (max(new, top), float(cost[0])) if self.minmax else (float(cost[0]), 0.0)
+                if best is None or cand < best[0]:
+                    best = (cand, r, int(pos[0]), new)
+            _, r, p, new = best
+            routes[r].insert(p, int(g))
+            lengths[r] = new
+        return routes, lengths
+
+    def ruin(self, routes, lengths, rng, goal_list):
+        """Remove a seeded random part: the goals nearest to a random goal (radial ruin), or a random
+        half of the longest route's goals."""
+        routes = [list(r) for r in routes]
+        n = len(goal_list)
+        if rng.random() < 0.5 or not self.minmax:
+            c = goal_list[int(rng.integers(n))]
+            q = int(rng.integers(2, max(3, min(n, 4 + n // 6)) + 1))
+            near = np.asarray(goal_list)[np.argsort(self.D[c, goal_list], kind="stable")[:q]]
+            out = set(int(v) for v in near)
+        else:
+            L = int(np.argmax(lengths))
+            mine = routes[L]
+            q = max(1, int(np.ceil(len(mine) * rng.uniform(0.3, 0.7))))
+            out = set(int(v) for v in rng.choice(mine, size=min(q, len(mine)), replace=False)) if mine else set()
+        routes = [[v for v in r if v not in out] for r in routes]
+        lengths = np.array([self.length(r, x) for r, x in enumerate(routes)])
+        return routes, lengths, sorted(out)
+
+    def iterated(self, routes, deadline, rng, perturbations, stall, stop_at=None):
+        """Local search, then ruin-and-recreate + local search from the best routes while time and
+        the perturbation budget remain; the best routes seen are returned."""
+        import time
+
+        best, blen = self.local_search(routes, deadline)
+        bkey = self.key(blen)
+        goal_list = [g for r in best for g in r]
+        done = idle = 0
+        while goal_list and done < perturbations and idle < stall and (
+                deadline is None or time.perf_counter() < deadline):
+            if stop_at is not None and bkey[0] <= stop_at + self.tol:
+                break
+            done += 1
+            idle += 1
+            cur, clen, out = self.ruin(best, blen, rng, goal_list)
+            cur, clen = self.recreate(cur, clen, out, rng)
+            cur, clen = self.local_search(cur, deadline)
+            k = self.key(clen)
+            if self.better(k, bkey):
+                best, blen, bkey, idle = cur, clen, k, 0
+        return best, blen, done
 
 
 def read_tsplib_coordinates(path) -> tuple[str, np.ndarray]:

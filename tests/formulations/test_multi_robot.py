@@ -187,3 +187,101 @@ def test_golden_milp_text():
     lp, decode = F.MultiRobotAssignment(D, (0,), (1, 2), "minsum").compile(LinearProgram)
     assert lp.to_lp_text() == GOLDEN
     assert decode(np.array([1, 0, 0, 1, 0, 0, 0, 1, 1, 2.0])).routes == ((1, 2),)
+
+
+# ---------------------------------------------------------------- the inter-route local search
+#: (objective, closed, seed) of random 3-robot, 9-goal instances where single-goal relocation from the
+#: iterative start stops above the subset-DP optimum and the inter-route neighbourhoods reach it
+#: (found with the fixed seeds below; the search is deterministic without a time limit)
+REACHES = [("minmax", False, 0), ("minmax", True, 2), ("minsum", False, 2), ("minsum", True, 0)]
+#: ... where the local search alone does not, and the ruin-and-recreate rounds do
+REACHES_ILS = [("minmax", False, 4), ("minmax", True, 7), ("minsum", False, 1), ("minsum", True, 7)]
+
+
+def _iterative_routes(p):
+    return [list(r) for r in solve(p, "iterative").solution.routes]
+
+
+@pytest.mark.parametrize("objective,closed,seed", REACHES)
+def test_inter_route_moves_reach_the_optimum_where_relocation_stops(objective, closed, seed):
+    from formulations.multi_robot import _RouteSearch
+
+    p = _random(3, 9, seed, objective, closed)
+    exact = solve(p, "subset-dp").objective
+    start = _iterative_routes(p)
+    old = p.verify(p._relocate([list(r) for r in start], None)).objective
+    routes, lengths = _RouteSearch(p, 1.0).local_search(start, None)
+    v = p.verify(routes)
+    assert old > exact + 1e-6
+    assert v.feasible and v.objective == pytest.approx(exact, rel=1e-9)
+    assert np.allclose(lengths, p.route_lengths(routes))
+
+
+@pytest.mark.parametrize("objective,closed,seed", REACHES_ILS)
+def test_ruin_and_recreate_reaches_the_optimum(objective, closed, seed):
+    from formulations.multi_robot import _RouteSearch
+
+    p = _random(3, 9, seed, objective, closed)
+    exact = solve(p, "subset-dp").objective
+    start = _iterative_routes(p)
+    assert p.verify(p._relocate([list(r) for r in start], None)).objective > exact + 1e-6
+    assert p.verify(_RouteSearch(p, 1.0).local_search(start, None)[0]).objective > exact + 1e-6
+    r = solve(p, "local-search", start="iterative", seed=0, perturbations=30)
+    assert r.objective == pytest.approx(exact, rel=1e-9)
+
+
+@settings(max_examples=15 if QUICK else 25, deadline=None)
+@given(st.integers(1, 3), st.integers(1, 8), st.integers(0, 10_000), st.sampled_from(["minmax", "minsum"]),
+       st.booleans())
+def test_local_search_between_start_and_optimum(m, n, seed, objective, closed):
+    """Never better than the exact optimum, never worse than its start; same seed, same routes."""
+    p = _random(m, n, seed, objective, closed)
+    exact = solve(p, "subset-dp").objective
+    start = solve(p, "iterative").objective
+    kw = dict(start="iterative", seed=seed, perturbations=8)
+    r = solve(p, "local-search", **kw)
+    assert r.verdict.feasible and exact - 1e-7 <= r.objective <= start + 1e-9
+    assert solve(p, "local-search", **kw).solution.routes == r.solution.routes
+
+
+@settings(max_examples=15 if QUICK else 25, deadline=None)
+@given(st.integers(2, 4), st.integers(2, 12), st.integers(0, 10_000), st.sampled_from(["minmax", "minsum"]),
+       st.booleans())
+def test_every_inter_route_move_improves_by_the_pair_rule(m, n, seed, objective, closed):
+    """Each operator's vectorised pricing: a returned move keeps the goals and really improves the two
+    routes (recomputed from the distances) by the acceptance rule."""
+    from formulations.multi_robot import _RouteSearch
+
+    p = _random(m, n, seed, objective, closed)
+    rng = np.random.default_rng(seed)
+    owner = rng.integers(0, m, p.n)
+    routes = [[g for g, o in zip(rng.permutation(p.goals), owner) if o == r] for r in range(m)]
+    s = _RouteSearch(p, 1.0)
+    lengths = p.route_lengths(routes)
+    for op in (s.relocate, s.exchange, s.two_opt_star):
+        for A in range(m):
+            for B in range(m):
+                if A == B:
+                    continue
+                mv = op(A, B, routes, lengths)
+                if mv is None:
+                    continue
+                assert sorted(mv[0] + mv[1]) == sorted(routes[A] + routes[B])
+                trial = [list(r) for r in routes]
+                trial[A], trial[B] = mv
+                new = p.route_lengths(trial)
+                before, after = (lengths[A], lengths[B]), (new[A], new[B])
+                if objective == "minmax":
+                    assert s.better((max(after), sum(after)), (max(before), sum(before)))
+                else:
+                    assert sum(after) < sum(before) - 1e-12
+
+
+def test_mtsp_eil76_seven_salesmen_optimum_is_matched(shared_instances):
+    """eil76, m = 7 (min-max): best known 127.562 = 2·max d(depot, i), optimal; the inter-route search
+    from the iterative start reaches it (relocation alone from OR-Tools stayed at 157)."""
+    rows = {(r["instance"], r["salesmen"], r["objective"]): r for r in mtsp_known_values(shared_instances / "known_values.csv")}
+    known = rows[("eil76", 7, "minmax")]
+    p = F.MultiRobotAssignment.from_tsplib(shared_instances / "tsplib" / "eil76.tsp", 7)
+    r = solve(p, "local-search", start="iterative", seed=0, time_limit=20)
+    assert known["optimal"] and r.status is Status.OPTIMAL and r.objective == pytest.approx(known["value"], abs=1e-3)
