@@ -610,7 +610,7 @@ class MultiRobotAssignment(Model):
     @method("local-search", kind="heuristic")
     def _local_search(self, *, time_limit=None, seed=None, threads=None, start: str | None = None,
                       start_share: float = 0.5, perturbations: int | None = None, stall: int | None = None,
-                      **options):
+                      threshold: float = 0.01, **options):
         """Iterated inter-route local search from the routes of ``start`` (default ``"ortools"`` when
         installed, else ``"iterative"``).
 
@@ -633,6 +633,9 @@ class MultiRobotAssignment(Model):
             Most ruin-and-recreate rounds (default: unlimited with a ``time_limit``, else 50).
         stall : int, optional
             Stop after this many rounds without improvement (default ``max(100, 10 n)``).
+        threshold : float
+            Record-to-record acceptance: the search moves on from a new local optimum within this
+            relative distance of the best objective (0: always restart from the best routes).
 
         References
         ----------
@@ -665,7 +668,8 @@ class MultiRobotAssignment(Model):
         stall = max(100, 10 * self.n) if stall is None else int(stall)
         lb = self.lower_bound() if self.objective == "minmax" else None
         rng = np.random.default_rng(seed)
-        best, _, rounds = search.iterated(routes, deadline, rng, int(perturbations), stall, stop_at=lb)
+        best, _, rounds = search.iterated(routes, deadline, rng, int(perturbations), stall, stop_at=lb,
+                                          threshold=float(threshold))
         if not search.better(search.key(self.route_lengths(best)), search.key(self.route_lengths(routes))):
             best = routes                                            # never worse than the start
         return self._result(best, f"local-search from {start!r} ({first.objective:.6g}), "
@@ -1002,13 +1006,16 @@ class _RouteSearch:
 
     # ---------------------------------------------------------------- drivers
     def local_search(self, routes, deadline, max_moves=None):
-        """Apply improving inter-route moves (then 2-opt / Or-opt of the changed routes) until none
-        improves or the deadline passes."""
+        """Apply improving inter-route moves (2-opt of the two changed routes after each, Or-opt of
+        every changed route at each local optimum) until none improves or the deadline passes.  A pair
+        of routes found without an improving move is not priced again until one of them changes."""
         import time
 
         routes = [list(r) for r in routes]
         lengths = np.array([self.length(r, x) for r, x in enumerate(routes)])
-        ops = (self.relocate, self.exchange, self.two_opt_star)
+        version = [0] * self.m
+        checked: dict = {}                 # (A, B) -> (version A, version B) of a fruitless pricing
+        oropted = [-1] * self.m            # version at the last Or-opt
         moves = 0
         limit = max_moves if max_moves is not None else 200 * (sum(map(len, routes)) + 1)
         improved = True
@@ -1016,35 +1023,43 @@ class _RouteSearch:
             improved = False
             if deadline is not None and time.perf_counter() > deadline:
                 break
-            order = np.argsort(-lengths, kind="stable")
+            order = [int(v) for v in np.argsort(-lengths, kind="stable")]
             for A in order:
                 for B in order:
-                    if A == B:
+                    if A == B or checked.get((A, B)) == (version[A], version[B]):
                         continue
                     if deadline is not None and time.perf_counter() > deadline:
                         return routes, lengths
+                    ops = (self.relocate, self.exchange, self.two_opt_star) if A < B else (self.relocate,)
                     for op in ops:
-                        mv = op(int(A), int(B), routes, lengths)
+                        mv = op(A, B, routes, lengths)
                         if mv is None:
                             continue
-                        routes[A] = self.polish(int(A), mv[0])
-                        routes[B] = self.polish(int(B), mv[1])
-                        lengths[A] = self.length(int(A), routes[A])
-                        lengths[B] = self.length(int(B), routes[B])
+                        routes[A] = self.polish(A, mv[0])
+                        routes[B] = self.polish(B, mv[1])
+                        lengths[A] = self.length(A, routes[A])
+                        lengths[B] = self.length(B, routes[B])
+                        version[A] += 1
+                        version[B] += 1
                         moves += 1
                         improved = True
                         break
                     if improved:
                         break
+                    checked[(A, B)] = (version[A], version[B])
                 if improved:
                     break
-            if not improved:              # a local optimum of the inter-route moves: Or-opt every route
+            if not improved:              # a local optimum of the inter-route moves: Or-opt changed routes
                 for r in range(self.m):
+                    if oropted[r] == version[r]:
+                        continue
                     new = self.polish(r, routes[r], oropt=True)
                     if new != routes[r]:
                         routes[r] = new
                         lengths[r] = self.length(r, new)
+                        version[r] += 1
                         improved = True
+                    oropted[r] = version[r]
         return routes, lengths
 
     def recreate(self, routes, lengths, goals, rng):
@@ -1071,7 +1086,7 @@ class _RouteSearch:
         n = len(goal_list)
         if rng.random() < 0.5 or not self.minmax:
             c = goal_list[int(rng.integers(n))]
-            q = int(rng.integers(2, max(3, min(n, 4 + n // 6)) + 1))
+            q = int(rng.integers(2, max(3, min(n, 4 + n // 4)) + 1))
             near = np.asarray(goal_list)[np.argsort(self.D[c, goal_list], kind="stable")[:q]]
             out = set(int(v) for v in near)
         else:
@@ -1083,13 +1098,16 @@ class _RouteSearch:
         lengths = np.array([self.length(r, x) for r, x in enumerate(routes)])
         return routes, lengths, sorted(out)
 
-    def iterated(self, routes, deadline, rng, perturbations, stall, stop_at=None):
-        """Local search, then ruin-and-recreate + local search from the best routes while time and
-        the perturbation budget remain; the best routes seen are returned."""
+    def iterated(self, routes, deadline, rng, perturbations, stall, stop_at=None, threshold=0.0):
+        """Local search, then ruin-and-recreate + local search from the current routes while time and
+        the perturbation budget remain; the best routes seen are returned.  The current routes move to
+        a new local optimum that is better than them or within ``threshold`` (relative) of the best
+        objective (record-to-record travel); ``threshold = 0`` always restarts from the best."""
         import time
 
         best, blen = self.local_search(routes, deadline)
         bkey = self.key(blen)
+        cur_r, cur_l, ckey = best, blen, bkey
         goal_list = [g for r in best for g in r]
         done = idle = 0
         while goal_list and done < perturbations and idle < stall and (
@@ -1098,10 +1116,12 @@ class _RouteSearch:
                 break
             done += 1
             idle += 1
-            cur, clen, out = self.ruin(best, blen, rng, goal_list)
+            cur, clen, out = self.ruin(cur_r, cur_l, rng, goal_list)
             cur, clen = self.recreate(cur, clen, out, rng)
             cur, clen = self.local_search(cur, deadline)
             k = self.key(clen)
+            if self.better(k, ckey) or k[0] <= bkey[0] * (1.0 + threshold):
+                cur_r, cur_l, ckey = cur, clen, k
             if self.better(k, bkey):
                 best, blen, bkey, idle = cur, clen, k, 0
         return best, blen, done

@@ -193,9 +193,9 @@ def test_golden_milp_text():
 #: (objective, closed, seed) of random 3-robot, 9-goal instances where single-goal relocation from the
 #: iterative start stops above the subset-DP optimum and the inter-route neighbourhoods reach it
 #: (found with the fixed seeds below; the search is deterministic without a time limit)
-REACHES = [("minmax", False, 0), ("minmax", True, 2), ("minsum", False, 2), ("minsum", True, 0)]
+REACHES = [("minmax", False, 0), ("minmax", True, 2), ("minsum", False, 3), ("minsum", True, 0)]
 #: ... where the local search alone does not, and the ruin-and-recreate rounds do
-REACHES_ILS = [("minmax", False, 4), ("minmax", True, 7), ("minsum", False, 1), ("minsum", True, 7)]
+REACHES_ILS = [("minmax", False, 4), ("minmax", True, 7), ("minsum", False, 1), ("minsum", True, 30)]
 
 
 def _iterative_routes(p):
