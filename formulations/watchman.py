@@ -1143,7 +1143,8 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
       ``≤ d``: our stand-in for *triangle*'s area limit of Table A1) and the convex cover set of
       diameter ``d``.  Goals are the triangle centroids; node→goal paths are the ``pa``-refined
       approximate shortest paths (digest §1.3), ring segments the point–point approximate paths.
-    * **Coverage** of the ring: from its segments via the cover set (:class:`_Coverage`),
+    * **Coverage** of the ring: from the cells its segments pass through (:class:`_Coverage`;
+      A2: the cover polygons; default: the probe triangles of ``coverage="reach"``, below),
       recomputed at the start of every epoch and updated after every adaptation (for the segments
       next to moved nodes).
     * **Initialisation**: visible area ``a_i`` of each triangle = total area of the triangles of
