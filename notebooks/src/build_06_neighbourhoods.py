@@ -135,12 +135,14 @@ free space is within range `d` and in line of sight of some path point.  `verify
 uncovered area with shapely (the union of the visibility polygons, clipped to range, of points
 along the route; green = covered, red = uncovered).  Methods: `"decoupled"` (A2's reference:
 Kazazakis–Argyros sensing locations, then the exact TSP through them), `"cover-tspn"` (A4: a convex
-cover set of diameter `d` as TSPN goals) and `"som-wrp"` (A2's SOM with its three-phase adaptation).
+cover set of diameter `d` as TSPN goals) and `"som-wrp"` (A2's SOM with its three-phase adaptation;
+its default coverage rule `"reach"` credits a ring segment with every triangle it provably d-sees,
+A2's cover-polygon rule is `coverage="cover-set"`).
 No method is exact; `lower_bound()` is a proven bound: every route must enter the convex hull of the
 d-visibility region of each *witness* point (orange), and the obstacle-free TSPN of those hulls is
 solved exactly by `bnb`.  A2 reports d-WRP SOM routes shorter than the decoupled reference (negative
-PDMs, Table 4); on potholes our SOM is shorter only at `d = inf` (see
-`benchmarks/results/watchman.md`).""")
+PDMs, Table 4); on potholes ours are 50 / 39 / 29 / 15 % shorter at d = inf / 5 / 3 / 2 m
+(`benchmarks/results/watchman.md`).""")
 code(r"""import math
 if d is None:
     print("../shared/instances is absent: skipped")
