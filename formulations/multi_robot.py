@@ -629,6 +629,9 @@ class MultiRobotAssignment(Model):
         ----------
         start : str, optional
             Method giving the first routes; ``"ortools"`` gets ``start_share`` of ``time_limit``.
+            Default (OR-Tools installed): a portfolio — the search from the iterative rounds for at
+            most 15 ruin-and-recreate rounds and 30 % of the time (done if it reaches the lower
+            bound), then OR-Tools for 25 % and the search from the better of the two for the rest.
         perturbations : int, optional
             Most ruin-and-recreate rounds (default: unlimited with a ``time_limit``, else 50).
         stall : int, optional
@@ -649,31 +652,60 @@ class MultiRobotAssignment(Model):
         import time
 
         t0 = time.perf_counter()
-        if start is None:
-            start = "ortools" if importlib.util.find_spec("ortools") else "iterative"
         from solvers import solve
 
-        share = None if time_limit is None else max(start_share * time_limit, 0.1)
-        kw = {"time_limit": share if share is not None else max(1.0, self.n / 25)} if start == "ortools" else {}
-        first = solve(self, start, seed=seed, **kw)
-        if not first.status.has_solution and start != "iterative":  # e.g. no routing solution in time
-            start, first = "iterative", solve(self, "iterative")
-        if not first.status.has_solution:
-            return Result(first.status, message=f"local-search: start {start!r} gave {first.status.name}")
         deadline = None if time_limit is None else t0 + time_limit
-        routes = [list(r) for r in first.solution.routes]
-        search = _RouteSearch(self, float(self.route_lengths(routes).max(initial=0.0)))
+        portfolio = start is None and importlib.util.find_spec("ortools") is not None
+        if start is None:
+            start = "ortools" if portfolio else "iterative"
         if perturbations is None:
             perturbations = 50 if deadline is None else 10 ** 9
         stall = max(100, 10 * self.n) if stall is None else int(stall)
         lb = self.lower_bound() if self.objective == "minmax" else None
         rng = np.random.default_rng(seed)
-        best, _, rounds = search.iterated(routes, deadline, rng, int(perturbations), stall, stop_at=lb,
-                                          threshold=float(threshold))
-        if not search.better(search.key(self.route_lengths(best)), search.key(self.route_lengths(routes))):
-            best = routes                                            # never worse than the start
-        return self._result(best, f"local-search from {start!r} ({first.objective:.6g}), "
-                                  f"{rounds} ruin-and-recreate rounds")
+        search = None
+        starts, found, rounds = [], [], 0
+
+        def ils(routes, until, budget):
+            nonlocal search, rounds
+            if search is None:
+                search = _RouteSearch(self, float(self.route_lengths(routes).max(initial=0.0)))
+            out, _, done = search.iterated(routes, until, rng, budget, stall, stop_at=lb, threshold=float(threshold))
+            rounds += done
+            found.append(out)
+            return out
+
+        def key(routes):
+            return search.key(self.route_lengths(routes))
+
+        if portfolio:   # phase 1: from the (instant) iterative rounds, for 30 % of the time
+            first = solve(self, "iterative")
+            if first.status.has_solution:
+                starts.append(("iterative", first.objective))
+                r1 = ils([list(r) for r in first.solution.routes],
+                         None if deadline is None else t0 + 0.3 * time_limit, min(15, max(1, int(perturbations) // 2)))
+                if lb is not None and key(r1)[0] <= lb + search.tol:
+                    return self._result(r1, f"local-search from 'iterative' ({first.objective:.6g}), "
+                                            f"{rounds} ruin-and-recreate rounds: at the lower bound")
+        if start == "ortools":
+            share = None if time_limit is None else max((0.25 if portfolio else start_share) * time_limit, 0.1)
+            first = solve(self, "ortools", seed=seed, time_limit=share if share is not None else max(1.0, self.n / 25))
+        else:
+            first = solve(self, start, seed=seed)
+        if not first.status.has_solution and start != "iterative":  # e.g. no routing solution in time
+            start, first = "iterative", solve(self, "iterative")
+        if not first.status.has_solution and not found:
+            return Result(first.status, message=f"local-search: start {start!r} gave {first.status.name}")
+        if first.status.has_solution:
+            routes = [list(r) for r in first.solution.routes]
+            starts.append((start, first.objective))
+            if search is not None and found and search.better(key(found[-1]), key(routes)):
+                routes = found[-1]          # phase 2 continues from the better of the two
+            ils(routes, deadline, int(perturbations))
+            found.append(routes)
+        best = min(found, key=lambda r: key(r))                   # never worse than any start
+        names = " and ".join(f"{n!r} ({v:.6g})" for n, v in starts)
+        return self._result(best, f"local-search from {names}, {rounds} ruin-and-recreate rounds")
 
     def _polish_route(self, r: int, route: list[int]) -> list[int]:
         from solvers.tours import two_opt

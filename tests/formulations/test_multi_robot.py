@@ -242,6 +242,8 @@ def test_local_search_between_start_and_optimum(m, n, seed, objective, closed):
     r = solve(p, "local-search", **kw)
     assert r.verdict.feasible and exact - 1e-7 <= r.objective <= start + 1e-9
     assert solve(p, "local-search", **kw).solution.routes == r.solution.routes
+    default = solve(p, "local-search", seed=seed, time_limit=0.3)     # iterative + OR-Tools portfolio
+    assert default.verdict.feasible and exact - 1e-7 <= default.objective <= start + 1e-9
 
 
 @settings(max_examples=15 if QUICK else 25, deadline=None)
