@@ -655,7 +655,7 @@ class MultiRobotAssignment(Model):
         from solvers import solve
 
         deadline = None if time_limit is None else t0 + time_limit
-        portfolio = start is None and importlib.util.find_spec("ortools") is not None
+        portfolio = start is None and importlib.util.find_spec("ortools") is not None and TourProblem in self.forms()
         if start is None:
             start = "ortools" if portfolio else "iterative"
         if perturbations is None:
@@ -689,7 +689,12 @@ class MultiRobotAssignment(Model):
                                             f"{rounds} ruin-and-recreate rounds: at the lower bound")
         if start == "ortools":
             share = None if time_limit is None else max((0.25 if portfolio else start_share) * time_limit, 0.1)
-            first = solve(self, "ortools", seed=seed, time_limit=share if share is not None else max(1.0, self.n / 25))
+            from solvers import VerificationError
+
+            try:
+                first = solve(self, "ortools", seed=seed, time_limit=share if share is not None else max(1.0, self.n / 25))
+            except VerificationError:     # routing's penalised legs: some goal has no path
+                first = Result(Status.NO_SOLUTION, message="ortools: no routes with a path for every leg")
         else:
             first = solve(self, start, seed=seed)
         if not first.status.has_solution and start != "iterative":  # e.g. no routing solution in time

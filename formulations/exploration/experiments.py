@@ -250,8 +250,9 @@ def gap_table(df) -> str:
 
 def mtsp_benchmark(instances_dir, cases, time_limit: float = 3.0, seed: int = 0):
     """Min-max mTSP benchmark cases ``[(instance, salesmen), ...]`` (depot = node 1, unrounded):
-    OR-Tools routing with a global span cost, and the local search from it, beside the best-known
-    values of ``known_values.csv`` and the lower bound ``2 · max d(depot, i)``."""
+    OR-Tools routing with a global span cost, and the iterated inter-route local search
+    (``"local-search"``: its own iterative / OR-Tools starts within the same ``time_limit``), beside
+    the best-known values of ``known_values.csv`` and the lower bound ``2 · max d(depot, i)``."""
     from pathlib import Path
 
     import pandas as pd

@@ -138,6 +138,20 @@ def test_unreachable_goal_gives_no_solution_not_a_crash():
     p = F.MultiRobotAssignment(D, (0,), (1, 2))
     assert solve(p, "hungarian").status is Status.NO_SOLUTION
     assert solve(p, "highs").status is Status.INFEASIBLE
+    assert solve(p, "local-search", time_limit=1).status is Status.NO_SOLUTION
+
+
+def test_local_search_with_nodes_that_are_not_goals_and_missing_paths():
+    """Only the MILP form applies (node 2 is neither a robot nor a goal), so the search starts from
+    the iterative rounds; a pair without a path is avoided."""
+    P = np.random.default_rng(1).random((10, 2)) * 10
+    D = np.linalg.norm(P[:, None] - P[None], axis=2)
+    D[3, 7] = D[7, 3] = np.inf
+    for objective, closed in (("minmax", False), ("minsum", True)):
+        p = F.MultiRobotAssignment(D, (0, 1), (3, 4, 5, 6, 7, 8, 9), objective, closed)
+        assert len(p.forms()) == 1
+        r = solve(p, "local-search", seed=0, perturbations=150)
+        assert r.verdict.feasible and r.objective == pytest.approx(solve(p, "subset-dp").objective, rel=1e-9)
 
 
 def test_json_round_trip_and_tour_compile():
