@@ -1042,17 +1042,19 @@ class _RouteSearch:
         return rA[:i] + rB[j:], rB[:j] + rA[i:]
 
     # ---------------------------------------------------------------- drivers
-    def local_search(self, routes, deadline, max_moves=None):
+    def local_search(self, routes, deadline, max_moves=None, settled=()):
         """Apply improving inter-route moves (2-opt of the two changed routes after each, Or-opt of
         every changed route at each local optimum) until none improves or the deadline passes.  A pair
-        of routes found without an improving move is not priced again until one of them changes."""
+        of routes found without an improving move is not priced again until one of them changes;
+        ``settled`` routes are known to be a local optimum among themselves (unchanged routes of a
+        previous local optimum)."""
         import time
 
         routes = [list(r) for r in routes]
         lengths = np.array([self.length(r, x) for r, x in enumerate(routes)])
         version = [0] * self.m
-        checked: dict = {}                 # (A, B) -> (version A, version B) of a fruitless pricing
-        oropted = [-1] * self.m            # version at the last Or-opt
+        checked = {(A, B): (0, 0) for A in settled for B in settled if A != B}   # fruitless pricings
+        oropted = [0 if r in settled else -1 for r in range(self.m)]           # version at the last Or-opt
         moves = 0
         limit = max_moves if max_moves is not None else 200 * (sum(map(len, routes)) + 1)
         improved = True
@@ -1155,7 +1157,8 @@ class _RouteSearch:
             idle += 1
             cur, clen, out = self.ruin(cur_r, cur_l, rng, goal_list)
             cur, clen = self.recreate(cur, clen, out, rng)
-            cur, clen = self.local_search(cur, deadline)
+            same = {r for r in range(self.m) if cur[r] == cur_r[r]}
+            cur, clen = self.local_search(cur, deadline, settled=same)
             k = self.key(clen)
             if self.better(k, ckey) or k[0] <= bkey[0] * (1.0 + threshold):
                 cur_r, cur_l, ckey = cur, clen, k
