@@ -610,7 +610,7 @@ class MultiRobotAssignment(Model):
     @method("local-search", kind="heuristic")
     def _local_search(self, *, time_limit=None, seed=None, threads=None, start: str | None = None,
                       start_share: float = 0.5, perturbations: int | None = None, stall: int | None = None,
-                      threshold: float = 0.01, **options):
+                      threshold: float = 0.03, **options):
         """Iterated inter-route local search from the routes of ``start`` (default ``"ortools"`` when
         installed, else ``"iterative"``).
 
