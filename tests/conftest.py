@@ -5,11 +5,18 @@ from __future__ import annotations
 import os
 
 import pytest
+from hypothesis import settings
 
 from instances import shared_instances_dir
 
 #: NAVOPT_QUICK=1 (set by `make test`) shrinks run counts and sizes
 QUICK = os.environ.get("NAVOPT_QUICK", "0") not in ("", "0")
+
+# `make test` (CI) draws the same hypothesis examples on every run (tests fix their seeds, and so
+# does the property search); a plain `pytest` run keeps exploring new examples
+settings.register_profile("navopt-ci", derandomize=True, database=None)
+if QUICK:
+    settings.load_profile("navopt-ci")
 
 
 @pytest.fixture(scope="session")

@@ -62,6 +62,20 @@ def set_thread_pool(threads) -> None:
         highspy.Highs.resetGlobalScheduler(True)
 
 
+def configured_highs(threads=None, seed=None, options=None):
+    """A silent HiGHS object with ``threads`` (the process-wide pool reset to match), ``seed`` and
+    verbatim HiGHS ``options``: the set-up the HiGHS-based back-ends share."""
+    h = new_highs()
+    if threads is not None:
+        set_thread_pool(threads)
+        h.setOptionValue("threads", int(threads))
+    if seed is not None:
+        h.setOptionValue("random_seed", int(seed))
+    for name, val in (options or {}).items():
+        h.setOptionValue(name, val)
+    return h
+
+
 def status_table():
     """Native ``HighsModelStatus`` → :class:`Status` (time-like limits resolved by the solution status)."""
     import highspy

@@ -337,7 +337,6 @@ class _Model:
         if 2 * int(ins.sum()) > self.n:
             ins, h, l = ~ins, l, h
         inside = self.inside_links(ins)
-        ch = np.asarray(self.clusters[h])
         cl = np.asarray(self.clusters[l])
         minus = np.flatnonzero(ins & (self.cluster_of != h))
         plus = cl[~ins[cl]]
@@ -575,7 +574,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     >>> r.status.name, r.objective, r.bound
     ('OPTIMAL', 9.0, 9.0)
     """
-    from .highs import new_highs, set_thread_pool
+    from .highs import configured_highs
     import highspy
 
     if not tp.closed or tp.salesmen != 1:
@@ -598,14 +597,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
     step = 1.0 if np.array_equal(link_cost, np.round(link_cost)) else 0.0
     cost, A, lo, hi = model.base_lp()
-    h = new_highs()
-    if seed is not None:
-        h.setOptionValue("random_seed", int(seed))
-    if threads is not None:
-        set_thread_pool(threads)   # HiGHS's process-wide scheduler keeps its first size otherwise ("Not Set")
-        h.setOptionValue("threads", int(threads))
-    for k, v in options.items():
-        h.setOptionValue(k, v)
+    h = configured_highs(threads, seed, options)  # resets HiGHS's process-wide pool to `threads`
     ncol = model.L + model.n
     inf = highspy.kHighsInf
     M = highspy.HighsModelStatus

@@ -56,7 +56,7 @@ from ..errors import UnsupportedForm
 from ..registry import Backend
 from ..result import Result, Status
 from ..tour import TourProblem
-from ..tours import (fixed_edge_penalty, integer_matrix, nearest_neighbour_tour, reduce_to_closed, tour_from_edges,
+from ..tours import (fixed_edge_penalty, nearest_neighbour_tour, reduce_to_closed, tour_from_edges,
                      tour_problem_to_mtz, violated_blossoms, violated_blossoms_by_threshold, violated_subtours,
                      edge_components, _local_search)
 
@@ -217,16 +217,9 @@ def _blossom_rows(combs, u, v, m_cols):
 
 def _configured_highs(threads, seed, options):
     """A quiet HiGHS object with the run's ``threads``, ``seed`` and verbatim options."""
-    from .highs import new_highs
+    from .highs import configured_highs
 
-    h = new_highs()
-    if threads is not None:
-        h.setOptionValue("threads", int(threads))
-    if seed is not None:
-        h.setOptionValue("random_seed", int(seed))
-    for name, val in options.items():
-        h.setOptionValue(name, val)
-    return h
+    return configured_highs(threads, seed, options)
 
 
 def _add_rows(h, A, rhs):
@@ -345,7 +338,6 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
 
     # -- LP with degree rows
     h = _configured_highs(threads, seed, options)
-    inf = highspy.kHighsInf
     deg = sp.csc_matrix((np.ones(2 * E), (np.concatenate([u, v]), np.tile(np.arange(E), 2))), shape=(N, E))
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = E, N
@@ -646,10 +638,8 @@ def _branch_and_bound(h, run, remaining, N, u, v, cost, integral, fixed, ub_x, r
     counter = 1
     nodes = 0
     current: dict[int, float] = {}
-    global_lb = root_lb
     while heap:
         node_lb, _, fixes = heapq.heappop(heap)
-        global_lb = node_lb
         if node_lb >= cutoff():
             continue
         rem = remaining()

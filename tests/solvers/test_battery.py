@@ -147,9 +147,39 @@ def test_lp_back_ends_agree(lp):
             res = solve(lp, method)
         except UnsupportedForm:  # CP-SAT takes all-integer programs only
             continue
+        if lp.is_mip and _scipy_milp_solve_error(method, res):
+            continue  # scipy's bundled HiGHS fails on some tiny MILPs; see the regression test below
         assert res.status is Status.OPTIMAL, (method, res.message)
         assert lp.residual(res.solution) <= 1e-6, method
         assert res.objective == pytest.approx(reference.objective, rel=1e-6, abs=1e-6), method
+
+
+def _scipy_milp_solve_error(method, res) -> bool:
+    """scipy.optimize.milp (its bundled HiGHS, scipy 1.17) reported 'Solve error': the back-ends
+    turn it into an ERROR status, which is the contract for a solver's failure."""
+    return (method in ("scipy", "cvxpy:SCIPY") and res.status is Status.ERROR
+            and ("Solve error" in res.message or "Solver 'SCIPY' failed" in res.message))
+
+
+def test_scipy_milp_solve_error_becomes_a_status():
+    """A 3-variable MILP (found by the property test above) that scipy.milp 1.17 cannot solve
+    ("HiGHS Status 4: Solve error", with or without presolve) while HiGHS 1.16 and SCIP agree:
+    the scipy back-ends report ERROR (or, once scipy is fixed, the same optimum), never raise."""
+    lp = LinearProgram(c=np.array([5.0, -2.0, 3.0]), A=np.array([[-3.0, 2.0, 2.0]]),
+                       row_lower=np.array([-5.8744935]), row_upper=np.array([-5.8744935]),
+                       col_lower=np.array([-1.0, -3.0, -3.0]), col_upper=np.array([3.0, -2.0, 1.0]),
+                       integrality=np.array([True, False, True]), c0=3.0)
+    reference = solve(lp, "highs")
+    assert reference.status is Status.OPTIMAL and reference.objective == pytest.approx(-3.1255075)
+    for method in ("scipy", "cvxpy:SCIPY"):
+        if method not in dict(MILP_METHODS):
+            continue
+        res = solve(lp, method)
+        assert res.status in (Status.ERROR, Status.OPTIMAL), (method, res.status)
+        if res.status is Status.OPTIMAL:
+            assert res.objective == pytest.approx(reference.objective, abs=1e-6)
+        else:
+            assert _scipy_milp_solve_error(method, res), res.message
 
 
 @st.composite
