@@ -18,7 +18,9 @@ The paper's assignment strategies are heuristics on the same model: ``"greedy"``
 and ``"hungarian"`` are applied round after round from the robots' latest goals until every goal
 is assigned (the assignment a team would repeat if the map did not change), and ``"mtsp"`` is A10's
 cluster-first route-second method.  ``"ortools"`` (routing with a global span cost) and the other
-tour back-ends solve the :class:`solvers.TourProblem` compile.
+tour back-ends solve the :class:`solvers.TourProblem` compile.  ``"local-search"`` is an iterated
+inter-route local search (relocate / or-opt, exchange, 2-opt*, intra-route 2-opt / Or-opt,
+ruin-and-recreate) from the iterative rounds and OR-Tools.
 
 References
 ----------
