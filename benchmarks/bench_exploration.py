@@ -117,7 +117,9 @@ def main(argv=None) -> int:
     out += ["## Min-max mTSP benchmark (depot = node 1, unrounded Euclidean)", "",
             "Best-known values from `known_values.csv` (LKH-3 benchmark); where one equals the lower bound "
             "2·max d(depot, i) it is optimal and must be matched. ortools = routing with a global span cost; "
-            "local-search = relocation + 2-opt from it, OPTIMAL when it reaches the bound.", "",
+            "local-search (same time in all) = relocate / or-opt (segments of 1–3 goals), exchange and 2-opt* "
+            "between routes with 2-opt / Or-opt inside them, and seeded ruin-and-recreate rounds (iterated local "
+            "search) from the iterative rounds and an OR-Tools start of its own; OPTIMAL when it reaches the bound.", "",
             mtsp_table(mt), "", f"({time.perf_counter() - t0:.0f} s)", ""]
 
     # 5. performance
