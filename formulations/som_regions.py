@@ -54,7 +54,7 @@ import numpy as np
 
 from solvers import Result, Status
 
-from .som.ring import EpochClock, neighbourhood, order_by_winners, ring_distance, small_circle
+from .som.ring import EpochClock, adaptation_gains, order_by_winners, small_circle
 
 __all__ = ["som_regions", "RULES", "MapPaths", "border_segments"]
 
@@ -225,7 +225,7 @@ def _run_a4(goals, rule, rng, scale, tol, max_epochs, nodes_per_goal):
                 target = g.entry(nodes[w])
             elif rule == "alternate":
                 target = g.nearest(nodes[w])
-            gain = mu * neighbourhood(ring_distance(m, w), sigma, limit)
+            gain = adaptation_gains(m, w, mu, sigma, limit)
             nodes += gain[:, None] * (target - nodes)
         if all_inside and epoch > 1:
             break
@@ -264,9 +264,7 @@ def _run_polygonal(goals, rng, scale, tol, max_epochs):
                 continue
             all_inside = False
             mcur = len(nodes)
-            gain = mu * neighbourhood(ring_distance(mcur, w), sigma, 0.2 * mcur)
-            gain[gain <= beta] = 0.0
-            gain[w] = mu
+            gain = adaptation_gains(mcur, w, mu, sigma, 0.2 * mcur, beta)
             target = pg
             nodes = nodes + gain[:, None] * (target - nodes)
         # ring regeneration: keep the winners only (straight segments between them in free space)
@@ -616,9 +614,7 @@ def _run_a4_map(goals, rule, ring, paths, rng, tol, max_epochs, clock):
             if g.distance(ring.nodes[w:w + 1])[0] <= tol:
                 continue  # the winner already lies in the goal: no adaptation
             all_inside = False
-            gains = mu * neighbourhood(ring_distance(m, w), sigma, limit)
-            gains[gains <= 1e-12] = 0.0
-            gains[w] = mu
+            gains = adaptation_gains(m, w, mu, sigma, limit, 1e-12)
             if rule == "interior" or g.point is not None:
                 ring.adapt(w, int(gi), gains)
                 continue
@@ -717,9 +713,7 @@ def _run_polygonal_map(goals, anchors, paths: MapPaths, rng, scale, tol, max_epo
                 continue
             all_inside = False
             mcur = len(nodes)
-            gains = mu * neighbourhood(ring_distance(mcur, w), sigma, 0.2 * mcur)
-            gains[gains <= beta] = 0.0
-            gains[w] = mu
+            gains = adaptation_gains(mcur, w, mu, sigma, 0.2 * mcur, beta)
             idx = np.flatnonzero(gains > 0)
             new, new_cells = paths.move_towards(nodes[idx], cells[idx], pg, gains[idx])
             nodes[idx] = new

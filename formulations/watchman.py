@@ -1199,7 +1199,7 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
     §13 item 4 (``δ = m/f``).
     """
     from .geometry.partition import ApproximatePaths, ConvexPartition
-    from .som.ring import EpochClock, neighbourhood, ring_distance
+    from .som.ring import EpochClock, adaptation_gains
 
     P = WRP_SOM_PARAMETERS
     rng = np.random.default_rng(seed)
@@ -1293,12 +1293,11 @@ def _wrp_som(problem: WatchmanRoute, *, time_limit=None, seed=None, max_edge=Non
                 union_cache[g] = shapely.union_all([cov.cell_geoms[j] for j in seers_of(g)])
             path = oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(g))
             frac = _alternate_fraction(path, union_cache[g])
-            if phase == 3:
+            if phase == 3:  # winner only
                 gains = np.zeros(ring.m)
+                gains[w] = mu
             else:
-                gains = mu * neighbourhood(ring_distance(ring.m, w), sigma, limit)
-                gains[gains <= P["beta_min"]] = 0.0
-            gains[w] = mu
+                gains = adaptation_gains(ring.m, w, mu, sigma, limit, P["beta_min"])
             ring.adapt(w, int(g), gains * frac)
             moved = np.flatnonzero(gains > 0)
             cov.update(ring, np.r_[moved - 1, moved])

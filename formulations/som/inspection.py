@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .ring import BestTour, Ring, start_run, hull_ring, neighbourhood, oracle_for, order_by_winners, ring_distance
+from .ring import BestTour, Ring, adaptation_gains, start_run, hull_ring, oracle_for, order_by_winners
 
 __all__ = ["inspection_som", "INSPECTION_PARAMETERS"]
 
@@ -141,9 +141,7 @@ def inspection_som(problem, *, time_limit=None, seed=None, refinement: str = "pa
             else:
                 w = cand
             error = max(error, dist)
-            gains = mu * neighbourhood(ring_distance(ring.m, w), sigma, limit)
-            gains[gains <= P["beta_min"]] = 0.0
-            gains[w] = mu
+            gains = adaptation_gains(ring.m, w, mu, sigma, limit, P["beta_min"])
             ring.adapt(w, g, gains)
             last_moved[w] = epoch
             inhibited[w] = True

@@ -54,6 +54,22 @@ def neighbourhood(d, sigma: float, limit: float) -> np.ndarray:
     return np.where(d < limit, np.exp(-(d / sigma) ** 2), 0.0)
 
 
+def adaptation_gains(m: int, winner: int, mu: float, sigma: float, limit: float, beta: float | None = None) -> np.ndarray:
+    r"""Per-node step fractions of one adaptation: :math:`\mu f(\sigma, d)` along the ring, cut to 0
+    at or below ``beta`` (the β-condition, when given), the winner always moving by ``mu``.
+
+    Examples
+    --------
+    >>> adaptation_gains(6, 1, 0.5, 1.0, 3, beta=0.1).round(3).tolist()
+    [0.184, 0.5, 0.184, 0.0, 0.0, 0.0]
+    """
+    gains = mu * neighbourhood(ring_distance(m, winner), sigma, limit)
+    if beta is not None:
+        gains[gains <= beta] = 0.0
+    gains[winner] = mu
+    return gains
+
+
 def order_by_winners(winner_of_goal, ring_position=None) -> list[int]:
     """Goal sequence read by traversing the ring: goals sorted by their winner's index (ties by
     ``ring_position``, e.g. distance to the winner).

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .ring import BestTour, Ring, start_run, hull_ring, neighbourhood, oracle_for, order_by_winners, ring_distance, small_circle
+from .ring import BestTour, Ring, adaptation_gains, start_run, hull_ring, oracle_for, order_by_winners, small_circle
 
 __all__ = ["sme"]
 
@@ -111,10 +111,8 @@ def sme(problem, *, variant: str = "modified", time_limit=None, seed=None, refin
         for g in rng.permutation(n):
             w, dist = ring.select_winner(g, excluded=inhibited, initial=previous[g] if modified else None)
             error = max(error, dist)
-            gains = mu * neighbourhood(ring_distance(m, w), sigma, limit)
             # beta-condition (modified); movements below 1e-12 of the path change nothing in floats
-            gains[gains <= max(beta_min, 1e-12)] = 0.0
-            gains[w] = mu
+            gains = adaptation_gains(m, w, mu, sigma, limit, max(beta_min, 1e-12))
             ring.adapt(w, g, gains)
             inhibited[w] = True
             winner_of[g] = w
