@@ -405,6 +405,11 @@ def visibility_polygon(map: PolygonMap, point, radius: float = math.inf, *, disk
     shapely.Polygon or MultiPolygon
         Empty when ``point`` is outside ``W``.
 
+    Raises
+    ------
+    ValueError
+        ``radius`` not a positive number (NaN included).
+
     Examples
     --------
     >>> m = PolygonMap.rectangle(10, 10, holes=[[(4, 4), (6, 4), (6, 6), (4, 6)]])
@@ -418,6 +423,9 @@ def visibility_polygon(map: PolygonMap, point, radius: float = math.inf, *, disk
     ----------
     A2 §2 (d-visibility), digest_003.md §3.
     """
+    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)) \
+            or not radius > 0:
+        raise ValueError(f"radius must be a positive number or math.inf, got {radius!r}")
     p = np.asarray(point, dtype=float).reshape(2)
     free = map.free_space
     if not free.covers(shapely.Point(p)):

@@ -64,6 +64,9 @@ def test_convex_cover_set_errors():
         triangulate(ROOMS, 0.0)
     with pytest.raises(ValueError, match="PolygonMap"):
         triangulate("map")
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="radius"):
+            visibility_polygon(ROOMS, (1.0, 1.0), bad)
 
 
 @pytest.mark.parametrize("radius", [math.inf, 3.0])
