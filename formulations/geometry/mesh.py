@@ -275,7 +275,11 @@ def _diameter(points: np.ndarray) -> float:
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull vertices (monotone chain), counter-clockwise."""
+    """Convex hull vertices (monotone chain), counter-clockwise from the lexicographically smallest.
+
+    Not GEOS's hull: on the 1e-12-rounded points this drops nearly collinear vertices, which GEOS
+    keeps and which made degenerate border segments for the TSPN methods downstream (a singular
+    touring system on the potholes A4 goals)."""
     pts = np.unique(np.round(points, 12), axis=0)
     if len(pts) < 3:
         return pts
