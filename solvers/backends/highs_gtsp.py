@@ -810,10 +810,6 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                               message=f"gtsp: incumbent optimal ({nfixed} columns fixed, {cuts_message()} cuts, "
                                       f"{rounds} MILP rounds)")
             return Result(Status.INFEASIBLE, message=f"gtsp: infeasible after {cuts_message()} cuts")
-        if status == M.kNotset and out_of_time():
-            # HiGHS stopped at once (its time limit was already spent): keep the incumbent
-            return Result(Status.FEASIBLE, objective=ub, bound=bound, solution=ub_tour,
-                          message=f"gtsp: time limit before MILP round {rounds} ({cuts_message()} cuts)")
         if status not in (M.kOptimal, M.kTimeLimit, M.kInterrupt, M.kIterationLimit, M.kSolutionLimit):
             return Result(Status.ERROR, message=f"gtsp: HiGHS {h.modelStatusToString(status)}")
         tours = []
