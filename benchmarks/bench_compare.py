@@ -64,7 +64,7 @@ def overhead_table(quick: bool, cluster) -> list[tuple[str, float]]:
             compare([Instance(f"t{i}", lp) for i in range(n)], ["highs"], executor=executor, progress=False, **kw)
         return go
 
-    from solvers.executors import DaskExecutor, LocalExecutor
+    from solvers.compare.workers import DaskExecutor, LocalExecutor
 
     solve(lp, "highs")  # warm the imports
     local = LocalExecutor(1, keep_alive=True)  # one warm worker, as in a long sweep

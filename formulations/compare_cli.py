@@ -53,8 +53,8 @@ def _cmd_compare(args) -> int:
     import os
 
     from solvers.compare import compare
-    from solvers.report import write_report
-    from solvers.store import ResultStore
+    from solvers.compare.report import write_report
+    from solvers.compare.store import ResultStore
 
     from .suites import load_suite, suite_names
 
@@ -95,8 +95,8 @@ def _cmd_compare(args) -> int:
 def _cmd_report(args) -> int:
     from pathlib import Path
 
-    from solvers.report import write_report
-    from solvers.store import ResultStore
+    from solvers.compare.report import write_report
+    from solvers.compare.store import ResultStore
 
     if not Path(args.store).is_file():
         raise FileNotFoundError(f"no result store at {args.store}")

@@ -27,7 +27,7 @@ import numpy as np
 import shapely
 
 from solvers import Model, Result, Status, Verdict, method
-from solvers.tour import TourProblem
+from solvers.forms import TourProblem
 
 from .geometry.polygon_map import PolygonMap
 from .geometry.visibility_graph import PointPaths, VisibilityGraph
@@ -259,7 +259,7 @@ class MultiGoalTour(Model):
             raise ValueError(f"the multi-goal tour is infeasible: {bad.message}")
         ir = TourProblem(self.distances, closed=True)
         if form is LinearProgram:
-            from solvers.tours import tour_problem_to_mtz
+            from solvers.reductions.mtz import tour_problem_to_mtz
 
             lp, to_order = tour_problem_to_mtz(ir)
             return lp, lambda x: self.solution_from_order(to_order(x))

@@ -839,7 +839,7 @@ class MPCController:
         import scipy.sparse as sp
 
         from solvers import solve
-        from solvers.quadratic import QuadraticProgram
+        from solvers.forms import QuadraticProgram
 
         tr = system.trajectory
         nu = tr.drive.control_dim

@@ -14,7 +14,8 @@ Examples
 """
 
 from .errors import BackendUnavailable, SolverError, UnsupportedForm, VerificationError
-from .forms import FlowNetwork, Form, LinearProgram, TourProblem, flow_to_lp
+from .forms import FlowNetwork, Form, LinearProgram, TourProblem
+from .reductions.flow_lp import flow_to_lp
 from .model import Model, method
 from .registry import Backend, all_backends, backend_names, backends_for
 from .result import Result, Status, Verdict, relative_gap

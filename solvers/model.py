@@ -111,6 +111,6 @@ class Model:
 
     def solve(self, method: str, **kwargs) -> Result:
         """Shorthand for ``solvers.solve(self, method, **kwargs)``."""
-        from .solving import solve
+        from .solving import solve  # solving never imports this module: no cycle
 
         return solve(self, method, **kwargs)

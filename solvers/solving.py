@@ -9,8 +9,8 @@ import numpy as np
 from typing import Any
 
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
-from .forms import FlowNetwork, Form, LinearProgram, flow_to_lp, objective_of
-from .model import Model
+from .forms import FlowNetwork, Form, LinearProgram, objective_of
+from .reductions.flow_lp import flow_to_lp
 from .registry import find_backend, split_method
 from .result import Result, Status
 
@@ -76,7 +76,12 @@ def _run_backend(form: Form, method: str, time_limit, seed, threads, options) ->
     return res
 
 
-def solve(problem: Model | Form, method: str, *, time_limit: float | None = None, seed: int | None = None,
+def _is_model(obj) -> bool:
+    """A :class:`~solvers.model.Model` (duck-typed: this module is imported by ``model``, not the reverse)."""
+    return hasattr(type(obj), "model_methods") and callable(getattr(obj, "compile", None))
+
+
+def solve(problem, method: str, *, time_limit: float | None = None, seed: int | None = None,
           threads: int | None = None, verify: bool = True, **options: Any) -> Result:
     """Solve a model or a form with a named method.
 
@@ -128,7 +133,7 @@ def solve(problem: Model | Form, method: str, *, time_limit: float | None = None
     _check_common(time_limit, seed, threads)
     if isinstance(problem, Form):
         return _run_backend(problem, method, time_limit, seed, threads, options)
-    if not isinstance(problem, Model):
+    if not _is_model(problem):
         raise TypeError(f"problem must be a navopt model or form, got {type(problem).__name__}")
 
     timings: dict[str, float] = {}

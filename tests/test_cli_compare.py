@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 from formulations.cli import main
-from solvers.store import ResultStore
+from solvers.compare.store import ResultStore
 
 
 def _chromium() -> str | None:

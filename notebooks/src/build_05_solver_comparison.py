@@ -30,8 +30,8 @@ import pandas as pd
 
 from formulations.suites import load_suite, suite_names
 from solvers.compare import compare
-from solvers.profiles import performance_ratios, plot_gap_bars, plot_performance_profile, plot_profiles_by_family
-from solvers.report import summary_table, write_report
+from solvers.compare.profiles import performance_ratios, plot_gap_bars, plot_performance_profile, plot_profiles_by_family
+from solvers.compare.report import summary_table, write_report
 
 QUICK = os.environ.get("NAVOPT_QUICK", "0") not in ("", "0")
 TIME_LIMIT = 1.0 if QUICK else 30.0

@@ -35,7 +35,7 @@ from ..errors import BackendUnavailable, UnsupportedForm
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from .scipy_backend import nonempty_rows, resolve_limit
+from ._shared import nonempty_rows, resolve_limit
 
 __all__ = ["solve_lp", "inner_solvers", "STATUS_TABLE", "SOLVER_OPTIONS", "DEFAULT_SOLVER"]
 
@@ -158,7 +158,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     if trivial is not None:
         return trivial
     if solver == "HIGHS":  # swallow highspy's banner; let `threads` resize its pool
-        from .highs import new_highs, set_thread_pool
+        from ._shared import new_highs, set_thread_pool
 
         new_highs()
         set_thread_pool(threads)

@@ -25,75 +25,16 @@ import numpy as np
 from ..errors import UnsupportedForm
 from ..registry import Backend
 from ..result import Result, Status
-from ..tour import TourProblem
+from ..forms import TourProblem
+from ..reductions.noon_bean import decode_atsp_order, noon_bean_matrix
+from ..tours.gtsp import exact_small_gtsp
 
 BACKENDS = [
     Backend("gtsp-lkh", TourProblem, "solvers.backends.gtsp_lkh:solve_gtsp_lkh", ("elkai",), "lkh", "heuristic",
             "generalised TSP by the Noon–Bean transformation to an ATSP solved by LKH (elkai)"),
 ]
 
-__all__ = ["noon_bean_matrix", "solve_gtsp_lkh"]
-
-#: bound on the total scaled cost of a tour (LKH multiplies costs by its PRECISION = 100 in 32 bits)
-_TOUR_BUDGET = 10_000_000
-
-
-def noon_bean_matrix(distances: np.ndarray, clusters) -> tuple[np.ndarray, float]:
-    """The integer ATSP matrix of the Noon–Bean transformation and the scale applied to distances.
-
-    Returns ``(matrix, scale)``: ``matrix[a, b]`` for the transformed arcs, with forbidden arcs set to
-    a value larger than any tour using allowed arcs only.
-
-    Examples
-    --------
-    >>> d = np.array([[0, 1, 4], [1, 0, 3], [4, 3, 0]], float)
-    >>> mat, scale = noon_bean_matrix(d, [np.array([0, 1]), np.array([2])])
-    >>> int(mat[0, 1]), int(mat[1, 0])     # the intra-cluster cycle 0 -> 1 -> 0 costs nothing
-    (0, 0)
-    >>> bool(mat[0, 2] - mat[1, 2] == round((d[1, 2] - d[0, 2]) * scale))   # leaving 0: entered at 1
-    True
-    """
-    d = np.asarray(distances, dtype=float)
-    n = d.shape[0]
-    m = len(clusters)
-    cluster_of = np.empty(n, dtype=np.int64)
-    succ = np.empty(n, dtype=np.int64)
-    for k, c in enumerate(clusters):
-        c = np.asarray(c)
-        cluster_of[c] = k
-        succ[c] = np.roll(c, -1)
-    same = cluster_of[:, None] == cluster_of[None, :]
-    # the scale comes from the arcs a tour can use (between clusters): GTSPLIB files put huge
-    # values between nodes of one cluster, which would otherwise round every real distance away
-    finite = d[np.isfinite(d) & ~same]
-    dmax = float(finite.max()) if finite.size else 1.0
-    resolution = max(100.0, min(10_000.0, _TOUR_BUDGET / (5.0 * max(m, 1))))
-    scale = resolution / dmax if dmax > 0 else 1.0
-    ds = np.round(np.minimum(d, dmax) * scale).astype(np.int64)
-    big_m = int(4 * resolution) + 1     # a cluster entered twice pays M once more
-    forbidden = 20 * big_m
-    mat = ds[succ, :] + big_m  # leaving from v costs the distance from its successor (the entry node)
-    mat[same] = forbidden
-    sizes = np.bincount(cluster_of, minlength=m)
-    multi = sizes[cluster_of] > 1
-    mat[np.flatnonzero(multi), succ[multi]] = 0
-    np.fill_diagonal(mat, 0)
-    return mat, scale
-
-
-def _decode(order: list[int], clusters, n: int) -> list[int]:
-    """The GTSP node order of an ATSP tour: the node where the tour enters each cluster."""
-    cluster_of = np.empty(n, dtype=np.int64)
-    for k, c in enumerate(clusters):
-        cluster_of[np.asarray(c)] = k
-    tour = []
-    L = len(order)
-    for p in range(L):
-        v, nxt = order[p], order[(p + 1) % L]
-        if cluster_of[v] != cluster_of[nxt]:
-            tour.append(int(nxt))
-    return tour
-
+__all__ = ["solve_gtsp_lkh"]
 
 def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, runs: int = 5,
                    max_trials: int | None = None, **options) -> Result:
@@ -111,11 +52,10 @@ def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None,
     clusters = tp.clusters if tp.clusters is not None else tuple(np.array([v]) for v in range(tp.n))
     m = len(clusters)
     if m <= 3 or tp.n < 3:
-        from .highs_gtsp import solve_gtsp
-
-        res = solve_gtsp(tp)
-        res.message = "gtsp-lkh: at most three clusters, solved exactly"
-        return res
+        tour = exact_small_gtsp(tp.distances, clusters)
+        length = tp.length(tour)
+        return Result(Status.OPTIMAL, objective=length, bound=length, solution=tour,
+                      message="gtsp-lkh: at most three clusters, solved exactly (every cluster order)")
     mat, _ = noon_bean_matrix(tp.distances, clusters)
     params = f"RUNS = {int(runs)}\nPROBLEM_FILE = :stdin:\nSEED = {int(seed or 1)}\n"
     if max_trials is not None:
@@ -126,13 +66,13 @@ def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None,
                "EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n"
                + "\n".join(" ".join(map(str, row)) for row in mat.tolist()) + "\n")
     order = [v - 1 for v in native.solve_problem(params, problem)]
-    tour = _decode(order, clusters, tp.n)
+    tour = decode_atsp_order(order, clusters, tp.n)
     cluster_of = np.empty(tp.n, dtype=np.int64)
     for k, c in enumerate(clusters):
         cluster_of[np.asarray(c)] = k
     if len(tour) != m or len(set(cluster_of[tour].tolist())) != m:
         # LKH left a cluster's cycle more than once (only possible when M was not decisive)
-        from .highs_gtsp import best_nodes_for_cluster_order
+        from ..tours.gtsp import best_nodes_for_cluster_order
 
         seen: list[int] = []
         for v in order:

@@ -6,74 +6,18 @@ of an object; its banner and log are silenced.
 
 from __future__ import annotations
 
-import os
-import sys
-import threading
 
 import numpy as np
 
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
+from ._shared import new_highs, set_thread_pool
 
 BACKENDS = [
     Backend("highs", LinearProgram, "solvers.backends.highs:solve_lp", ("highspy",), "highs", "exact",
             "HiGHS dual simplex / interior point for LP, branch-and-cut for MILP"),
 ]
-
-_banner_lock = threading.Lock()
-_banner_shown = False
-
-
-def new_highs():
-    """A silent ``highspy.Highs`` object (the one-time banner is swallowed at file-descriptor level)."""
-    global _banner_shown
-    import highspy
-
-    with _banner_lock:
-        if not _banner_shown:
-            sys.stdout.flush()
-            sys.stderr.flush()
-            saved = os.dup(1)
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            try:
-                os.dup2(devnull, 1)
-                h = highspy.Highs()
-            finally:
-                os.dup2(saved, 1)
-                os.close(saved)
-                os.close(devnull)
-            _banner_shown = True
-        else:
-            h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    return h
-
-
-def set_thread_pool(threads) -> None:
-    """Make HiGHS's process-wide thread pool take ``threads`` on the next run.
-
-    HiGHS fixes its global scheduler's size at the first run of a process; a later run asking for
-    another ``threads`` value fails with status "Not Set" unless the scheduler is reset first.
-    """
-    if threads is not None:
-        import highspy
-
-        highspy.Highs.resetGlobalScheduler(True)
-
-
-def configured_highs(threads=None, seed=None, options=None):
-    """A silent HiGHS object with ``threads`` (the process-wide pool reset to match), ``seed`` and
-    verbatim HiGHS ``options``: the set-up the HiGHS-based back-ends share."""
-    h = new_highs()
-    if threads is not None:
-        set_thread_pool(threads)
-        h.setOptionValue("threads", int(threads))
-    if seed is not None:
-        h.setOptionValue("random_seed", int(seed))
-    for name, val in (options or {}).items():
-        h.setOptionValue(name, val)
-    return h
 
 
 def status_table():
@@ -151,7 +95,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     The returned ``bound`` is the MIP dual bound for MILPs and the objective for solved LPs.
     """
     if lp.num_cols == 0:  # HiGHS calls any model without columns "empty" = optimal, even 1 <= 0
-        from .scipy_backend import solve_without_columns
+        from ._shared import solve_without_columns
 
         return solve_without_columns(lp, "highs")
     h = new_highs()

@@ -55,10 +55,11 @@ import scipy.sparse as sp
 from ..errors import UnsupportedForm
 from ..registry import Backend
 from ..result import Result, Status
-from ..tour import TourProblem
-from ..tours import (fixed_edge_penalty, nearest_neighbour_tour, reduce_to_closed, tour_from_edges,
-                     tour_problem_to_mtz, violated_blossoms, violated_blossoms_by_threshold, violated_subtours,
-                     edge_components, _local_search)
+from ..forms import TourProblem
+from ..tours import fixed_edge_penalty, nearest_neighbour_tour, tour_from_edges, violated_blossoms, violated_blossoms_by_threshold, violated_subtours, edge_components
+from ..reductions.closed_tour import reduce_to_closed
+from ..reductions.mtz import tour_problem_to_mtz
+from ..tours.local_search import local_search
 
 BACKENDS = [
     Backend("highs-bc", TourProblem, "solvers.backends.highs_tour:solve_branch_and_cut", ("highspy",), "highs",
@@ -109,7 +110,7 @@ def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, ti
 
     n = d.shape[0]
     if n >= 5 and find_backend("lkh", TourProblem).installed:
-        from .lkh import lkh_closed_tour
+        from ._shared import lkh_closed_tour
 
         try:
             return lkh_closed_tour(d, fixed_edges, seed=seed, runs=1, time_limit=time_limit)
@@ -117,7 +118,7 @@ def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, ti
             pass
     dd = fixed_edge_penalty(d, fixed_edges, bool(np.array_equal(d, d.T)))
     deadline = None if time_limit is None else time.perf_counter() + time_limit
-    return _local_search(dd, nearest_neighbour_tour(dd, 0, fixed_edges), True, deadline)
+    return local_search(dd, nearest_neighbour_tour(dd, 0, fixed_edges), True, deadline)
 
 
 # ----------------------------------------------------------------------------- branch-and-cut
@@ -217,7 +218,7 @@ def _blossom_rows(combs, u, v, m_cols):
 
 def _configured_highs(threads, seed, options):
     """A quiet HiGHS object with the run's ``threads``, ``seed`` and verbatim options."""
-    from .highs import configured_highs
+    from ._shared import configured_highs
 
     return configured_highs(threads, seed, options)
 
@@ -299,7 +300,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     if upper_bound != "none":
         if upper_bound == "local":
             dd = fixed_edge_penalty(D, red.fixed_edges, red.symmetric)
-            closed = _local_search(dd, nearest_neighbour_tour(dd, 0, red.fixed_edges), True, None)
+            closed = local_search(dd, nearest_neighbour_tour(dd, 0, red.fixed_edges), True, None)
         else:
             rem = remaining()
             closed = heuristic_tour(D, red.fixed_edges, seed=seed,

@@ -26,62 +26,20 @@ References
 
 from __future__ import annotations
 
+
 import numpy as np
 
 from ..errors import UnsupportedForm
 from ..registry import Backend
 from ..result import Result, Status
-from ..tour import TourProblem
-from ..tours import integer_matrix, reduce_to_closed
+from ._shared import lkh_closed_tour
+from ..forms import TourProblem
+from ..reductions.closed_tour import reduce_to_closed
 
 BACKENDS = [
     Backend("lkh", TourProblem, "solvers.backends.lkh:solve_lkh", ("elkai",), "lkh", "heuristic",
             "LKH-3 (Lin-Kernighan-Helsgaun) through elkai; research-use licence"),
 ]
-
-
-def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, runs: int = 1,
-                    time_limit: float | None = None, max_trials: int | None = None,
-                    initial_period: int | None = None) -> list[int]:
-    """A closed tour (0-based order) of matrix ``d`` found by LKH; ``fixed_edges`` must be in it.
-
-    Examples
-    --------
-    >>> d = np.abs(np.subtract.outer(np.arange(6.0), np.arange(6.0)))
-    >>> t = lkh_closed_tour(d, seed=1)
-    >>> float(d[t, np.roll(t, -1)].sum())
-    10.0
-    """
-    from elkai import _elkai
-
-    d = np.asarray(d, dtype=float)
-    n = d.shape[0]
-    if n < 3:
-        return list(range(n))
-    sym = bool(np.array_equal(d, d.T))
-    if fixed_edges:  # elkai crashes on FIXED_EDGES_SECTION: make the fixed edges cheaper by K instead
-        K = 4.0 * float(np.abs(d).max()) + 1.0  # > the cost of a 2-opt move that brings a fixed edge in
-        keep = np.zeros_like(d, dtype=bool)
-        for a, b in fixed_edges:
-            keep[a, b] = True
-            if sym:
-                keep[b, a] = True
-        d = np.where(keep, d - K, d)
-        np.fill_diagonal(d, 0.0)
-    D, _ = integer_matrix(d, 1e7)
-    params = [f"RUNS = {int(runs)}", "PROBLEM_FILE = :stdin:", f"SEED = {int(seed) if seed is not None else 1}"]
-    if time_limit is not None:
-        params.append(f"TIME_LIMIT = {max(float(time_limit), 0.01):.3f}")
-    if max_trials is not None:
-        params.append(f"MAX_TRIALS = {int(max_trials)}")
-    if initial_period is not None:
-        params.append(f"INITIAL_PERIOD = {int(initial_period)}")
-    lines = [f"TYPE : {'TSP' if sym else 'ATSP'}", f"DIMENSION : {n}", "EDGE_WEIGHT_TYPE : EXPLICIT",
-             "EDGE_WEIGHT_FORMAT : FULL_MATRIX", "EDGE_WEIGHT_SECTION"]
-    lines += [" ".join(map(str, row)) for row in D.tolist()]
-    lines.append("EOF")
-    order = _elkai.solve_problem("\n".join(params) + "\n", "\n".join(lines) + "\n")
-    return [int(i) - 1 for i in order]
 
 
 def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, runs: int = 1,

@@ -1,7 +1,7 @@
 """OR-Tools' ``SimpleMinCostFlow`` (cost-scaling push-relabel, C++) for :class:`~solvers.forms.FlowNetwork`.
 
 OR-Tools takes 64-bit integers only, so the network is scaled to integers exactly as for the
-networkx back-end (:func:`~solvers.backends.networkx_flow.integer_flow_data`); data that are not
+networkx back-end (:func:`~solvers.backends._shared.integer_flow_data`); data that are not
 rationals of small denominator are refused with :class:`~solvers.errors.UnsupportedForm`.  Arcs are
 added in one vectorised call (``add_arcs_with_capacity_and_unit_cost``), supplies with
 ``set_nodes_supplies``.
@@ -44,7 +44,7 @@ from ..errors import UnsupportedForm
 from ..forms import FlowNetwork, LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from .networkx_flow import IntegerFlowData, integer_flow_data, scaled_input
+from ._shared import IntegerFlowData, integer_flow_data, scaled_input  # noqa: F401  (integer_flow_data: doctests)
 
 __all__ = ["solve_flow", "solve_lp", "model_builder_of", "write_model", "has_negative_infinite_cycle", "STATUS_TABLE", "LP_STATUS_TABLE"]
 
@@ -275,7 +275,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     from ortools.linear_solver.python import model_builder as mb
 
     from ..errors import BackendUnavailable
-    from .scipy_backend import resolve_limit, solve_without_columns
+    from ._shared import resolve_limit, solve_without_columns
 
     solver_name = (inner or ("scip" if lp.is_mip else "glop")).lower()
     if lp.is_mip and solver_name in _LP_ONLY:

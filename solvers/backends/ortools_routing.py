@@ -29,8 +29,8 @@ import numpy as np
 from ..errors import UnsupportedForm
 from ..registry import Backend
 from ..result import Result, Status
-from ..tour import TourProblem
-from ..tours import integer_matrix
+from ..forms import TourProblem
+from ._shared import integer_matrix
 
 BACKENDS = [
     Backend("ortools", TourProblem, "solvers.backends.ortools_routing:solve_routing", ("ortools",), "ortools",

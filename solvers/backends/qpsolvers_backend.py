@@ -12,7 +12,7 @@ import warnings
 
 import numpy as np
 
-from ..quadratic import QuadraticProgram
+from ..forms import QuadraticProgram
 from ..registry import Backend
 from ..result import Result, Status
 

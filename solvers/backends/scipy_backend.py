@@ -25,8 +25,9 @@ import numpy as np
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
+from ._shared import resolve_limit, solve_without_columns
 
-__all__ = ["solve_lp", "solve_without_columns", "nonempty_rows", "resolve_limit", "STATUS_TABLE"]
+__all__ = ["solve_lp", "STATUS_TABLE"]
 
 BACKENDS = [
     Backend("scipy", LinearProgram, "solvers.backends.scipy_backend:solve_lp", ("scipy",), "", "exact",
@@ -43,69 +44,6 @@ STATUS_TABLE = {
     3: Status.UNBOUNDED,
     4: Status.ERROR,         # "other"
 }
-
-
-def resolve_limit(status, has_solution: bool) -> Status:
-    """Turn the pseudo-status ``"limit"`` of a status table into ``FEASIBLE`` / ``NO_SOLUTION``.
-
-    Examples
-    --------
-    >>> resolve_limit("limit", True).name, resolve_limit("limit", False).name
-    ('FEASIBLE', 'NO_SOLUTION')
-    >>> resolve_limit(Status.OPTIMAL, True).name
-    'OPTIMAL'
-    """
-    if status == "limit":
-        return Status.FEASIBLE if has_solution else Status.NO_SOLUTION
-    return status
-
-
-def solve_without_columns(lp: LinearProgram, backend: str) -> Result:
-    """Solve a program with no variables: ``Ax = 0`` must lie within the row bounds.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> lp = LinearProgram(c=np.zeros(0), A=np.zeros((1, 0)), row_lower=[-1], row_upper=[1], c0=2.5)
-    >>> solve_without_columns(lp, "demo").objective
-    2.5
-    """
-    feasible = bool(np.all(lp.row_lower <= 0) and np.all(lp.row_upper >= 0))
-    if not feasible:
-        return Result(Status.INFEASIBLE, message=f"{backend}: a row's bounds exclude 0 in a program without columns")
-    return Result(Status.OPTIMAL, objective=lp.c0, bound=lp.c0, solution=np.zeros(0),
-                  message=f"{backend}: program without columns")
-
-
-def nonempty_rows(lp: LinearProgram, backend: str) -> tuple[Result | None, np.ndarray]:
-    """The rows with a nonzero coefficient, after checking that every empty row admits ``0``.
-
-    Returns ``(result, rows)``: ``result`` is an ``INFEASIBLE`` (or, without columns, the final)
-    :class:`Result` when no solver is needed, else None.  Some solver interfaces mishandle empty rows
-    (cvxpy's SCIP interface fails to map duals back), so the LP back-ends leave them out.
-
-    Examples
-    --------
-    >>> lp = LinearProgram(c=[1], A=[[0], [1]], row_lower=[1, 0], row_upper=[2, 1])
-    >>> nonempty_rows(lp, "demo")[0].status.name
-    'INFEASIBLE'
-    >>> import scipy.sparse as sp  # a self-loop's +1 and -1 sum to an explicit zero
-    >>> lp = LinearProgram(c=[1], A=sp.csr_matrix(([1.0, -1.0], ([0, 0], [0, 0])), shape=(1, 1)),
-    ...                    row_lower=[0], row_upper=[0])
-    >>> lp.A.nnz, nonempty_rows(lp, "demo")[1].tolist()
-    (1, [])
-    """
-    A = lp.A
-    row_of_entry = np.repeat(np.arange(lp.num_rows), np.diff(A.indptr))
-    empty = np.bincount(row_of_entry[A.data != 0], minlength=lp.num_rows) == 0  # explicit zeros do not count
-    bad = empty & ((lp.row_lower > 0) | (lp.row_upper < 0))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        return Result(Status.INFEASIBLE, message=f"{backend}: row {i} has no coefficients and its bounds "
-                                                 f"[{lp.row_lower[i]}, {lp.row_upper[i]}] exclude 0"), empty
-    if lp.num_cols == 0:
-        return solve_without_columns(lp, backend), np.zeros(0, dtype=np.int64)
-    return None, np.flatnonzero(~empty)
 
 
 def _status_of(res) -> Status | str:

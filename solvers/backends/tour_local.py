@@ -24,9 +24,10 @@ import numpy as np
 from ..errors import UnsupportedForm
 from ..registry import Backend
 from ..result import Result, Status
-from ..tour import TourProblem
-from ..tours import (_local_search, _to_reduced_order, fixed_edge_penalty, nearest_neighbour_tour,
-                     reduce_to_closed)
+from ..forms import TourProblem
+from ..tours.local_search import local_search
+from ..reductions.closed_tour import to_reduced_order, reduce_to_closed
+from ..tours import fixed_edge_penalty, nearest_neighbour_tour
 
 BACKENDS = [
     Backend("2opt", TourProblem, "solvers.backends.tour_local:solve_two_opt", (), "", "heuristic",
@@ -45,11 +46,11 @@ def _run(tp: TourProblem, use_oropt: bool, time_limit, seed, initial, name) -> R
     if initial is not None:
         if tp.violations(initial):
             raise ValueError("initial: " + "; ".join(tp.violations(initial)))
-        t = _to_reduced_order(tp, red, initial)
+        t = to_reduced_order(tp, red, initial)
     else:
         first = 0 if seed is None else int(np.random.default_rng(seed).integers(red.n))
         t = nearest_neighbour_tour(d, first, red.fixed_edges)
-    t = _local_search(d, t, use_oropt, deadline)
+    t = local_search(d, t, use_oropt, deadline)
     order = red.decode(t)
     viol = tp.violations(order)
     if viol:  # only possible when fixed edges admit no tour

@@ -255,11 +255,13 @@ def test_golden_lp_text():
 
 def test_lp_written_by_highs_round_trips(tmp_path):
     highspy = pytest.importorskip("highspy")
+    from solvers.backends.highs import write_model
+
     p = KDisjointPaths.from_windows(random_windows(60, seed=3).tuples(), 2)
     lp, _ = p.compile(LinearProgram)
     for ext in (".mps", ".lp"):
         path = tmp_path / f"model{ext}"
-        lp.write(path)
+        write_model(lp, str(path))
         h = highspy.Highs()
         h.setOptionValue("output_flag", False)
         h.readModel(str(path))

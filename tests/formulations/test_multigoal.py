@@ -14,7 +14,7 @@ from formulations.serialize import model_from_json, model_to_json
 from solvers import Status, solve
 from solvers.errors import VerificationError
 from solvers.registry import backends_for
-from solvers.tour import TourProblem
+from solvers.forms import TourProblem
 from tests.conftest import QUICK
 
 SOMS = ["som", "som-modified", "coadaptive", "coadaptive-modified", "som-inspection"]

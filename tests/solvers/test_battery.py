@@ -264,7 +264,7 @@ def test_networkx_time_limit_stops_the_worker():
 def test_ortools_time_limit_kills_the_child():
     import multiprocessing
 
-    from solvers.backends.networkx_flow import integer_flow_data
+    from solvers.backends._shared import integer_flow_data
     from solvers.backends.ortools_flow import _run_with_deadline
 
     net = _large_random_flow(100_000)  # ~0.3 s for SimpleMinCostFlow
@@ -280,7 +280,9 @@ def test_ortools_time_limit_kills_the_child():
 # --- files, refusals, NETGEN -------------------------------------------------------------------------
 
 def _writers():
-    out = [("highs", lambda lp, path: lp.write(path))]
+    from solvers.backends.highs import write_model as highs_write
+
+    out = [("highs", highs_write)]
     if installed("pyomo"):
         from solvers.backends.pyomo_backend import write_model as pyomo_write
 

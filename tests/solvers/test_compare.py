@@ -12,7 +12,7 @@ import pytest
 
 from solvers import FlowNetwork, LinearProgram, TourProblem
 from solvers.compare import Instance, compare, plan_runs, run_key
-from solvers.store import ResultStore
+from solvers.compare.store import ResultStore
 
 from .test_compare_models import PickOne, picks
 

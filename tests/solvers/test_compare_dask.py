@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from solvers.compare import compare
-from solvers.store import ResultStore
+from solvers.compare.store import ResultStore
 
 from .test_compare import STABLE, small_forms
 from .test_compare_models import picks

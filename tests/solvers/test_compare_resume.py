@@ -13,7 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 from solvers.compare import compare
-from solvers.store import ResultStore
+from solvers.compare.store import ResultStore
 
 from .test_compare_models import picks
 

@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from solvers import Status, TourProblem, solve
-from solvers.backends.gtsp_lkh import _decode, noon_bean_matrix
-from solvers.backends.highs_gtsp import best_nodes_for_cluster_order, heuristic_gtsp_tour
+from solvers.reductions.noon_bean import decode_atsp_order, noon_bean_matrix
+from solvers.tours.gtsp import best_nodes_for_cluster_order, heuristic_gtsp_tour
 from tests.conftest import QUICK, installed
 
 needs_lkh = pytest.mark.skipif(not installed("elkai"), reason="elkai (LKH) is not installed")
@@ -92,7 +92,7 @@ def test_noon_bean_decoding_of_a_feasible_atsp_tour():
     mat, scale = noon_bean_matrix(d, clusters)
     # an ATSP tour: enter cluster k at its first node, walk the cluster cycle, leave to the next
     order = [int(v) for c in clusters for v in c]
-    tour = _decode(order, clusters, len(d))
+    tour = decode_atsp_order(order, clusters, len(d))
     assert tour == [int(clusters[1][0]), int(clusters[2][0]), int(clusters[0][0])]
     cost = sum(mat[a, b] for a, b in zip(order, order[1:] + order[:1]))
     gtsp_len = sum(d[a, b] for a, b in zip(tour, tour[1:] + tour[:1]))
@@ -186,11 +186,11 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
     """The cut families of the root (cluster subtours, fans, generalised subtour elimination cuts,
     cluster-graph blossoms) are valid: each row found at points with subtours and at fractional
     points is satisfied by every generalised tour, and each is violated where it was found."""
-    from solvers.backends.highs_gtsp import _Model
+    from solvers.backends._gtsp_model import GtspCutModel
 
     m = 6
     d, clusters = random_gtsp(seed, m, 2, symmetric)
-    model = _Model(TourProblem(d, clusters=clusters), tuple(clusters))
+    model = GtspCutModel(TourProblem(d, clusters=clusters), tuple(clusters))
     tours = _tour_vectors(model, m)
     rng = np.random.default_rng(seed)
     first = [int(rng.choice(c)) for c in clusters]

@@ -7,7 +7,7 @@ import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
 from solvers import Status, solve
-from solvers.quadratic import QuadraticProgram
+from solvers.forms import QuadraticProgram
 
 INNER = ["qpsolvers", "qpsolvers:osqp", "qpsolvers:clarabel"]
 

@@ -10,8 +10,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from solvers import Status, TourProblem, solve
-from solvers.tours import (integer_matrix, reduce_to_closed, stoer_wagner_phase_cuts, tour_from_edges,
-                           tour_problem_to_mtz, violated_subtours, polish, nearest_neighbour_tour)
+from solvers.backends._shared import integer_matrix
+from solvers.reductions.closed_tour import reduce_to_closed
+from solvers.tours import stoer_wagner_phase_cuts, tour_from_edges, violated_subtours, polish, nearest_neighbour_tour
+from solvers.reductions.mtz import tour_problem_to_mtz
 from tests.conftest import QUICK, installed
 
 HEURISTICS = [m for m, mods in (("lkh", ("elkai",)), ("ortools", ("ortools",)), ("2opt", ()), ("oropt", ()))

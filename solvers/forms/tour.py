@@ -7,7 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .forms import Form
+from .base import Form
 
 __all__ = ["TourProblem"]
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .forms import Form, _float_vector
+from .base import Form, float_vector
 
 __all__ = ["QuadraticProgram"]
 
@@ -90,13 +90,13 @@ class QuadraticProgram(Form):
         object.__setattr__(self, "q", q)
         object.__setattr__(self, "G", G)
         object.__setattr__(self, "A", A)
-        object.__setattr__(self, "h", _float_vector("h", self.h, G.shape[0], np.inf))
-        b = _float_vector("b", self.b, A.shape[0], 0.0) if A.shape[0] else np.zeros(0)
+        object.__setattr__(self, "h", float_vector("h", self.h, G.shape[0], np.inf))
+        b = float_vector("b", self.b, A.shape[0], 0.0) if A.shape[0] else np.zeros(0)
         if not np.isfinite(b).all():
             raise ValueError("b must be finite")
         object.__setattr__(self, "b", b)
-        lb = _float_vector("lb", self.lb, n, -np.inf)
-        ub = _float_vector("ub", self.ub, n, np.inf)
+        lb = float_vector("lb", self.lb, n, -np.inf)
+        ub = float_vector("ub", self.ub, n, np.inf)
         bad = np.flatnonzero(lb > ub)
         if bad.size:
             raise ValueError(f"lb[{bad[0]}] = {lb[bad[0]]} exceeds ub[{bad[0]}] = {ub[bad[0]]}")

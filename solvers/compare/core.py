@@ -25,7 +25,7 @@ Columns of the table
 References
 ----------
 E. D. Dolan and J. J. Moré, "Benchmarking optimization software with performance profiles",
-Mathematical Programming 91 (2002) 201–213 (the profiles drawn by :mod:`solvers.profiles`).
+Mathematical Programming 91 (2002) 201–213 (the profiles drawn by :mod:`solvers.compare.profiles`).
 """
 
 from __future__ import annotations
@@ -38,7 +38,8 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass, replace
 from typing import Any, Iterable, Mapping, Sequence
 
-from .executors import DEFAULT_GRACE, SKIPPED, machine_info, make_executor, make_task
+from .tasks import DEFAULT_GRACE, SKIPPED, machine_info, make_task
+from .workers import make_executor
 from .store import ResultStore, open_store
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
@@ -136,9 +137,9 @@ def _method_specs(methods) -> list[tuple[str, str, dict]] | None:
 
 def applicable_methods(problem) -> dict[str, str]:
     """``{method: kind}`` for ``problem``, including back-ends that accept it but are not installed."""
-    from .forms import Form
-    from .model import Model
-    from .registry import backends_for
+    from ..forms import Form
+    from ..model import Model
+    from ..registry import backends_for
 
     if isinstance(problem, Form):
         forms = (type(problem),)
@@ -191,9 +192,9 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     >>> [(t["instance"], t["method"], t["seed"]) for t in tasks], notes
     ([('tiny', 'highs', 0), ('tiny', 'highs', 1)], [])
     """
-    from .forms import Form
-    from .model import Model
-    from .registry import split_method
+    from ..forms import Form
+    from ..model import Model
+    from ..registry import split_method
 
     if seeds is None:
         if not isinstance(repeats, int) or repeats < 1:

@@ -212,7 +212,7 @@ def plot_gap_bars(df, ax=None, kinds=("heuristic",), title: str | None = None):
     """
     import matplotlib.pyplot as plt
 
-    from .compare import add_gaps
+    from .core import add_gaps
 
     d = df.copy()
     if "gap_to_best" not in d:

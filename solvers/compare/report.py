@@ -45,8 +45,8 @@ def _load(source: Any):
     """(table, meta) from a DataFrame, a ResultStore or a store path."""
     import pandas as pd
 
-    from .compare import tidy
-    from .executors import machine_info
+    from .core import tidy
+    from .tasks import machine_info
     from .store import ResultStore
 
     if isinstance(source, pd.DataFrame):
@@ -122,7 +122,7 @@ def report_html(df, meta: dict | None = None, title: str = "navopt solver compar
     """The HTML text of the report of table ``df`` (``meta``: the store's machine and call records)."""
     import pandas as pd
 
-    from .compare import tidy
+    from .core import tidy
 
     df = tidy(df.copy())
     meta = meta or {}
@@ -162,7 +162,7 @@ def report_html(df, meta: dict | None = None, title: str = "navopt solver compar
 
 
 def write_report(source: Any, path: str | Path = "report.html", title: str = "navopt solver comparison") -> Path:
-    """Write the HTML report of a comparison table, a :class:`~solvers.store.ResultStore` or a store file.
+    """Write the HTML report of a comparison table, a :class:`~solvers.compare.store.ResultStore` or a store file.
 
     Parameters
     ----------

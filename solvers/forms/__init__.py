@@ -1,0 +1,19 @@
+"""Intermediate forms: the shapes that models compile to and back-ends accept.
+
+Every form is a frozen dataclass of numpy / scipy.sparse data, validated at construction.  A form is
+solvable directly (``solve(form, "highs")``); its solution is then the raw one: the ``x`` vector of a
+:class:`LinearProgram`, the arc-flow array of a :class:`FlowNetwork`, the node order of a
+:class:`TourProblem`, the ``x`` vector of a :class:`QuadraticProgram`.
+
+The bridges between forms (flow → LP, tour → MTZ MILP, open → closed tour, GTSP → TSP) live in
+:mod:`solvers.reductions`.
+"""
+
+from .base import Form, float_vector, objective_of
+from .flow import FlowNetwork
+from .linear import LinearProgram
+from .quadratic import QuadraticProgram
+from .tour import TourProblem
+
+__all__ = ["Form", "LinearProgram", "FlowNetwork", "TourProblem", "QuadraticProgram", "objective_of",
+           "float_vector"]
