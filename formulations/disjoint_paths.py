@@ -32,7 +32,7 @@ import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
-from .validation import check_int
+from .common.validation import check_int
 from .windows import Schedule, WindowIntervals
 
 __all__ = ["KDisjointPaths", "DisjointPathsSolution", "VertexCut"]

@@ -46,7 +46,7 @@ import numpy as np
 from solvers import Model, Result, Status, Verdict, method
 
 from .uncertainty import (DifferentialDrive, HolonomicDrive, LinearizedNavigation, RangeBearingSensor, Trajectory,
-                          _check_spd, _obstacle_union, confidence_ellipse, conservative_observability,
+                          check_spd, obstacle_union, confidence_ellipse, conservative_observability,
                           random_goal_trajectory, surveillance_trajectory, sweeping_trajectory)
 
 __all__ = ["RobustLandmarkPlacement", "LandmarkSet", "sweeping_scene", "surveillance_scene",
@@ -223,9 +223,9 @@ class RobustLandmarkPlacement(Model):
         for nm in ("state_weight", "input_weight", "initial_covariance"):
             v = getattr(self, nm)
             if v is not None:
-                object.__setattr__(self, nm, _check_spd(nm, v))
+                object.__setattr__(self, nm, check_spd(nm, v))
         obstacles = tuple(self.obstacles or ())
-        union, _ = _obstacle_union(obstacles, erosion=0.0)
+        union, _ = obstacle_union(obstacles, erosion=0.0)
         object.__setattr__(self, "obstacles", tuple(getattr(union, "geoms", [union])) if union is not None else ())
         if union is not None and self.mounting == "wall":
             import shapely

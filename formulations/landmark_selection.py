@@ -70,7 +70,7 @@ import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
-from .validation import check_int
+from .common.validation import check_int
 from .windows import WindowIntervals
 
 __all__ = ["LandmarkSelection", "LandmarkSchedule", "CoverageGap", "bearing_dilution_of_precision",
@@ -414,12 +414,12 @@ class LandmarkSelection(Model):
         >>> p.solve("sweep").objective
         2.0
         """
-        from .geometry.windows import _as_polygons, validate_scene, window_intervals
+        from .geometry.windows import as_polygons, validate_scene, window_intervals
 
         P, Q, polys, _ = validate_scene(path, landmarks, obstacles, sensor_range)
         labels = tuple(f"L{i + 1}" for i in range(len(Q))) if names is None else tuple(names)
         W = window_intervals(P, Q, polys, sensor_range, names=labels)
-        return cls(W, k, detection_cost, tracking_cost, tracking, switch_back, labels, Q, P, tuple(_as_polygons(polys)))
+        return cls(W, k, detection_cost, tracking_cost, tracking, switch_back, labels, Q, P, tuple(as_polygons(polys)))
 
     # ------------------------------------------------------------------ derived data
     @cached_property

@@ -85,7 +85,7 @@ def _sandwich(a: np.ndarray, M: np.ndarray) -> np.ndarray:
     return (a @ X.transpose(1, 0, 2).reshape(3, -1)).reshape(3, 3, nb)
 
 
-def _check_spd(name: str, M) -> np.ndarray:
+def check_spd(name: str, M) -> np.ndarray:
     M = np.atleast_2d(np.asarray(M, dtype=float))
     if M.ndim != 2 or M.shape[0] != M.shape[1]:
         raise ValueError(f"{name} must be a square matrix, got shape {M.shape}")
@@ -103,7 +103,7 @@ def _check_spd(name: str, M) -> np.ndarray:
 def _check_drive(drive) -> None:
     if not (drive.dt > 0 and math.isfinite(drive.dt)):
         raise ValueError(f"dt must be a positive number of seconds, got {drive.dt!r}")
-    M = _check_spd("motion_noise", drive.motion_noise)
+    M = check_spd("motion_noise", drive.motion_noise)
     if M.shape != (drive.noise_dim, drive.noise_dim):
         raise ValueError(f"motion_noise must be {drive.noise_dim} x {drive.noise_dim} for a {drive.name}, "
                          f"got {M.shape}")
@@ -513,7 +513,7 @@ def observability_radius(epsilon, delta: float = 0.01, dim: int = STATE_DIM):
     return np.sqrt(chi2.ppf(1 - delta, dim)) * np.sqrt(np.asarray(epsilon, dtype=float))
 
 
-def _obstacle_union(obstacles, erosion: float = 1e-3):
+def obstacle_union(obstacles, erosion: float = 1e-3):
     import shapely
     from shapely.geometry import Polygon
     from shapely.ops import unary_union
@@ -574,7 +574,7 @@ def visibility_matrix(points, landmarks, sensor_range: float, obstacles=(), *, h
         vis &= off + marg[:, None] + ang <= field_of_view / 2
         vis &= dist > marg[:, None]
     if occlusion and obstacles is not None and len(obstacles):
-        _, blocker = _obstacle_union(obstacles)
+        _, blocker = obstacle_union(obstacles)
         ii, jj = np.nonzero(vis)
         if ii.size:
             k = disk_vertices
@@ -657,13 +657,13 @@ class LinearizedNavigation:
         if obs.shape != (T, n):
             raise ValueError(f"observable must have shape ({T}, {n}), got {obs.shape}")
         self.observable = obs
-        self.state_weight = _check_spd("state_weight", np.eye(3) if self.state_weight is None else self.state_weight)
+        self.state_weight = check_spd("state_weight", np.eye(3) if self.state_weight is None else self.state_weight)
         nu = drive.control_dim
-        self.input_weight = _check_spd("input_weight", np.eye(nu) if self.input_weight is None else self.input_weight)
+        self.input_weight = check_spd("input_weight", np.eye(nu) if self.input_weight is None else self.input_weight)
         if self.input_weight.shape != (nu, nu):
             raise ValueError(f"input_weight must be {nu} x {nu}, got {self.input_weight.shape}")
         P1 = np.diag([0.01, 0.01, 0.001]) if self.initial_covariance is None else self.initial_covariance
-        self.initial_covariance = _check_spd("initial_covariance", P1)
+        self.initial_covariance = check_spd("initial_covariance", P1)
         A, B, V = drive.jacobians(tr.states[:-1], tr.controls[:-1])
         # A[t] is the Jacobian of the step t-1 -> t; index 0 is padding
         self.A = np.concatenate([np.eye(3)[None], A])
@@ -933,7 +933,7 @@ def _segments_blocked(p, q, edges) -> np.ndarray:
 
 
 def _obstacle_edges(obstacles):
-    union, _ = _obstacle_union(obstacles, erosion=0.0)
+    union, _ = obstacle_union(obstacles, erosion=0.0)
     if union is None:
         return None, None
     geoms = getattr(union, "geoms", [union])

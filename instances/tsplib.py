@@ -48,7 +48,6 @@ Examples
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -58,7 +57,7 @@ import numpy as np
 from . import ParseError, shared_instances_dir
 
 __all__ = ["TSPLIBInstance", "read_tsplib", "parse_tsplib", "read_tour", "parse_tour", "write_tsplib", "write_tour",
-           "tsplib_distances", "known_optimum", "tsplib_instances", "EDGE_WEIGHT_FORMATS", "EDGE_WEIGHT_TYPES"]
+           "tsplib_distances", "known_optimum", "tsplib_instances", "EDGE_WEIGHT_FORMATS", "EDGE_WEIGHT_TYPES", "read_tsplib_coordinates", "mtsp_known_values"]
 
 EDGE_WEIGHT_TYPES = ("EXPLICIT", "EUC_2D", "EUC_3D", "CEIL_2D", "MAN_2D", "MAN_3D", "MAX_2D", "MAX_3D", "GEO", "ATT")
 EDGE_WEIGHT_FORMATS = ("FULL_MATRIX", "UPPER_ROW", "LOWER_ROW", "UPPER_DIAG_ROW", "LOWER_DIAG_ROW", "UPPER_COL",
@@ -637,3 +636,36 @@ def tsplib_instances(max_n: int | None = None, folder=None) -> list[Path]:
         if n is not None and (max_n is None or n <= max_n):
             out.append((n, p.name, p))
     return [p for _, _, p in sorted(out)]
+
+
+def read_tsplib_coordinates(path) -> tuple[str, np.ndarray]:
+    """``(name, coordinates)`` of a TSPLIB ``EUC_2D`` file (the mTSP benchmarks use unrounded
+    Euclidean distances of these coordinates), read by :func:`instances.tsplib.read_tsplib`.
+
+    Raises
+    ------
+    instances.ParseError
+        A malformed file, or one that is not ``EUC_2D``.
+    """
+    inst = read_tsplib(path)
+    if inst.edge_weight_type != "EUC_2D" or inst.coordinates is None:
+        raise ParseError(path, None, f"EDGE_WEIGHT_TYPE {inst.edge_weight_type} is not supported (only EUC_2D)")
+    return inst.name, np.asarray(inst.coordinates, dtype=float)[:, :2]
+
+
+def mtsp_known_values(path) -> list[dict]:
+    """Rows of ``known_values.csv`` with ``dataset = mtsp``: instance, salesmen, objective, value,
+    optimal (True where the best-known value is proven optimal)."""
+    import csv
+
+    out = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            if row["dataset"] != "mtsp":
+                continue
+            inst, _, msal = row["instance"].rpartition("-m")
+            objective = "minmax" if row["variant"].startswith("MINMAX") else "minsum"
+            out.append({"instance": inst, "salesmen": int(msal), "objective": objective,
+                        "variant": row["variant"], "value": float(row["value"]),
+                        "optimal": row["status"].startswith("optimal")})
+    return out

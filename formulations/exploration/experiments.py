@@ -259,7 +259,8 @@ def mtsp_benchmark(instances_dir, cases, time_limit: float = 3.0, seed: int = 0)
 
     from solvers import solve
 
-    from ..multi_robot import MultiRobotAssignment, mtsp_known_values
+    from ..multi_robot import MultiRobotAssignment
+    from instances.tsplib import mtsp_known_values
 
     d = Path(instances_dir)
     known = {(r["instance"], r["salesmen"]): r for r in mtsp_known_values(d / "known_values.csv")

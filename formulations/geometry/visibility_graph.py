@@ -31,11 +31,11 @@ from .polygon_map import PolygonMap
 __all__ = ["VisibilityGraph", "PointPaths", "shortest_path", "geodesic_distance_matrix"]
 
 
-def _pairwise(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def pairwise(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1))
 
 
-def _minplus(A: np.ndarray, B: np.ndarray, chunk: int = 64) -> tuple[np.ndarray, np.ndarray]:
+def minplus(A: np.ndarray, B: np.ndarray, chunk: int = 64) -> tuple[np.ndarray, np.ndarray]:
     """``C[i, j] = min_k A[i, k] + B[k, j]`` and its argmin, in row chunks."""
     n, m = A.shape[0], B.shape[1]
     C = np.full((n, m), np.inf)
@@ -167,7 +167,7 @@ class PointPaths:
         self.graph = graph
         self.points = pts
         n, K = len(pts), graph.n_nodes
-        euclid = _pairwise(pts, pts)
+        euclid = pairwise(pts, pts)
         if graph.map is None:
             self.direct = np.ones((n, n), dtype=bool)
         else:
@@ -176,12 +176,12 @@ class PointPaths:
             self.direct = np.eye(n, dtype=bool)
             self.direct[iu[vis], ju[vis]] = True
             self.direct[ju[vis], iu[vis]] = True
-        e_pn = np.where(graph.visible(pts), _pairwise(pts, graph.nodes), np.inf) if K else np.empty((n, 0))
+        e_pn = np.where(graph.visible(pts), pairwise(pts, graph.nodes), np.inf) if K else np.empty((n, 0))
         self._e_pn = e_pn
         # point -> node geodesic, through the first node u on the path
-        self.to_nodes, self._first = _minplus(e_pn, graph.distances)
+        self.to_nodes, self._first = minplus(e_pn, graph.distances)
         # point -> point: direct, or via the last node v before the target
-        via, self._last = _minplus(self.to_nodes, e_pn.T)
+        via, self._last = minplus(self.to_nodes, e_pn.T)
         direct_len = np.where(self.direct, euclid, np.inf)
         self.lengths = np.minimum(direct_len, via)
         self._use_direct = direct_len <= via

@@ -90,7 +90,7 @@ def path_points(path: Any, s: Any) -> np.ndarray:
     return P[seg] + t[:, None] * (P[seg + 1] - P[seg])
 
 
-def _as_polygons(obstacles: Any) -> list:
+def as_polygons(obstacles: Any) -> list:
     from shapely.geometry import MultiPolygon, Polygon
     from shapely.validation import explain_validity
 
@@ -145,7 +145,7 @@ def validate_scene(path: Any, landmarks: Any, obstacles: Any = (), sensor_range:
         if not np.isfinite(r) or r <= 0:
             raise ValueError(f"sensor_range must be a positive finite distance, got {sensor_range}")
         sensor_range = r
-    polys = _as_polygons(obstacles)
+    polys = as_polygons(obstacles)
     if polys and P.shape[1] == 3:
         raise ValueError("obstacles are 2D polygons: a 3D path takes no obstacles (only a sensor range)")
     if polys:

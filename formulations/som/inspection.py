@@ -37,7 +37,7 @@ INSPECTION_PARAMETERS = dict(sigma0=10.0, learning_rate=0.6, neighbouring_factor
                              epsilon=0.001, sigma_min=1e-4, beta_min=1e-5, max_epochs=180, nodes_per_goal=2.0)
 
 
-def _closest_on_polyline(poly: np.ndarray, q: np.ndarray) -> np.ndarray:
+def closest_on_polyline(poly: np.ndarray, q: np.ndarray) -> np.ndarray:
     a, b = poly[:-1], poly[1:]
     ab = b - a
     L2 = (ab ** 2).sum(axis=1)
@@ -46,7 +46,7 @@ def _closest_on_polyline(poly: np.ndarray, q: np.ndarray) -> np.ndarray:
     return pts[np.argmin(((pts - q) ** 2).sum(axis=1))]
 
 
-def _segment_path(oracle, p1, c1, p2, c2) -> np.ndarray:
+def segment_path(oracle, p1, c1, p2, c2) -> np.ndarray:
     """Point–point path between two nodes: straight when visible, else through the cells."""
     if oracle.map is None or oracle.map.segment_free([p1], [p2])[0]:
         return np.array([p1, p2])
@@ -121,8 +121,8 @@ def inspection_som(problem, *, time_limit=None, seed=None, refinement: str = "pa
             best_new, best_d, best_pos = None, dist, None
             for side in (-1, 1):
                 nb = (cand + side) % m
-                poly = _segment_path(oracle, ring.nodes[cand], ring.cells[cand], ring.nodes[nb], ring.cells[nb])
-                q = _closest_on_polyline(poly, goal)
+                poly = segment_path(oracle, ring.nodes[cand], ring.cells[cand], ring.nodes[nb], ring.cells[nb])
+                q = closest_on_polyline(poly, goal)
                 cq = oracle.locate(q)[0]
                 if cq < 0:
                     continue

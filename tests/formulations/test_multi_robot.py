@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import formulations as F
 from formulations.exploration import explore
-from formulations.multi_robot import mtsp_known_values
+from instances.tsplib import mtsp_known_values
 from formulations.serialize import model_from_json, model_to_json
 from instances.grid_maps import office_map
 from solvers import Status, VerificationError, solve
@@ -218,13 +218,13 @@ def _iterative_routes(p):
 
 @pytest.mark.parametrize("objective,closed,seed", REACHES)
 def test_inter_route_moves_reach_the_optimum_where_relocation_stops(objective, closed, seed):
-    from formulations.multi_robot import _RouteSearch
+    from solvers.tours.routes import RouteSearch
 
     p = _random(3, 9, seed, objective, closed)
     exact = solve(p, "subset-dp").objective
     start = _iterative_routes(p)
     old = p.verify(p._relocate([list(r) for r in start], None)).objective
-    routes, lengths = _RouteSearch(p, 1.0).local_search(start, None)
+    routes, lengths = RouteSearch(p.distances, p.robots, p.closed, p.objective == "minmax", 1.0).local_search(start, None)
     v = p.verify(routes)
     assert old > exact + 1e-6
     assert v.feasible and v.objective == pytest.approx(exact, rel=1e-9)
@@ -233,13 +233,13 @@ def test_inter_route_moves_reach_the_optimum_where_relocation_stops(objective, c
 
 @pytest.mark.parametrize("objective,closed,seed", REACHES_ILS)
 def test_ruin_and_recreate_reaches_the_optimum(objective, closed, seed):
-    from formulations.multi_robot import _RouteSearch
+    from solvers.tours.routes import RouteSearch
 
     p = _random(3, 9, seed, objective, closed)
     exact = solve(p, "subset-dp").objective
     start = _iterative_routes(p)
     assert p.verify(p._relocate([list(r) for r in start], None)).objective > exact + 1e-6
-    assert p.verify(_RouteSearch(p, 1.0).local_search(start, None)[0]).objective > exact + 1e-6
+    assert p.verify(RouteSearch(p.distances, p.robots, p.closed, p.objective == "minmax", 1.0).local_search(start, None)[0]).objective > exact + 1e-6
     r = solve(p, "local-search", start="iterative", seed=0, perturbations=30)
     assert r.objective == pytest.approx(exact, rel=1e-9)
 
@@ -266,13 +266,13 @@ def test_local_search_between_start_and_optimum(m, n, seed, objective, closed):
 def test_every_inter_route_move_improves_by_the_pair_rule(m, n, seed, objective, closed):
     """Each operator's vectorised pricing: a returned move keeps the goals and really improves the two
     routes (recomputed from the distances) by the acceptance rule."""
-    from formulations.multi_robot import _RouteSearch
+    from solvers.tours.routes import RouteSearch
 
     p = _random(m, n, seed, objective, closed)
     rng = np.random.default_rng(seed)
     owner = rng.integers(0, m, p.n)
     routes = [[g for g, o in zip(rng.permutation(p.goals), owner) if o == r] for r in range(m)]
-    s = _RouteSearch(p, 1.0)
+    s = RouteSearch(p.distances, p.robots, p.closed, p.objective == "minmax", 1.0)
     lengths = p.route_lengths(routes)
     for op in (s.relocate, s.exchange, s.two_opt_star):
         for A in range(m):

@@ -150,11 +150,11 @@ def test_reach_pairs_every_point_of_the_probe_triangle_sees_the_goal_triangle(sm
     d-see the whole of t (t inside the d-visibility polygon of the point), and u = t's own probe
     triangles are among t's coverers."""
     from formulations.geometry.mesh import visibility_polygon
-    from formulations.watchman import _reach_pairs
+    from formulations.som.wrp_coverage import reach_pairs
 
     p = small[4.0]
     mesh = p.mesh()
-    probe, rel, inside = _reach_pairs(p, mesh, 1.0)
+    probe, rel, inside = reach_pairs(p, mesh, 1.0)
     assert probe.longest_edges.max() <= 1.0 + 1e-12
     assert (rel.getnnz(axis=1) > 0).all()                          # every goal triangle coverable
     assert ((rel.multiply(inside)).getnnz(axis=1) > 0).all()       # from inside itself

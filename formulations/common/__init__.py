@@ -1,0 +1,1 @@
+"""What every family shares: strict validation of input, polylines, regions (disks, sampling)."""

@@ -1,0 +1,98 @@
+"""A proven lower bound on every d-WRP route: the exact obstacle-free TSPN of disjoint witness hulls."""
+
+from __future__ import annotations
+
+import math
+import numpy as np
+import shapely
+import shapely.affinity
+from .solution import WatchmanBound
+
+
+def lower_bound(problem, n_witnesses: int = 12, *, candidates=None, time_limit: float | None = 30.0,
+                seed: int | None = 0) -> "WatchmanBound":
+    r"""A proven lower bound on the length of every feasible route, from *witness* points.
+
+    d-visibility is symmetric, so a route sees a point ``q`` only if it passes through
+    :math:`V_d(q)`, and then through its convex hull :math:`H(q)`.  Every feasible route is
+    therefore a closed curve meeting :math:`H(q_1), \dots, H(q_k)` (and through ``start``), and
+    no shorter than the optimal obstacle-free TSP with neighbourhoods of those convex regions,
+    which :class:`~formulations.tspn.TSPN`'s exact ``"bnb"`` bounds from below (its proven
+    bound also when its time limit stops it).  Each hull is enlarged by the error of the
+    computed visibility polygon (the inscribed disk polygon, the ±10⁻⁹ rad rays), so the value
+    stays a bound of the true problem.
+
+    Witnesses: the candidates (default: the mesh's triangle centroids and 200 random free
+    points drawn with ``seed``) in increasing order of hull area, each kept if its hull is
+    disjoint from the hulls kept so far, up to ``n_witnesses`` (small hulls deep in corners
+    and dead ends make strong bounds; the choice only affects the strength, never validity).
+
+    Parameters
+    ----------
+    n_witnesses : int
+        At most this many witnesses (the exact TSPN behind the bound is exponential in it).
+    candidates : array_like, shape (c, 2), optional
+        Candidate witness points in the free space.
+    time_limit : float, optional
+        Seconds for ``"bnb"``.
+    seed : int, optional
+        For the random candidates.
+
+    Returns
+    -------
+    WatchmanBound
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> m = PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]])
+    >>> from formulations.watchman import WatchmanRoute
+    >>> p = WatchmanRoute(m, visibility_range=4.0)
+    >>> lb = p.lower_bound(6)
+    >>> r = p.solve("decoupled")
+    >>> 0 < lb.value <= r.objective
+    True
+
+    References
+    ----------
+    The witness-set bound of watchman-route lower bounds (e.g. Carlsson, Jonsson, Nilsson,
+    "Finding the shortest watchman route in a simple polygon", 1999: a route must visit the
+    visibility region of every point); the TSPN bound: this package's ``TSPN`` ``"bnb"``.
+    """
+    from ..geometry.mesh import visibility_polygon
+    from ..tspn import TSPN
+
+    from ..common.validation import check_int
+
+    check_int("n_witnesses", n_witnesses, minimum=1)
+    d = problem.visibility_range
+    if candidates is None:
+        cand = np.vstack([problem.mesh().centroids, problem.map.random_free_points(200, seed=seed)])
+    else:
+        cand = np.asarray(candidates, dtype=float).reshape(-1, 2)
+        inside = problem.map.contains(cand)
+        if not inside.all():
+            raise ValueError(f"candidates[{int(np.flatnonzero(~inside)[0])}] is not in the free space")
+    scale = max(1.0, float(np.ptp(problem.map.vertices, axis=0).max()))
+    grow = 1e-6 * scale + (d * (1 - math.cos(math.pi / 256)) if math.isfinite(d) else 0.0)
+    hulls = [visibility_polygon(problem.map, q, d).convex_hull for q in cand]
+    area = np.array([h.area for h in hulls])
+    chosen: list[int] = []
+    for i in np.argsort(area, kind="stable"):
+        if area[i] <= 0:
+            continue
+        if all(not hulls[i].intersects(hulls[j]) for j in chosen):
+            chosen.append(int(i))
+            if len(chosen) >= n_witnesses:
+                break
+    regions = tuple(shapely.geometry.polygon.orient(hulls[i].buffer(grow, quad_segs=4).convex_hull)
+                    for i in chosen)
+    witnesses = cand[chosen]
+    if not regions:
+        return WatchmanBound(0.0, "trivial", witnesses, regions, "no witness with a visibility region")
+    if problem.start is None and len(regions) == 1:
+        return WatchmanBound(0.0, "OPTIMAL", witnesses, regions, "one witness: a single point can see it")
+    r = TSPN(regions=regions, start=problem.start).solve("bnb", time_limit=time_limit)
+    value = float(r.bound) if r.bound is not None else 0.0
+    return WatchmanBound(max(value, 0.0), r.status.name, witnesses, regions,
+                         f"obstacle-free TSPN of {len(regions)} witness hulls by bnb: {r.status.name}; {r.message}")

@@ -1,0 +1,323 @@
+r"""The watchman route problem with a restricted visibility range (A2's d-WRP, continuous sensing).
+
+A point robot carries an omnidirectional sensor of range ``d``.  Two points are *d-visible* when the
+segment between them lies in the free space ``W`` and is at most ``d`` long.  The **d-WRP** asks
+for the shortest closed path in ``W`` from which every point of ``W`` is d-visible from some point
+of the path:
+
+.. math::  \min_{\gamma \text{ closed in } W} |\gamma| \quad\text{s.t.}\quad
+           W = \bigcup_{p \in \gamma} V_d(p),
+
+with :math:`V_d(p)` the visibility polygon of ``p`` clipped to the disk of radius ``d``
+(:func:`formulations.geometry.mesh.visibility_polygon`).  ``d = inf`` is the classic watchman
+route problem.
+
+Methods (all take ``seed``; see :meth:`WatchmanRoute.methods`):
+
+``"decoupled"``
+    A2's reference: sensing locations for range ``d`` (Kazazakis–Argyros placement,
+    :func:`~formulations.geometry.partition.sensing_locations`), then the optimal TSP through them
+    on geodesic distances (``"highs-bc"`` branch-and-cut, the thesis uses Concorde), then the closed
+    route of shortest paths.
+``"cover-tspn"``
+    A4's view: a convex cover set of the free space (convex unions of mesh triangles of diameter
+    ``≤ d``) is the goal set of a TSP with neighbourhoods, solved by the sampled GTSP (Noon–Bean +
+    LKH) in the map.  Visiting any point of a convex polygon of diameter ``≤ d`` inside ``W`` sees
+    all of it, so the route covers ``W``.
+``"som-wrp"``
+    A2's self-organising map for the d-WRP with its initialisation by visible areas and its
+    three-phase adaptation (options ``coverage="reach"|"cover-set"|"visibility"``, ``probe_edge``,
+    ``simplify``, ``max_epochs``, ``patch``; see :func:`wrp_som`).  ``coverage="cover-set"`` is
+    A2's coverage rule verbatim; the default ``"reach"`` is a sound, much less conservative rule
+    (:func:`reach_pairs`) with which the SOM's routes are as much shorter than the reference as
+    A2 Table 4 reports (``benchmarks/results/watchman.md``).
+
+No method here is exact (the d-WRP is NP-hard for finite ``d``); the decoupled route is **not** a
+lower bound: A2 reports d-WRP routes up to 50 % shorter than it (Table 4).
+
+Examples
+--------
+>>> from formulations.geometry import PolygonMap
+>>> m = PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]])
+>>> p = WatchmanRoute(m, visibility_range=4.0)
+>>> r = p.solve("cover-tspn", seed=1)
+>>> r.status.name, r.verdict.feasible
+('FEASIBLE', True)
+>>> ax = r.solution.plot()          # the map, the route and its covered area
+
+References
+----------
+J. Faigl, L. Přeučil, "Inspection planning in the polygonal domain by self-organizing map",
+Applied Soft Computing 11(8), 2011 (thesis paper A2), §2–§4, Algorithm 1, Tables 4 and A1
+(digest_003.md §3, §1.3–1.4); J. Faigl, "Approximate solution of the multiple watchman routes
+problem with restricted visibility range", IEEE TNN 21(10), 2010; J. Faigl, V. Vonásek, L. Přeučil,
+"Visiting convex regions in a polygonal map", RAS 61(10), 2013 (A4) §1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+import shapely.affinity
+
+from solvers import Model, Verdict, method
+
+from ..common.polylines import drop_repeats, polyline_length, samples_along
+from ..geometry.polygon_map import PolygonMap
+from ..som.wrp import WRP_SOM_PARAMETERS
+from ..som.wrp_coverage import default_spacing
+from .solution import WatchmanBound, WatchmanTour
+from . import routes
+from . import methods
+from . import bound
+
+__all__ = ["WatchmanRoute"]
+
+
+@dataclass(frozen=True, eq=False)
+class WatchmanRoute(Model):
+    r"""The d-watchman route problem: the shortest closed path from which all of ``W`` is d-visible.
+
+    Parameters
+    ----------
+    map : PolygonMap
+        The domain ``W`` (its free space must be connected: one closed route cannot cover two
+        components).
+    visibility_range : float
+        The sensing range ``d`` > 0 in metres, or ``math.inf`` (unrestricted visibility).
+    start : (x, y), optional
+        A point of the free space the route must pass through (it becomes the route's first point).
+    coverage_tolerance : float
+        Largest uncovered fraction of the free area :meth:`verify` accepts (default 10⁻³, see there).
+    coverage_spacing : float, optional
+        Sampling step along the route used by :meth:`verify` (default ``min(d, √A/4)/8`` with ``A``
+        the free area).
+
+    Raises
+    ------
+    TypeError
+        ``map`` is not a PolygonMap; a non-numeric range, tolerance or spacing.
+    ValueError
+        ``visibility_range`` ≤ 0 or NaN; ``start`` not a finite point of the free space; a free space
+        of several components; ``coverage_tolerance`` outside [0, 1); ``coverage_spacing`` ≤ 0.
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> p = WatchmanRoute(PolygonMap.rectangle(4, 3), visibility_range=math.inf)
+    >>> p.verify(WatchmanTour(np.array([[2.0, 1.5]]))).feasible      # one point sees a convex room
+    True
+    >>> WatchmanRoute(PolygonMap.rectangle(4, 3), visibility_range=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: visibility_range must be a positive number of metres or math.inf, got 0
+
+    References
+    ----------
+    A2 §2 (d-visibility, continuous sensing), digest_003.md §3.
+    """
+
+    map: PolygonMap
+    visibility_range: float
+    start: tuple | None = None
+    coverage_tolerance: float = 1e-3
+    coverage_spacing: float | None = None
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.map, PolygonMap):
+            raise TypeError(f"map must be a PolygonMap, got {type(self.map).__name__}")
+        d = self.visibility_range
+        if isinstance(d, bool) or not isinstance(d, (int, float, np.integer, np.floating)):
+            raise TypeError(f"visibility_range must be a number (metres) or math.inf, got {d!r}")
+        if math.isnan(d) or not d > 0:
+            raise ValueError(f"visibility_range must be a positive number of metres or math.inf, got {d!r}")
+        object.__setattr__(self, "visibility_range", float(d))
+        if self.map.n_components != 1:
+            raise ValueError(f"map: the free space has {self.map.n_components} components; one closed "
+                             f"route cannot cover them all")
+        if self.start is not None:
+            try:
+                s = np.asarray(self.start, dtype=float)
+            except (TypeError, ValueError):
+                raise TypeError(f"start must be an (x, y) point, got {self.start!r}") from None
+            if s.shape != (2,) or not np.isfinite(s).all():
+                raise ValueError(f"start = {self.start!r} is not a finite (x, y) point")
+            if not self.map.contains(s[None])[0]:
+                raise ValueError(f"start = {tuple(s.tolist())} is not in the free space of the map")
+            object.__setattr__(self, "start", (float(s[0]), float(s[1])))
+        tol = self.coverage_tolerance
+        if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)):
+            raise TypeError(f"coverage_tolerance must be a number, got {tol!r}")
+        if not 0 <= tol < 1:
+            raise ValueError(f"coverage_tolerance must lie in [0, 1), got {tol!r}")
+        object.__setattr__(self, "coverage_tolerance", float(tol))
+        h = self.coverage_spacing
+        if h is not None:
+            if isinstance(h, bool) or not isinstance(h, (int, float, np.integer, np.floating)):
+                raise TypeError(f"coverage_spacing must be a number, got {h!r}")
+            if not (h > 0 and math.isfinite(h)):
+                raise ValueError(f"coverage_spacing must be a positive finite number, got {h!r}")
+            object.__setattr__(self, "coverage_spacing", float(h))
+
+    # ---- data ------------------------------------------------------------------------------
+    @property
+    def spacing(self) -> float:
+        """The sampling step along a route used by :meth:`verify`."""
+        if self.coverage_spacing is not None:
+            return self.coverage_spacing
+        return default_spacing(self.map, self.visibility_range)
+
+    @property
+    def start_point(self) -> np.ndarray | None:
+        """The start as an array (None without one)."""
+        return None if self.start is None else np.asarray(self.start, dtype=float)
+
+    def _cached(self, key, make):
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
+
+    @property
+    def visibility_graph(self):
+        """The map's visibility graph (computed once)."""
+        from ..geometry.visibility_graph import VisibilityGraph
+
+        return self._cached("vg", lambda: VisibilityGraph(self.map))
+
+    def mesh(self, max_edge: float | None = None):
+        """The triangular mesh of the free space (cached per ``max_edge``; default: ``d`` for a
+        finite range, the constrained Delaunay triangles for ``d = inf``)."""
+        from ..geometry.mesh import triangulate
+
+        if max_edge is None and math.isfinite(self.visibility_range):
+            max_edge = self.visibility_range
+        return self._cached(("mesh", max_edge), lambda: triangulate(self.map, max_edge))
+
+    def cover_set(self, max_edge: float | None = None):
+        """The convex cover set of diameter ``d`` on :meth:`mesh` (cached)."""
+        from ..geometry.mesh import convex_cover_set
+
+        mesh = self.mesh(max_edge)
+        return self._cached(("cover", id(mesh)), lambda: convex_cover_set(mesh, self.visibility_range))
+
+    # ---- verification ------------------------------------------------------------------------
+    def uncovered_region(self, polyline):
+        """The part of ``W`` not d-visible from the sampled route, and the covered part.
+
+        The route's vertices and points on each segment at most :attr:`spacing` apart are the
+        sample points; the covered part is the union of their d-visibility polygons (shapely,
+        :func:`~formulations.geometry.mesh.visibility_polygon`; the range disk is an inscribed
+        256-gon), the uncovered part is ``W`` minus it.  Both sampling and the inscribed disk only
+        shrink the covered set, so the sampled union is a subset of the truly covered set and the
+        uncovered area reported is never smaller than the true one.
+
+        Returns
+        -------
+        (uncovered, covered) : shapely geometries
+        """
+        from ..geometry.mesh import visibility_polygon
+
+        d = self.visibility_range
+        pts = samples_along(drop_repeats(polyline), self.spacing)
+        key = pts.tobytes()
+        hit = self._cache.get("uncovered")
+        if hit is not None and hit[0] == key:
+            return hit[1]
+        free = self.map.free_space
+        uncovered = shapely.Polygon(free.exterior, [r for r in free.interiors]) if free.geom_type == "Polygon" \
+            else shapely.MultiPolygon(list(free.geoms))
+        # one sample point at a time: the uncovered part shrinks fast, and a point farther than d
+        # from all of it needs no visibility polygon
+        for x in pts:
+            if uncovered.is_empty or uncovered.area <= 0:
+                break
+            if math.isfinite(d) and not shapely.dwithin(uncovered, shapely.Point(x), d):
+                continue
+            uncovered = shapely.difference(uncovered, visibility_polygon(self.map, x, d))
+        covered = shapely.difference(free, uncovered)
+        self._cache["uncovered"] = (key, (uncovered, covered))
+        return uncovered, covered
+
+    def verify(self, solution: WatchmanTour) -> Verdict:
+        """Check a route independently of any solver.
+
+        * the polyline is finite, closed (first point = last point; a single point is a closed
+          route) and lies in the free space (:meth:`PolygonMap.polyline_free`, exact);
+        * it starts at ``start`` when one is set;
+        * coverage: the uncovered area of :meth:`uncovered_region` is at most
+          ``coverage_tolerance × area(W)``.  The sampled union of visibility polygons is a subset of
+          the truly covered set, so a route that passes never covers less than reported (the
+          tolerance absorbs the slivers between samples and the inscribed range polygon).
+
+        The objective is the polyline's length; the uncovered area is named in the violations.
+        """
+        viol = []
+        poly = np.asarray(getattr(solution, "polyline", np.empty((0, 2))), dtype=float)
+        if poly.ndim != 2 or poly.shape[1:] != (2,) or len(poly) == 0:
+            return Verdict(False, None, (f"polyline must be a non-empty (k, 2) array, got shape {poly.shape}",))
+        if not np.isfinite(poly).all():
+            return Verdict(False, None, ("polyline has a coordinate that is not finite",))
+        length = polyline_length(poly)
+        scale = max(1.0, float(np.ptp(self.map.vertices, axis=0).max()))
+        if len(poly) > 1 and not np.allclose(poly[0], poly[-1], atol=1e-9 * scale, rtol=0):
+            viol.append(f"polyline is not closed (starts at {poly[0].tolist()}, ends at {poly[-1].tolist()})")
+        if not self.map.polyline_free(poly):
+            viol.append("polyline leaves the free space (crosses an obstacle or the border)")
+        if self.start is not None and not np.allclose(poly[0], self.start_point, atol=1e-9 * scale, rtol=0):
+            viol.append(f"route must start at start = {self.start}, starts at {poly[0].tolist()}")
+        if viol:
+            return Verdict(False, length, tuple(viol))
+        uncovered, covered = self.uncovered_region(poly)
+        solution.coverage = covered
+        area = float(uncovered.area)
+        allowed = self.coverage_tolerance * self.map.area
+        if area > allowed:
+            viol.append(f"uncovered area {area:.6g} m² ({100 * area / self.map.area:.3g} % of the free area) "
+                        f"exceeds the tolerance {allowed:.3g} m²")
+        return Verdict(not viol, length, tuple(viol))
+
+    # ---- the model contract --------------------------------------------------------------------
+    def forms(self):
+        """No intermediate form: the methods are the model's own."""
+        return ()
+
+    def to_dict(self) -> dict:
+        """Plain JSON data (an infinite range is written as the string ``"inf"``)."""
+        d = self.visibility_range
+        return {"map": self.map.to_dict(), "visibility_range": d if math.isfinite(d) else "inf",
+                "start": None if self.start is None else list(self.start),
+                "coverage_tolerance": self.coverage_tolerance, "coverage_spacing": self.coverage_spacing}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "WatchmanRoute":
+        """Inverse of :meth:`to_dict`."""
+        d = data["visibility_range"]
+        d = math.inf if d == "inf" else d
+        start = data.get("start")
+        return cls(PolygonMap.from_dict(data["map"]), d, None if start is None else tuple(start),
+                   data.get("coverage_tolerance", 1e-3), data.get("coverage_spacing"))
+
+    tour = routes.tour
+    _geodesics = routes.geodesics
+
+    _with_detours = routes.with_detours
+    _rotate_to_start = routes.rotate_to_start
+
+    _patch = routes.patch
+    _repair_free = routes.repair_free
+
+    _finish = routes.finish
+    _method_decoupled = method("decoupled", kind="heuristic")(methods.method_decoupled)
+    _method_cover_tspn = method("cover-tspn", kind="heuristic")(methods.method_cover_tspn)
+    _method_som_wrp = method("som-wrp", kind="heuristic")(methods.method_som_wrp)
+    lower_bound = bound.lower_bound
+
+
+# ---------------------------------------------------------------------------------------------------
+# A2's d-WRP self-organising map
+
+
