@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from formulations import KDisjointPaths
+from formulations.disjoint_paths import KDisjointPaths
 from formulations.windows import random_windows
 from solvers import Status, solve
 

@@ -36,7 +36,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import formulations as F  # noqa: E402
-from formulations.geometry import PolygonMap, sensing_locations  # noqa: E402
+from formulations.geometry.polygon_map import PolygonMap
+from formulations.geometry.partition import sensing_locations
 from formulations.som.ring import oracle_for  # noqa: E402
 from instances import shared_instances_dir  # noqa: E402
 from solvers import Status, solve  # noqa: E402

@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import box
 
-from formulations.tspn import TSPN, Disk
+from formulations.tspn.model import TSPN
+from formulations.common.regions import Disk
 
 RESULTS = Path(__file__).resolve().parent / "results" / "tspn.md"
 SOMS = ["som-interior", "som-attraction", "som-alternate", "som-polygonal"]
@@ -146,8 +147,8 @@ def cetsp_table(quick: bool) -> str:
 
 
 def potholes_table(quick: bool) -> str:
-    from formulations.geometry import PolygonMap
-    from formulations.tspn import random_regions_in_map
+    from formulations.geometry.polygon_map import PolygonMap
+    from formulations.tspn.examples import random_regions_in_map
     from instances import shared_instances_dir
 
     d = shared_instances_dir()
@@ -197,8 +198,9 @@ def a4_tables(quick: bool, large: bool = False) -> str:
     """A4's comparison (Table 2 protocol) on potholes problems built as A4 describes."""
     from scipy.stats import mannwhitneyu
 
-    from formulations.geometry import PolygonMap
-    from formulations.tspn import a4_goals, border_samples
+    from formulations.geometry.polygon_map import PolygonMap
+    from formulations.tspn.examples import a4_goals
+    from formulations.geometry.structures import border_samples
     from instances import shared_instances_dir
 
     d = shared_instances_dir()

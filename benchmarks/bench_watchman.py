@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from formulations.geometry import PolygonMap
+from formulations.geometry.polygon_map import PolygonMap
 from formulations.watchman import WatchmanRoute
 from instances import shared_instances_dir
 

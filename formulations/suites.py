@@ -245,7 +245,7 @@ def _family_multi_robot(quick: bool):
 
 
 def _family_multigoal(quick: bool):
-    from .geometry import PolygonMap
+    from .geometry.polygon_map import PolygonMap
     from .multigoal import MultiGoalTour
 
     m = PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
@@ -259,7 +259,7 @@ def _family_multigoal(quick: bool):
 
 
 def _two_holes_map():
-    from .geometry import PolygonMap
+    from .geometry.polygon_map import PolygonMap
 
     return PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]],
                                 name="two-holes")
@@ -268,7 +268,8 @@ def _two_holes_map():
 def _family_tspn(quick: bool):
     from shapely.geometry import box
 
-    from .tspn import TSPN, Disk
+    from .tspn.model import TSPN
+    from .common.regions import Disk
 
     out = []
     for s in range(1 if quick else 3):

@@ -57,7 +57,8 @@ class CETSPInstance:
 
     def tspn(self):
         """The :class:`formulations.TSPN` of the instance (disks, start at the depot, no obstacles)."""
-        from formulations.tspn import TSPN, Disk
+        from formulations.tspn.model import TSPN
+        from formulations.common.regions import Disk
 
         return TSPN(regions=tuple(Disk(tuple(c), float(r)) for c, r in zip(self.centers, self.radii)),
                     start=tuple(self.depot))

@@ -14,7 +14,7 @@ Examples
 """
 
 from .errors import BackendUnavailable, SolverError, UnsupportedForm, VerificationError
-from .forms import FlowNetwork, Form, LinearProgram, TourProblem
+from .forms import FlowNetwork, Form, LinearProgram, QuadraticProgram, Stop, TourProblem, TouringProblem
 from .reductions.flow_lp import flow_to_lp
 from .model import Model, method
 from .registry import Backend, all_backends, backend_names, backends_for
@@ -24,7 +24,7 @@ from .compare import compare  # noqa: E402  (eager: a lazy attribute would be sh
 
 __all__ = [
     "BackendUnavailable", "SolverError", "UnsupportedForm", "VerificationError",
-    "Form", "LinearProgram", "FlowNetwork", "TourProblem", "flow_to_lp",
+    "Form", "LinearProgram", "FlowNetwork", "TourProblem", "QuadraticProgram", "TouringProblem", "Stop", "flow_to_lp",
     "Model", "method", "Backend", "all_backends", "backend_names", "backends_for",
     "Result", "Status", "Verdict", "relative_gap", "solve", "compare",
 ]

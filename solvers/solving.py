@@ -10,7 +10,7 @@ from typing import Any
 
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
 from .forms import FlowNetwork, Form, LinearProgram, objective_of
-from .reductions.flow_lp import flow_to_lp
+from .reductions import flow_lp
 from .registry import find_backend, split_method
 from .result import Result, Status
 
@@ -33,8 +33,9 @@ def _check_common(time_limit, seed, threads) -> None:
 #: largest constraint violation (relative to the right-hand sides) of a FEASIBLE LP point
 FEASIBILITY_TOLERANCE = 1e-6
 
-#: bridges between forms whose raw solutions coincide: source form → [(target form, convert)]
-BRIDGES: dict[type, list[tuple[type, Any]]] = {FlowNetwork: [(LinearProgram, flow_to_lp)]}
+#: the reductions :func:`solve` applies when a back-end does not take a form itself: source form →
+#: [(target form, reduction module with ``apply(form) -> (new_form, invert)``)]
+BRIDGES: dict[type, list[tuple[type, Any]]] = {FlowNetwork: [(LinearProgram, flow_lp)]}
 
 
 def _run_backend(form: Form, method: str, time_limit, seed, threads, options) -> Result:
@@ -46,8 +47,10 @@ def _run_backend(form: Form, method: str, time_limit, seed, threads, options) ->
                 find_backend(method, target)
             except UnsupportedForm:
                 continue
-            res = _run_backend(convert(form), method, time_limit, seed, threads, options)
+            reduced, invert = convert.apply(form)
+            res = _run_backend(reduced, method, time_limit, seed, threads, options)
             if res.status.has_solution and res.solution is not None:
+                res.solution = invert(res.solution)
                 res.objective = objective_of(form, res.solution)
             return res
         raise

@@ -41,7 +41,7 @@ __all__ = ["ConvexPartition", "ApproximatePaths", "EuclideanPaths", "REFINEMENTS
 REFINEMENTS = ("va-0", "va-1", "pa")
 
 
-def _is_convex(coords: np.ndarray) -> bool:
+def _is_convex_chain(coords: np.ndarray) -> bool:
     d1 = np.roll(coords, -1, axis=0) - coords
     d2 = np.roll(coords, -2, axis=0) - np.roll(coords, -1, axis=0)
     cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
@@ -132,7 +132,7 @@ class ConvexPartition:
                 continue
             pa, pb = poly[a], poly[b]
             merged = _join(pa, pb, u, v)
-            if merged is None or not _is_convex(V[merged]):
+            if merged is None or not _is_convex_chain(V[merged]):
                 continue
             parent[b] = a
             poly[a] = merged

@@ -60,7 +60,7 @@ def lower_bound(problem, n_witnesses: int = 12, *, candidates=None, time_limit: 
     visibility region of every point); the TSPN bound: this package's ``TSPN`` ``"bnb"``.
     """
     from ..geometry.mesh import visibility_polygon
-    from ..tspn import TSPN
+    from ..tspn.model import TSPN
 
     from ..common.validation import check_int
 

@@ -52,7 +52,7 @@ def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_
     """A4's reduction: a convex cover set of diameter d as TSPN goals, sampled GTSP by LKH."""
     from solvers import solve
 
-    from ..tspn import TSPN
+    from ..tspn.model import TSPN
 
     cover = problem.cover_set(max_edge)
     # each convex polygon is replaced by the hull of at most four of its vertices (the extreme

@@ -11,7 +11,8 @@ import pytest
 import shapely
 from shapely.geometry import LineString
 
-from formulations.geometry import PolygonMap, VisibilityGraph, geodesic_distance_matrix, shortest_path
+from formulations.geometry.polygon_map import PolygonMap
+from formulations.geometry.visibility_graph import VisibilityGraph, geodesic_distance_matrix, shortest_path
 from tests.conftest import QUICK
 
 
@@ -153,7 +154,7 @@ def test_random_free_points_seeded():
 
 
 def test_sensing_locations_cover_the_map_at_range():
-    from formulations.geometry import sensing_locations
+    from formulations.geometry.partition import sensing_locations
 
     m = two_walls()
     rho = 2.0
@@ -172,7 +173,7 @@ def test_sensing_locations_cover_the_map_at_range():
 
 
 def test_potholes_sensing_locations(shared_instances):
-    from formulations.geometry import sensing_locations
+    from formulations.geometry.partition import sensing_locations
 
     m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
     n2 = len(sensing_locations(m, 2.0))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import shapely
 
-from formulations.geometry import PolygonMap
+from formulations.geometry.polygon_map import PolygonMap
 from formulations.geometry.mesh import convex_cover_set, covered_region, triangulate, visibility_polygon
 
 ROOMS = PolygonMap.rectangle(12, 8, holes=[[(3, 0), (3.5, 0), (3.5, 5), (3, 5)],

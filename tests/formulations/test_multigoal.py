@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import formulations as F
-from formulations.geometry import PolygonMap
+from formulations.geometry.polygon_map import PolygonMap
 from formulations.serialize import model_from_json, model_to_json
 from solvers import Status, solve
 from solvers.errors import VerificationError

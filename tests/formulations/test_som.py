@@ -8,7 +8,8 @@ import pytest
 import shapely
 
 import formulations as F
-from formulations.geometry import PolygonMap, VisibilityGraph
+from formulations.geometry.polygon_map import PolygonMap
+from formulations.geometry.visibility_graph import VisibilityGraph
 from formulations.geometry.partition import ApproximatePaths, ConvexPartition
 from formulations.som import coadaptive_net, inspection_som, sme
 from formulations.som.ring import hull_ring, neighbourhood, order_by_winners, ring_distance

@@ -9,8 +9,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from shapely.geometry import Polygon, box
 
-from formulations.touring import Stop, touring_points
-from formulations.tspn import TSPN, Disk, sample_region
+from solvers.forms.touring import Stop
+from formulations.tspn.touring import touring_points
+from formulations.tspn.model import TSPN
+from formulations.common.regions import Disk, sample_region
 from solvers import Status
 from tests.conftest import QUICK, installed
 
@@ -150,8 +152,8 @@ def test_soms_are_deterministic_by_seed():
 def test_touring_socp_agrees_on_clarabel_and_cvxpy():
     stops = [Stop.point((0, 0)), Stop.disk((4, 0), 1), Stop.polygon([(3, 3), (5, 3), (5, 5), (3, 5)]),
              Stop.disk((0, 4), 0.5)]
-    a = touring_points(stops, solver="clarabel")
-    b = touring_points(stops, solver="cvxpy")
+    a = touring_points(stops, method="clarabel")
+    b = touring_points(stops, method="cvxpy")
     assert a.length == pytest.approx(b.length, rel=1e-6)
 
 
@@ -186,13 +188,13 @@ def test_cetsp_instance_bnb_on_a_small_file(shared_instances):
 
 # --- in a polygon map --------------------------------------------------------------------------
 def small_map():
-    from formulations.geometry import PolygonMap
+    from formulations.geometry.polygon_map import PolygonMap
 
     return PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
 
 
 def test_map_bad_input():
-    from formulations.geometry import PolygonMap
+    from formulations.geometry.polygon_map import PolygonMap
 
     m = small_map()
     with pytest.raises(ValueError, match="free space"):
@@ -226,8 +228,8 @@ def test_map_gtsp_paths_avoid_obstacles_and_the_euclidean_optimum_bounds_them():
 
 
 def test_potholes_map(shared_instances):
-    from formulations.geometry import PolygonMap
-    from formulations.tspn import random_regions_in_map
+    from formulations.geometry.polygon_map import PolygonMap
+    from formulations.tspn.examples import random_regions_in_map
 
     m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
     regs = random_regions_in_map(m, 5, size=1.0, seed=2)
@@ -242,7 +244,7 @@ MAP_SOMS = ["som-interior", "som-attraction", "som-alternate", "som-polygonal"]
 
 
 def a4_small_problem(n=6, seed=0, start=None):
-    from formulations.tspn import a4_goals
+    from formulations.tspn.examples import a4_goals
 
     m = small_map()
     return TSPN(map=m, regions=a4_goals(m, n, diameter=2.0, seed=seed), start=start)
@@ -251,7 +253,7 @@ def a4_small_problem(n=6, seed=0, start=None):
 def test_a4_goals_are_convex_in_free_space_within_the_diameter():
     import shapely
 
-    from formulations.tspn import a4_goals
+    from formulations.tspn.examples import a4_goals
 
     m = small_map()
     goals = a4_goals(m, 8, diameter=2.0, seed=3)
@@ -275,7 +277,7 @@ def test_a4_goals_are_convex_in_free_space_within_the_diameter():
 
 
 def test_border_samples_follow_a4():
-    from formulations.tspn import border_samples
+    from formulations.geometry.structures import border_samples
 
     # 4 corners; the 2-long sides every 0.5 (3 inner points each), the 0.4-long sides a midpoint each
     s = border_samples(box(0, 0, 2, 0.4), 0.5)
@@ -332,8 +334,8 @@ def test_reference_is_deterministic_and_never_beats_the_touring_socp_of_its_orde
 
 
 def test_a4_on_potholes_2a(shared_instances):
-    from formulations.geometry import PolygonMap
-    from formulations.tspn import a4_potholes_2a
+    from formulations.geometry.polygon_map import PolygonMap
+    from formulations.tspn.examples import a4_potholes_2a
 
     m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
     p = a4_potholes_2a(m)

@@ -10,7 +10,7 @@ import pytest
 import shapely
 
 import formulations as F
-from formulations.geometry import PolygonMap
+from formulations.geometry.polygon_map import PolygonMap
 from formulations.serialize import model_from_json, model_to_json
 from formulations.watchman import WatchmanRoute, WatchmanTour
 from solvers import Status

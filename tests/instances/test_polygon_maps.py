@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from formulations.geometry import PolygonMap
+from formulations.geometry.polygon_map import PolygonMap
 from instances import ParseError
 from instances.polygon_maps import parse_polygon_map_text, read_polygon_map, write_polygon_map
 
@@ -88,7 +88,7 @@ def test_generated_maps_are_valid_connected_and_seeded(make):
 
 
 def test_rooms_need_doors():
-    from formulations.geometry import shortest_path
+    from formulations.geometry.visibility_graph import shortest_path
 
     m = PolygonMap.from_dict(rooms_map(1, 3, room_size=5, seed=0))
     L, path = shortest_path(m, (1, 2.5), (14, 2.5))
