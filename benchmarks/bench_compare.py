@@ -35,7 +35,7 @@ def trivial_lp() -> LinearProgram:
 
 
 def sweep_instances(count: int) -> list[Instance]:
-    from formulations.suites import random_milp
+    from formulations.app.suites import random_milp
 
     return [Instance(f"milp-{s}", random_milp(15, 30, seed=s, density=0.2)) for s in range(count)]
 

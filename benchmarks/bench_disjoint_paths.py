@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from formulations.disjoint_paths import KDisjointPaths
-from formulations.windows import random_windows
+from formulations.common.windows import random_windows
 from solvers import Status, solve
 
 RESULTS = Path(__file__).resolve().parent / "results" / "disjoint_paths.md"

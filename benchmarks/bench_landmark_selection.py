@@ -32,7 +32,7 @@ import numpy as np
 
 from formulations.geometry.windows import random_scene, window_intervals
 from formulations.landmark_selection import LandmarkSelection
-from formulations.windows import random_windows
+from formulations.common.windows import random_windows
 from solvers import FlowNetwork, LinearProgram, Status, backends_for, solve
 
 RESULTS = Path(__file__).resolve().parent / "results" / "landmark_selection.md"

@@ -2,53 +2,168 @@
 
 Every model is a frozen dataclass validated at construction, compiles to the forms of
 :mod:`solvers`, registers the papers' own methods, and checks any answer with ``verify()``.
-Names are looked up lazily in the family modules, so importing :mod:`formulations` is cheap and
-a new family module needs no registration here.
+
+=========================  =====================================================  ===============
+model                      problem                                                seed
+=========================  =====================================================  ===============
+:class:`KDisjointPaths`    k vertex-disjoint paths through windows (min-cost flow) 000 §4–§6
+:class:`LandmarkSelection` landmark selection for path execution                  000
+:class:`RobustLandmarkPlacement` robust landmark placement (linearised LQG)        001
+:class:`SetCoverPlacement` landmark placement as set cover                         001 §V
+:class:`MultiGoalTour`     multi-goal path planning among obstacles (TSP)          003 A1
+:class:`TSPN`              TSP with neighbourhoods (disks, polygons; in maps)      003 A3/A4
+:class:`WatchmanRoute`     watchman route with restricted visibility range         003 A2
+:class:`MultiRobotAssignment` multi-robot goal assignment (mTSP)                   003 A10
+=========================  =====================================================  ===============
+
+Exploration (A9/A10) is the simulator :func:`explore`; the packages below this one are
+:mod:`.common`, :mod:`.geometry`, :mod:`.som`, :mod:`.uncertainty`; :mod:`.app` is the command line.
 
 Examples
 --------
 >>> import formulations as F
 >>> F.KDisjointPaths.__name__
 'KDisjointPaths'
+>>> sorted(F.model_classes())[:3]
+['KDisjointPaths', 'LandmarkSelection', 'MultiGoalTour']
 """
 
-from __future__ import annotations
+from .common.polylines import closed_polyline, drop_repeats, polyline_length, samples_along
+from .common.regions import Disk, is_convex, sample_region
+from .common.validation import check_int
+from .common.windows import Schedule, WindowIntervals, random_windows
+from .disjoint_paths import DisjointPathsSolution, KDisjointPaths, VertexCut
+from .exploration import (
+    EXPLORATION_STRATEGIES,
+    ExplorationRun,
+    RangeSensor,
+    Snapshot,
+    explore,
+    fix_assignment,
+    free_space_graph,
+    frontier_cells,
+    frontier_components,
+    frontier_representatives,
+    geodesic_distances,
+    greedy_assignment,
+    hungarian_assignment,
+    iterative_assignment,
+    mtsp_routes,
+    open_path_length,
+    open_path_order,
+    representative_count,
+    smacof,
+)
+from .geometry import (
+    REFINEMENTS,
+    ApproximatePaths,
+    ConvexCoverSet,
+    ConvexPartition,
+    EuclideanPaths,
+    MapPaths,
+    MapStructures,
+    PointPaths,
+    PolygonMap,
+    TriangleMesh,
+    VisibilityGraph,
+    border_samples,
+    border_segments,
+    convex_cover_set,
+    covered_region,
+    geodesic_distance_matrix,
+    map_structures,
+    path_arclength,
+    path_points,
+    random_scene,
+    sampled_visibility,
+    sensing_locations,
+    shortest_path,
+    snap_into_free_space,
+    triangulate,
+    validate_scene,
+    visibility_polygon,
+    window_intervals,
+)
+from .landmark_placement import (
+    LandmarkSet,
+    RobustLandmarkPlacement,
+    RobustObjective,
+    random_trajectory_scene,
+    robust_subsets,
+    surveillance_obstacles,
+    surveillance_scene,
+    sweeping_scene,
+)
+from .landmark_selection import (
+    CombinationResult,
+    CoverageGap,
+    LandmarkSchedule,
+    LandmarkSelection,
+    bearing_dilution_of_precision,
+    combination_shortest_path,
+    paper_example,
+    sweep_schedule,
+)
+from .multi_robot import SUBSET_DP_LIMIT, MultiRobotAssignment, TeamRoutes
+from .multigoal import MultiGoalTour, MultiGoalTourSolution, UnreachableGoals
+from .set_cover import SetCoverPlacement, SetCoverSolution, harmonic_number
+from .som import coadaptive_net, inspection_som, sme
+from .tspn import TSPN, Stop, TouringResult, TSPNTour, a4_goals, a4_potholes_2a, random_regions_in_map, touring_points
+from .uncertainty import (
+    STATE_DIM,
+    DifferentialDrive,
+    HolonomicDrive,
+    LinearizedNavigation,
+    LQRController,
+    MonteCarloResult,
+    MPCController,
+    RangeBearingSensor,
+    Trajectory,
+    check_spd,
+    confidence_ellipse,
+    conservative_observability,
+    lqr_gains,
+    monte_carlo,
+    observability_radius,
+    obstacle_union,
+    random_goal_trajectory,
+    surveillance_trajectory,
+    sweeping_trajectory,
+    visibility_matrix,
+    wrap_angle,
+)
+from .watchman import WRP_SOM_PARAMETERS, WatchmanBound, WatchmanRoute, WatchmanTour
 
-import importlib
-import pkgutil
-
-_SKIP = {"cli", "demo"}
-_cache: dict[str, object] = {}
-
-
-def _family_modules():
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if not info.name.startswith("_") and info.name not in _SKIP:
-            yield info.name
-
-
-def __getattr__(name: str):
-    if name.startswith("__"):
-        raise AttributeError(name)
-    if name in _cache:
-        return _cache[name]
-    for mod_name in _family_modules():
-        mod = importlib.import_module(f"{__name__}.{mod_name}")
-        if name in getattr(mod, "__all__", ()):
-            _cache[name] = getattr(mod, name)
-            return _cache[name]
-    raise AttributeError(f"module 'formulations' has no model or helper named {name!r}")
+__all__ = [
+    "check_int", "WindowIntervals", "Schedule", "random_windows", "closed_polyline", "drop_repeats",
+    "polyline_length", "samples_along", "Disk", "is_convex", "sample_region", "MapPaths", "border_segments",
+    "MapStructures", "border_samples", "map_structures", "snap_into_free_space", "ApproximatePaths",
+    "ConvexCoverSet", "ConvexPartition", "EuclideanPaths", "PointPaths", "PolygonMap", "REFINEMENTS",
+    "TriangleMesh", "VisibilityGraph", "convex_cover_set", "covered_region", "geodesic_distance_matrix",
+    "path_arclength", "path_points", "random_scene", "sampled_visibility", "sensing_locations", "shortest_path",
+    "triangulate", "validate_scene", "visibility_polygon", "window_intervals", "DifferentialDrive",
+    "HolonomicDrive", "RangeBearingSensor", "Trajectory", "lqr_gains", "observability_radius",
+    "visibility_matrix", "conservative_observability", "LinearizedNavigation", "sweeping_trajectory",
+    "surveillance_trajectory", "random_goal_trajectory", "LQRController", "MPCController", "MonteCarloResult",
+    "monte_carlo", "wrap_angle", "confidence_ellipse", "STATE_DIM", "check_spd", "obstacle_union", "sme",
+    "coadaptive_net", "inspection_som", "KDisjointPaths", "DisjointPathsSolution", "VertexCut",
+    "LandmarkSelection", "LandmarkSchedule", "CoverageGap", "bearing_dilution_of_precision", "paper_example",
+    "sweep_schedule", "combination_shortest_path", "CombinationResult", "RobustLandmarkPlacement",
+    "LandmarkSet", "sweeping_scene", "surveillance_scene", "surveillance_obstacles", "random_trajectory_scene",
+    "robust_subsets", "RobustObjective", "SetCoverPlacement", "SetCoverSolution", "harmonic_number",
+    "MultiGoalTour", "MultiGoalTourSolution", "UnreachableGoals", "TSPN", "TSPNTour", "a4_goals",
+    "a4_potholes_2a", "random_regions_in_map", "Stop", "TouringResult", "touring_points", "WatchmanRoute",
+    "WatchmanTour", "WatchmanBound", "WRP_SOM_PARAMETERS", "MultiRobotAssignment", "TeamRoutes",
+    "SUBSET_DP_LIMIT", "explore", "ExplorationRun", "Snapshot", "EXPLORATION_STRATEGIES", "RangeSensor",
+    "frontier_cells", "frontier_components", "frontier_representatives", "representative_count",
+    "free_space_graph", "geodesic_distances", "open_path_order", "open_path_length", "greedy_assignment",
+    "iterative_assignment", "hungarian_assignment", "fix_assignment", "mtsp_routes", "smacof", "model_classes",
+]
 
 
 def model_classes() -> dict[str, type]:
-    """``{class name: class}`` of every model in the family modules (imports them all)."""
+    """``{class name: class}`` of every model exported here."""
     from solvers import Model
 
-    out = {}
-    for mod_name in _family_modules():
-        mod = importlib.import_module(f"{__name__}.{mod_name}")
-        for name in getattr(mod, "__all__", ()):
-            obj = getattr(mod, name)
-            if isinstance(obj, type) and issubclass(obj, Model):
-                out[name] = obj
-    return out
+    return {name: obj for name, obj in globals().items()
+            if isinstance(obj, type) and issubclass(obj, Model) and obj is not Model}

@@ -33,7 +33,7 @@ import numpy as np
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
 from .common.validation import check_int
-from .windows import Schedule, WindowIntervals
+from .common.windows import Schedule, WindowIntervals
 
 __all__ = ["KDisjointPaths", "DisjointPathsSolution", "VertexCut"]
 
@@ -128,7 +128,7 @@ class KDisjointPaths(Model):
     ------
     ValueError
         ``k < 1``; ``source == target``; source or target not in the graph; a negative, NaN or
-        infinite weight; bad windows (see :class:`~formulations.windows.WindowIntervals`).
+        infinite weight; bad windows (see :class:`~formulations.common.windows.WindowIntervals`).
 
     Examples
     --------
@@ -471,7 +471,7 @@ class KDisjointPaths(Model):
 
     # ------------------------------------------------------------------ JSON
     def to_dict(self) -> dict:
-        """Plain JSON data (see :mod:`formulations.serialize`)."""
+        """Plain JSON data (see :mod:`formulations.app.serialize`)."""
         if self.windows is not None:
             return {"k": self.k, "length": self.windows.length,
                     "windows": [[_json(l), a, b] for l, a, b in self.windows.tuples()],

@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from formulations.cli import main
+from formulations.app.cli import main
 from solvers.compare.store import ResultStore
 
 
@@ -149,7 +149,7 @@ def test_navopt_compare_killed_and_rerun_loses_and_repeats_nothing(tmp_path):
     pytest.importorskip("ortools", reason="the sweep uses OR-Tools routing, which runs to its time limit")
     root = Path(__file__).resolve().parents[1]
     store = tmp_path / "runs.sqlite"
-    argv = [sys.executable, "-m", "formulations.cli", "compare", "--suite", "forms", "--quick", "--methods",
+    argv = [sys.executable, "-m", "formulations.app.cli", "compare", "--suite", "forms", "--quick", "--methods",
             "ortools", "--time-limit", "0.5", "--workers", "1", "--store", str(store), "--no-progress"]
     env = {**os.environ, "PYTHONPATH": str(root)}
 

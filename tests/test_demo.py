@@ -1,6 +1,6 @@
 """The main job runs and every answer verifies."""
 
-from formulations.demo import main
+from formulations.app.demo import main
 
 
 def test_demo_quick_runs_clean(capsys):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["closed_polyline", "drop_repeats", "polyline_length", "samples_along"]
+
 
 def closed_polyline(poly: np.ndarray) -> np.ndarray:
     """Close a polyline (append its first point unless it already ends there)."""

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 import numpy as np
 
+__all__ = ["Disk", "is_convex", "sample_region"]
+
 
 @dataclass(frozen=True)
 class Disk:

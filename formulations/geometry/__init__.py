@@ -1,49 +1,20 @@
-"""Geometry for the planning models: polygon maps, visibility, shortest paths among obstacles,
-window intervals along paths.
+"""Geometry for the planning models: polygon maps, visibility, shortest paths among obstacles, meshes,
+approximate shortest paths between moving points, window intervals along paths.
 
-Public names are looked up lazily in the submodules (``polygon_map``, ``visibility_graph``,
-``partition``, ...) through their ``__all__``, so ``from formulations.geometry import PolygonMap``
-and ``formulations.PolygonMap`` both work.
+* :mod:`.polygon_map` — polygon maps (free space with holes); :mod:`.visibility_graph` — exact shortest
+  paths among obstacles; :mod:`.partition` — convex partitions, sensing locations and approximate paths;
+* :mod:`.mesh` — constrained triangulation, convex cover sets, visibility polygons;
+* :mod:`.map_paths`, :mod:`.structures` — the path oracle and the per-map structures of the SOMs;
+* :mod:`.windows` — visibility windows of landmarks along a path.
 """
 
-from __future__ import annotations
+from .map_paths import MapPaths, border_segments
+from .mesh import ConvexCoverSet, TriangleMesh, convex_cover_set, covered_region, triangulate, visibility_polygon
+from .partition import ApproximatePaths, ConvexPartition, EuclideanPaths, REFINEMENTS, sensing_locations
+from .polygon_map import PolygonMap
+from .structures import MapStructures, border_samples, map_structures, snap_into_free_space
+from .visibility_graph import PointPaths, VisibilityGraph, geodesic_distance_matrix, shortest_path
+from .windows import path_arclength, path_points, random_scene, sampled_visibility, validate_scene, window_intervals
 
-import importlib
-import pkgutil
-
-
-def _submodules():
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if not info.name.startswith("_"):
-            yield info.name
-
-
-def __getattr__(name: str):
-    if name.startswith("__"):
-        raise AttributeError(name)
-    for mod_name in _submodules():
-        mod = importlib.import_module(f"{__name__}.{mod_name}")
-        if name in getattr(mod, "__all__", ()):
-            globals()[name] = getattr(mod, name)
-            return globals()[name]
-    raise AttributeError(f"module 'formulations.geometry' has no name {name!r}")
-
-
-def __dir__():
-    names = []
-    for mod_name in _submodules():
-        names += list(getattr(importlib.import_module(f"{__name__}.{mod_name}"), "__all__", ()))
-    return sorted(names)
-
-
-class _AllNames:
-    """``__all__`` computed on first use (imports the submodules)."""
-
-    def __iter__(self):
-        return iter(__dir__())
-
-    def __contains__(self, name):
-        return name in __dir__()
-
-
-__all__ = _AllNames()
+__all__ = ["MapPaths", "border_segments", "MapStructures", "border_samples", "map_structures", "snap_into_free_space",
+           "ApproximatePaths", "ConvexCoverSet", "ConvexPartition", "EuclideanPaths", "PointPaths", "PolygonMap", "REFINEMENTS", "TriangleMesh", "VisibilityGraph", "convex_cover_set", "covered_region", "geodesic_distance_matrix", "path_arclength", "path_points", "random_scene", "sampled_visibility", "sensing_locations", "shortest_path", "triangulate", "validate_scene", "visibility_polygon", "window_intervals"]

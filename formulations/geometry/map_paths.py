@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["MapPaths", "border_segments"]
+
 
 class MapPaths:
     r"""Approximate point–point shortest paths in a polygonal map through its convex partition.

@@ -8,6 +8,8 @@ from ..common.regions import Disk
 
 _STRUCTURES: dict = {}
 
+__all__ = ["MapStructures", "map_structures", "snap_into_free_space", "border_samples"]
+
 
 class MapStructures(dict):
     """Lazily built supporting structures of one map (see :func:`map_structures`)."""

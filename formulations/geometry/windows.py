@@ -36,7 +36,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..windows import WindowIntervals
+from ..common.windows import WindowIntervals
 
 __all__ = ["window_intervals", "sampled_visibility", "validate_scene", "path_points", "path_arclength", "random_scene"]
 

@@ -70,7 +70,7 @@ import numpy as np
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
 from ..common.validation import check_int
-from ..windows import WindowIntervals
+from ..common.windows import WindowIntervals
 from .solution import CoverageGap, LandmarkSchedule, TRACKING_MODES, cost_vector
 from .sweep import stable_columns
 from .combination import selections, count_edges
@@ -402,7 +402,7 @@ class LandmarkSelection(Model):
 
     # ------------------------------------------------------------------ JSON
     def to_dict(self) -> dict:
-        """Plain JSON data (see :mod:`formulations.serialize`)."""
+        """Plain JSON data (see :mod:`formulations.app.serialize`)."""
         d = {"k": self.k, "length": self.windows.length, "tracking": self.tracking,
              "switch_back": bool(self.switch_back), "landmarks": list(self.landmarks),
              "windows": [[l, a, b] for l, a, b in self.windows.tuples()],

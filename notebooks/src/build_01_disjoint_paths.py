@@ -21,7 +21,7 @@ import shapely.geometry as sg
 
 import formulations as F
 from formulations.geometry.windows import window_intervals
-from formulations.windows import random_windows
+from formulations.common.windows import random_windows
 from solvers import compare, solve
 
 QUICK = os.environ.get("NAVOPT_QUICK", "0") not in ("", "0")""")

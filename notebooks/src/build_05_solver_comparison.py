@@ -14,7 +14,7 @@ model's own `verify()` (a plain form's answer against its constraints), and retu
 Each run happens in an isolated worker process with its own time limit; every finished row is
 committed to a SQLite store at once, so an interrupted comparison resumes where it stopped.
 
-The suite is built from what exists in the project right now (`formulations.suites`): generated
+The suite is built from what exists in the project right now (`formulations.app.suites`): generated
 instances of every model family present, seeded random plain forms (MILPs, min-cost flows, tours), and —
 where `../shared/instances` is present — TSPLIB and OR-Library instances with their published optima.
 Profiles follow Dolan & Moré, *Benchmarking optimization software with performance profiles*,
@@ -28,7 +28,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from formulations.suites import load_suite, suite_names
+from formulations.app.suites import load_suite, suite_names
 from solvers.compare import compare
 from solvers.compare.profiles import performance_ratios, plot_gap_bars, plot_performance_profile, plot_profiles_by_family
 from solvers.compare.report import summary_table, write_report

@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 
 import formulations as F
 from formulations.disjoint_paths import DisjointPathsSolution, KDisjointPaths, VertexCut
-from formulations.serialize import model_from_json, model_to_json
-from formulations.windows import WindowIntervals, random_windows
+from formulations.app.serialize import model_from_json, model_to_json
+from formulations.common.windows import WindowIntervals, random_windows
 from solvers import FlowNetwork, LinearProgram, Status, VerificationError, backends_for, solve
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -279,7 +279,7 @@ def test_json_round_trip_graph_and_windows():
 
 
 def test_cli_solve(tmp_path, capsys):
-    from formulations.cli import main
+    from formulations.app.cli import main
 
     path = tmp_path / "m.json"
     path.write_text(model_to_json(REFERENCE[-1][1]))

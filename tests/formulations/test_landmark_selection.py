@@ -12,7 +12,7 @@ from hypothesis import given, settings, strategies as st
 import formulations as F
 from formulations.landmark_selection import (CoverageGap, LandmarkSchedule, LandmarkSelection,
                                              bearing_dilution_of_precision, paper_example)
-from formulations.windows import WindowIntervals
+from formulations.common.windows import WindowIntervals
 from solvers import FlowNetwork, LinearProgram, Status, VerificationError, backends_for, solve
 from tests.conftest import QUICK
 
@@ -116,7 +116,7 @@ def test_exact_methods_equal_brute_force_on_tiny_instances(seed):
 @settings(max_examples=EXAMPLES, deadline=None)
 @given(seed=st.integers(0, 10**6), k=st.integers(1, 3), delta=st.integers(1, 5), c=st.integers(0, 3))
 def test_uniform_costs_reduce_to_k_disjoint_paths(seed, k, delta, c):
-    from formulations.windows import random_windows
+    from formulations.common.windows import random_windows
 
     W = random_windows(40, length=100.0, coverage=5.0, min_coverage=3, seed=seed)
     kdp = F.KDisjointPaths.from_windows(W, k)
@@ -275,7 +275,7 @@ def test_scene_schedule_plots_and_round_trips_through_json(tmp_path):
     assert r.solution.plot() is not None
     bare = LandmarkSelection(p.windows, 2, p.detection_cost, p.tracking_cost, "interval")
     assert bare.solve("ssp").solution.plot() is not None
-    from formulations.serialize import model_from_json, model_to_json
+    from formulations.app.serialize import model_from_json, model_to_json
 
     q = model_from_json(model_to_json(p))
     assert json.loads(model_to_json(q)) == json.loads(model_to_json(p))

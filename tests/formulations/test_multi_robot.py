@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 import formulations as F
 from formulations.exploration import explore
 from instances.tsplib import mtsp_known_values
-from formulations.serialize import model_from_json, model_to_json
+from formulations.app.serialize import model_from_json, model_to_json
 from instances.grid_maps import office_map
 from solvers import Status, VerificationError, solve
 from tests.conftest import QUICK

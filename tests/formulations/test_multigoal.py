@@ -10,7 +10,7 @@ import pytest
 
 import formulations as F
 from formulations.geometry.polygon_map import PolygonMap
-from formulations.serialize import model_from_json, model_to_json
+from formulations.app.serialize import model_from_json, model_to_json
 from solvers import Status, solve
 from solvers.errors import VerificationError
 from solvers.registry import backends_for

@@ -137,7 +137,7 @@ def test_wall_landmarks_on_obstacle_boundary_are_allowed_and_occluded():
 
 
 def test_json_round_trip_and_plot():
-    from formulations.serialize import model_from_json, model_to_json
+    from formulations.app.serialize import model_from_json, model_to_json
 
     m = small_model(1, 2)
     q = model_from_json(model_to_json(m))

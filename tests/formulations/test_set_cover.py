@@ -113,7 +113,7 @@ def test_geometry_with_obstacle_and_robustness():
 
 
 def test_json_round_trip():
-    from formulations.serialize import model_from_json, model_to_json
+    from formulations.app.serialize import model_from_json, model_to_json
 
     p = random_instance(3, r=2)
     q = model_from_json(model_to_json(p))

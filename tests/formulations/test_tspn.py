@@ -158,7 +158,7 @@ def test_touring_socp_agrees_on_clarabel_and_cvxpy():
 
 
 def test_json_round_trip():
-    from formulations.serialize import model_from_json, model_to_json
+    from formulations.app.serialize import model_from_json, model_to_json
 
     p = TSPN(regions=(Disk((1, 2), 0.5), box(3, 3, 4, 5)), start=(0, 0))
     q = model_from_json(model_to_json(p))

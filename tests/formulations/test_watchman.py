@@ -11,7 +11,7 @@ import shapely
 
 import formulations as F
 from formulations.geometry.polygon_map import PolygonMap
-from formulations.serialize import model_from_json, model_to_json
+from formulations.app.serialize import model_from_json, model_to_json
 from formulations.watchman import WatchmanRoute, WatchmanTour
 from solvers import Status
 from tests.conftest import QUICK

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from formulations.suites import known_values, load_suite, random_flow_network, random_milp, suite_names
+from formulations.app.suites import known_values, load_suite, random_flow_network, random_milp, suite_names
 from solvers.compare import Instance, compare
 
 
@@ -37,10 +37,10 @@ def test_unknown_suite_and_empty_folder_are_clear_errors(tmp_path):
 
 
 def test_folder_of_model_files_with_known_optimum(tmp_path):
-    from formulations.serialize import model_to_json
+    from formulations.app.serialize import model_to_json
 
     paths = pytest.importorskip("formulations.disjoint_paths", reason="needs a model family with to_dict()")
-    from formulations.windows import random_windows
+    from formulations.common.windows import random_windows
 
     models = [Instance(f"kpaths-k{k}", paths.KDisjointPaths.from_windows(random_windows(20, seed=k), k=k))
               for k in (1, 2)]

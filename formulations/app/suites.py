@@ -20,7 +20,7 @@ optimum when there is one).  Suites are built when asked for, from what exists a
 ``orlib-scp-4``
     OR-Library set-cover instances 4.1–4.10 (quick: 4.1, 4.2) with their proven optima.
 a folder
-    every ``*.json`` model file in it (see :mod:`formulations.serialize`); an optional top-level
+    every ``*.json`` model file in it (see :mod:`formulations.app.serialize`); an optional top-level
     ``"known_optimum"`` key gives the published optimum.
 
 Other modules add suites with :func:`register_suite`.
@@ -191,15 +191,15 @@ def _forms_suite(quick: bool) -> list[Instance]:
 # generated model instances
 # ------------------------------------------------------------------------------------------------
 def _family_disjoint_paths(quick: bool):
-    from .disjoint_paths import KDisjointPaths
-    from .windows import random_windows
+    from ..disjoint_paths import KDisjointPaths
+    from ..common.windows import random_windows
 
     return [(f"kpaths-m{m}-k{k}", KDisjointPaths.from_windows(random_windows(m, seed=k), k=k))
             for m in ((20,) if quick else (20, 60)) for k in (1, 2)]
 
 
 def _family_landmark_placement(quick: bool):
-    from .landmark_placement import random_trajectory_scene
+    from ..landmark_placement import random_trajectory_scene
 
     if quick:  # a coarse ceiling grid: about a second per method
         return [("landmarks-s0", random_trajectory_scene(0, spacing=3.0))]
@@ -207,7 +207,7 @@ def _family_landmark_placement(quick: bool):
 
 
 def _family_set_cover(quick: bool):
-    from .set_cover import SetCoverPlacement
+    from ..set_cover import SetCoverPlacement
 
     out = []
     for s in range(2 if quick else 4):
@@ -219,8 +219,8 @@ def _family_set_cover(quick: bool):
 
 
 def _family_landmark_selection(quick: bool):
-    from .landmark_selection import LandmarkSelection, paper_example
-    from .windows import random_windows
+    from ..landmark_selection import LandmarkSelection, paper_example
+    from ..common.windows import random_windows
 
     out = [("landmark-selection-paper-k2", paper_example(2))]
     for s in range(1 if quick else 3):
@@ -234,7 +234,7 @@ def _family_landmark_selection(quick: bool):
 
 
 def _family_multi_robot(quick: bool):
-    from .multi_robot import MultiRobotAssignment
+    from ..multi_robot import MultiRobotAssignment
 
     out = []
     for s in range(2 if quick else 4):
@@ -245,8 +245,8 @@ def _family_multi_robot(quick: bool):
 
 
 def _family_multigoal(quick: bool):
-    from .geometry.polygon_map import PolygonMap
-    from .multigoal import MultiGoalTour
+    from ..geometry.polygon_map import PolygonMap
+    from ..multigoal import MultiGoalTour
 
     m = PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
     out = []
@@ -259,7 +259,7 @@ def _family_multigoal(quick: bool):
 
 
 def _two_holes_map():
-    from .geometry.polygon_map import PolygonMap
+    from ..geometry.polygon_map import PolygonMap
 
     return PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]],
                                 name="two-holes")
@@ -268,8 +268,8 @@ def _two_holes_map():
 def _family_tspn(quick: bool):
     from shapely.geometry import box
 
-    from .tspn.model import TSPN
-    from .common.regions import Disk
+    from ..tspn.model import TSPN
+    from ..common.regions import Disk
 
     out = []
     for s in range(1 if quick else 3):
@@ -286,7 +286,7 @@ def _family_tspn(quick: bool):
 def _family_watchman(quick: bool):
     import math
 
-    from .watchman import WatchmanRoute
+    from ..watchman import WatchmanRoute
 
     ranges = (math.inf,) if quick else (math.inf, 4.0)
     return [(f"watchman-d{'inf' if math.isinf(d) else f'{d:g}'}", WatchmanRoute(_two_holes_map(), d)) for d in ranges]
@@ -307,12 +307,14 @@ def _models_suite(quick: bool) -> list[Instance]:
 
     from solvers import Model
 
-    from . import __path__ as package_path
+    import formulations
+
+    package_path = formulations.__path__
 
     out: list[Instance] = []
     covered: set[str] = set()
     for info in sorted(pkgutil.iter_modules(package_path), key=lambda m: m.name):
-        if info.name.startswith("_") or info.name in ("cli", "demo", "compare_cli", "suites"):
+        if info.name.startswith("_") or info.name in ("app", "common", "geometry", "som", "uncertainty"):
             continue
         try:  # like formulations.model_classes(), but one broken module leaves only itself out
             mod = importlib.import_module(f"formulations.{info.name}")
@@ -431,7 +433,7 @@ def _tsplib_suite(quick: bool) -> list[Instance]:
 @register_suite("orlib-scp-4", "OR-Library set cover 4.1-4.10 (quick: 4.1, 4.2) with their proven optima; "
                 "needs ../shared/instances/setcover", lambda: _has_shared("setcover"))
 def _orlib_scp4_suite(quick: bool) -> list[Instance]:
-    from .set_cover import SetCoverPlacement
+    from ..set_cover import SetCoverPlacement
 
     root = shared_instances_dir() / "setcover"
     optima = known_values("setcover")

@@ -20,7 +20,7 @@ def model_to_json(model: Any) -> str:
 
 def model_from_json(text: str):
     """The model of a JSON text written by :func:`model_to_json`."""
-    from . import model_classes
+    from .. import model_classes
 
     doc = json.loads(text)
     if not isinstance(doc, dict) or "model" not in doc or "data" not in doc:

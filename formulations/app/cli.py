@@ -1,9 +1,9 @@
 """The ``navopt`` command line: a thin layer over :func:`solvers.solve` and :func:`solvers.compare`.
 
 ``navopt solve FILE.json --method M [--time-limit S] [--plot out.png]``
-    solve a model stored as JSON (see :mod:`formulations.serialize`) and print the result.
+    solve a model stored as JSON (see :mod:`formulations.app.serialize`) and print the result.
 ``navopt compare ...``, ``navopt report ...``
-    comparisons over suites (see :mod:`formulations.compare_cli`).
+    comparisons over suites (see :mod:`formulations.app.compare_cli`).
 ``navopt demo``
     the main job that ``make demo`` runs.
 ``navopt methods FILE.json``
@@ -82,7 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--quick", action="store_true", help="smaller instances")
     d.set_defaults(func=_cmd_demo)
     try:
-        extra = importlib.import_module("formulations.compare_cli")
+        extra = importlib.import_module("formulations.app.compare_cli")
     except ModuleNotFoundError:
         extra = None
     if extra is not None:

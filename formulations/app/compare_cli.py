@@ -2,7 +2,7 @@
 
 ``navopt compare --suite NAME|DIR --methods M [M ...] [--time-limit S] [--repeats R] [--store FILE]
 [--executor ADDR] [--report report.html] [--csv FILE] [--parquet FILE] [--quick]``
-    run every method on every instance of a suite (see :mod:`formulations.suites`); with a store, a
+    run every method on every instance of a suite (see :mod:`formulations.app.suites`); with a store, a
     second call after an interruption runs only what is missing.
 ``navopt report FILE.sqlite [--out report.html] [--csv FILE] [--parquet FILE]``
     redraw the HTML report (and exports) from a store alone.

@@ -27,8 +27,8 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
     import networkx as nx
     import numpy as np
 
-    from .disjoint_paths import KDisjointPaths
-    from .windows import random_windows
+    from ..disjoint_paths import KDisjointPaths
+    from ..common.windows import random_windows
 
     sizes = [300, 3000] if quick else [1000, 10000]
     problems = {}
