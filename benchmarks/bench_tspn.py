@@ -118,7 +118,7 @@ def cetsp_table(quick: bool) -> str:
            "| instance | n | bnb bound | bnb best | " + " | ".join(methods) + " |",
            "|---|---|---|---|" + "---|" * len(methods)]
     for name in names:
-        p = read_cetsp(folder / f"{name}.cetsp").tspn()
+        p = TSPN.from_cetsp(read_cetsp(folder / f"{name}.cetsp"))
         b, tb = timed(p, "bnb", time_limit=bnb_limit)
         bound = b.bound
         cells = []

@@ -133,6 +133,7 @@ from .uncertainty import (
     wrap_angle,
 )
 from .watchman import WRP_SOM_PARAMETERS, WatchmanBound, WatchmanRoute, WatchmanTour
+from solvers import Model
 
 __all__ = [
     "check_int", "WindowIntervals", "Schedule", "random_windows", "closed_polyline", "drop_repeats",
@@ -163,7 +164,6 @@ __all__ = [
 
 def model_classes() -> dict[str, type]:
     """``{class name: class}`` of every model exported here."""
-    from solvers import Model
 
     return {name: obj for name, obj in globals().items()
             if isinstance(obj, type) and issubclass(obj, Model) and obj is not Model}

@@ -31,6 +31,10 @@ from solvers.forms import TourProblem
 
 from .geometry.polygon_map import PolygonMap
 from .geometry.visibility_graph import PointPaths, VisibilityGraph
+from solvers import LinearProgram
+from solvers.reductions.mtz import tour_problem_to_mtz
+from solvers.tours import polish as polish_order
+from .som import sme, coadaptive_net, inspection_som
 
 __all__ = ["MultiGoalTour", "MultiGoalTourSolution", "UnreachableGoals"]
 
@@ -235,7 +239,6 @@ class MultiGoalTour(Model):
     def forms(self):
         """``TourProblem`` (every tour back-end), then the MTZ ``LinearProgram`` for the generic
         MILP back-ends (small n: a cross-check)."""
-        from solvers import LinearProgram
 
         return (TourProblem, LinearProgram)
 
@@ -249,7 +252,6 @@ class MultiGoalTour(Model):
             When a goal is unreachable (the tour problem would have infinite distances); the model's
             own methods report this as ``Status.INFEASIBLE`` instead.
         """
-        from solvers import LinearProgram
 
         if form not in (TourProblem, LinearProgram):
             raise TypeError(f"MultiGoalTour compiles to TourProblem or LinearProgram, not "
@@ -259,7 +261,6 @@ class MultiGoalTour(Model):
             raise ValueError(f"the multi-goal tour is infeasible: {bad.message}")
         ir = TourProblem(self.distances, closed=True)
         if form is LinearProgram:
-            from solvers.reductions.mtz import tour_problem_to_mtz
 
             lp, to_order = tour_problem_to_mtz(ir)
             return lp, lambda x: self.solution_from_order(to_order(x))
@@ -320,7 +321,6 @@ class MultiGoalTour(Model):
         matrix (:func:`solvers.tours.polish`), a polish step that never lengthens the tour."""
         res = fn(self, **kw)
         if polish and res.status.has_solution:
-            from solvers.tours import polish as polish_order
 
             order = polish_order(TourProblem(self.distances), res.solution.order)
             res.solution = self.solution_from_order(order, ring=res.solution.ring)
@@ -331,31 +331,26 @@ class MultiGoalTour(Model):
     @method("som", kind="heuristic")
     def _som(self, *, time_limit=None, seed=None, threads=None, **options):
         """Somhom's SME in W, as in the thesis's original variant (A1 §4.1, Table 9)."""
-        from .som import sme
         return self._run_som(sme, variant="original", time_limit=time_limit, seed=seed, **options)
 
     @method("som-modified", kind="heuristic")
     def _som_modified(self, *, time_limit=None, seed=None, threads=None, **options):
         """Modified SME: hull initialisation, informed winner, beta-condition, Zhang-Bai-Hu rules (A1 Table 9)."""
-        from .som import sme
         return self._run_som(sme, variant="modified", time_limit=time_limit, seed=seed, **options)
 
     @method("coadaptive", kind="heuristic")
     def _coadaptive(self, *, time_limit=None, seed=None, threads=None, **options):
         """Cochrane and Beasley's co-adaptive net in W, original parameters (A1 §4.2, Table 9)."""
-        from .som import coadaptive_net
         return self._run_som(coadaptive_net, variant="original", time_limit=time_limit, seed=seed, **options)
 
     @method("coadaptive-modified", kind="heuristic")
     def _coadaptive_modified(self, *, time_limit=None, seed=None, threads=None, **options):
         """Modified co-adaptive net: center init, informed winner, beta-condition, MSNF, alpha = 0.1 (A1 Table 9)."""
-        from .som import coadaptive_net
         return self._run_som(coadaptive_net, variant="modified", time_limit=time_limit, seed=seed, **options)
 
     @method("som-inspection", kind="heuristic")
     def _som_inspection(self, *, time_limit=None, seed=None, threads=None, **options):
         """A2's schema: segment-based winner selection with node creation and deletion (A2 Algorithm 1)."""
-        from .som import inspection_som
         return self._run_som(inspection_som, time_limit=time_limit, seed=seed, **options)
 
     # ---- serialisation -----------------------------------------------------------------------

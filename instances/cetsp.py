@@ -9,6 +9,8 @@ Examples
 >>> inst = parse_cetsp("0 0 0\\n3 0 1\\n3 4 1.5\\n", name="toy")
 >>> inst.name, inst.depot.tolist(), inst.centers.shape, inst.radii.tolist()
 ('toy', [0.0, 0.0], (2, 2), [1.0, 1.5])
+
+The model of an instance is :meth:`formulations.TSPN.from_cetsp`.
 >>> parse_cetsp("0 0\\n3 0\\n", radius=0.5).radii.tolist()
 [0.5]
 
@@ -54,14 +56,6 @@ class CETSPInstance:
     def n(self) -> int:
         """Number of disks (the depot not counted)."""
         return int(self.radii.size)
-
-    def tspn(self):
-        """The :class:`formulations.TSPN` of the instance (disks, start at the depot, no obstacles)."""
-        from formulations.tspn.model import TSPN
-        from formulations.common.regions import Disk
-
-        return TSPN(regions=tuple(Disk(tuple(c), float(r)) for c, r in zip(self.centers, self.radii)),
-                    start=tuple(self.depot))
 
 
 def cetsp_files(folder: str = "cetsp-2d-cities_radius") -> list[Path]:

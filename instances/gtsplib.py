@@ -47,6 +47,7 @@ from pathlib import Path
 import numpy as np
 
 from . import ParseError, shared_instances_dir
+from solvers.forms import TourProblem
 
 __all__ = ["GTSPInstance", "read_gtsplib", "parse_gtsplib", "gtsplib_best_known", "gtsplib_dir"]
 
@@ -78,7 +79,6 @@ class GTSPInstance:
 
     def tour_problem(self):
         """The :class:`solvers.TourProblem` (closed tour, exactly one node per cluster)."""
-        from solvers import TourProblem
 
         return TourProblem(self.distances, clusters=self.clusters)
 

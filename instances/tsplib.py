@@ -55,6 +55,7 @@ from typing import Sequence
 import numpy as np
 
 from . import ParseError, shared_instances_dir
+from solvers.forms import TourProblem
 
 __all__ = ["TSPLIBInstance", "read_tsplib", "parse_tsplib", "read_tour", "parse_tour", "write_tsplib", "write_tour",
            "tsplib_distances", "known_optimum", "tsplib_instances", "EDGE_WEIGHT_FORMATS", "EDGE_WEIGHT_TYPES", "read_tsplib_coordinates", "mtsp_known_values"]
@@ -219,7 +220,6 @@ class TSPLIBInstance:
 
     def to_tour_problem(self):
         """The :class:`solvers.TourProblem` of this instance (fixed edges included)."""
-        from solvers import TourProblem
 
         return TourProblem(self.distance_matrix(), fixed_edges=self.fixed_edges or None)
 

@@ -14,6 +14,8 @@ from typing import Any, Callable, ClassVar
 
 from .forms import Form
 from .result import Result, Verdict
+from .registry import backends_for
+from .solving import solve
 
 __all__ = ["Model", "method", "ModelMethod"]
 
@@ -98,7 +100,6 @@ class Model:
     # --- provided -------------------------------------------------------------------------
     def methods(self) -> dict[str, str]:
         """``{name: kind}`` of every method that applies to this instance and is installed."""
-        from .registry import backends_for
 
         out: dict[str, str] = {}
         for form in self.forms():
@@ -111,6 +112,5 @@ class Model:
 
     def solve(self, method: str, **kwargs) -> Result:
         """Shorthand for ``solvers.solve(self, method, **kwargs)``."""
-        from .solving import solve  # solving never imports this module: no cycle
 
         return solve(self, method, **kwargs)

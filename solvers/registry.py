@@ -25,6 +25,7 @@ from typing import Callable
 
 from .errors import BackendUnavailable, UnsupportedForm
 from .forms import Form
+from . import backends as pkg
 
 __all__ = ["Backend", "all_backends", "backend_names", "find_backend", "backends_for", "split_method"]
 
@@ -78,7 +79,6 @@ class Backend:
 @lru_cache(maxsize=1)
 def all_backends() -> tuple[Backend, ...]:
     """Every back-end entry declared by the modules of :mod:`solvers.backends`."""
-    from . import backends as pkg
 
     out: list[Backend] = []
     for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):

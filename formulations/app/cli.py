@@ -15,12 +15,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+from solvers import Status, solve
+from .serialize import load_model
+from .demo import main as demo_main
 
 
 def _cmd_solve(args) -> int:
-    from solvers import Status, solve
 
-    from .serialize import load_model
 
     model = load_model(args.file)
     res = solve(model, args.method, time_limit=args.time_limit, seed=args.seed)
@@ -50,7 +51,6 @@ def _cmd_solve(args) -> int:
 
 
 def _cmd_methods(args) -> int:
-    from .serialize import load_model
 
     model = load_model(args.file)
     for name, kind in sorted(model.methods().items()):
@@ -59,7 +59,6 @@ def _cmd_methods(args) -> int:
 
 
 def _cmd_demo(args) -> int:
-    from .demo import main as demo_main
 
     return demo_main(quick=args.quick)
 

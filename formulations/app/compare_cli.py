@@ -22,6 +22,10 @@ Examples
 from __future__ import annotations
 
 import sys
+from solvers.compare import compare
+from solvers.compare.report import write_report
+from solvers.compare.store import ResultStore
+from .suites import load_suite, suite_names
 
 __all__ = ["add_parsers"]
 
@@ -52,11 +56,7 @@ def _exports(args, store) -> None:
 def _cmd_compare(args) -> int:
     import os
 
-    from solvers.compare import compare
-    from solvers.compare.report import write_report
-    from solvers.compare.store import ResultStore
 
-    from .suites import load_suite, suite_names
 
     if args.list_suites:
         for name, desc in suite_names(available_only=False).items():
@@ -95,8 +95,6 @@ def _cmd_compare(args) -> int:
 def _cmd_report(args) -> int:
     from pathlib import Path
 
-    from solvers.compare.report import write_report
-    from solvers.compare.store import ResultStore
 
     if not Path(args.store).is_file():
         raise FileNotFoundError(f"no result store at {args.store}")

@@ -11,6 +11,9 @@ import time
 import pandas as pd
 
 from solvers import compare
+from ..disjoint_paths import KDisjointPaths
+from ..common.windows import random_windows
+from .suites import load_suite
 
 COLUMNS = ["instance", "method", "status", "objective", "bound", "gap_to_best", "seconds"]
 
@@ -27,8 +30,6 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
     import networkx as nx
     import numpy as np
 
-    from ..disjoint_paths import KDisjointPaths
-    from ..common.windows import random_windows
 
     sizes = [300, 3000] if quick else [1000, 10000]
     problems = {}
@@ -54,7 +55,6 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
 
 def section_all_families(quick: bool) -> pd.DataFrame:
     """Every model family on the small instances of the ``models`` suite, every method that applies."""
-    from .suites import load_suite
 
     return compare(load_suite("models", quick=True), "all", time_limit=20, progress=False)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 from typing import Any
+from .. import model_classes
 
 __all__ = ["dump_model", "load_model", "model_to_json", "model_from_json"]
 
@@ -20,7 +21,6 @@ def model_to_json(model: Any) -> str:
 
 def model_from_json(text: str):
     """The model of a JSON text written by :func:`model_to_json`."""
-    from .. import model_classes
 
     doc = json.loads(text)
     if not isinstance(doc, dict) or "model" not in doc or "data" not in doc:

@@ -46,6 +46,20 @@ import numpy as np
 
 from instances import shared_instances_dir
 from solvers.compare import Instance
+import formulations
+from solvers import LinearProgram, FlowNetwork, TourProblem, Model
+from ..disjoint_paths import KDisjointPaths
+from ..common.windows import random_windows
+from ..landmark_placement import random_trajectory_scene
+from ..set_cover import SetCoverPlacement
+from ..landmark_selection import LandmarkSelection, paper_example
+from ..multi_robot import MultiRobotAssignment
+from ..geometry.polygon_map import PolygonMap
+from ..multigoal import MultiGoalTour
+from ..tspn.model import TSPN
+from ..common.regions import Disk
+from ..watchman import WatchmanRoute
+from .serialize import model_from_json
 
 __all__ = ["register_suite", "suite_names", "load_suite", "known_values", "random_milp", "random_flow_network",
            "random_euclidean_tour"]
@@ -120,7 +134,6 @@ def random_milp(num_rows: int, num_cols: int, seed: int = 0, density: float = 0.
     """
     import scipy.sparse as sp
 
-    from solvers import LinearProgram
 
     rng = np.random.default_rng(seed)
     A = sp.random(num_rows, num_cols, density=density, random_state=rng, format="csr",
@@ -144,7 +157,6 @@ def random_flow_network(num_nodes: int, seed: int = 0, value: int = 3):
     >>> random_flow_network(6, seed=0).num_arcs >= 12
     True
     """
-    from solvers import FlowNetwork
 
     rng = np.random.default_rng(seed)
     ring = np.arange(num_nodes)
@@ -168,7 +180,6 @@ def random_euclidean_tour(n: int, seed: int = 0):
     >>> random_euclidean_tour(5, seed=0).n
     5
     """
-    from solvers import TourProblem
 
     pts = np.random.default_rng(seed).random((n, 2))
     d = np.rint(100 * np.linalg.norm(pts[:, None] - pts[None], axis=-1))
@@ -191,15 +202,12 @@ def _forms_suite(quick: bool) -> list[Instance]:
 # generated model instances
 # ------------------------------------------------------------------------------------------------
 def _family_disjoint_paths(quick: bool):
-    from ..disjoint_paths import KDisjointPaths
-    from ..common.windows import random_windows
 
     return [(f"kpaths-m{m}-k{k}", KDisjointPaths.from_windows(random_windows(m, seed=k), k=k))
             for m in ((20,) if quick else (20, 60)) for k in (1, 2)]
 
 
 def _family_landmark_placement(quick: bool):
-    from ..landmark_placement import random_trajectory_scene
 
     if quick:  # a coarse ceiling grid: about a second per method
         return [("landmarks-s0", random_trajectory_scene(0, spacing=3.0))]
@@ -207,7 +215,6 @@ def _family_landmark_placement(quick: bool):
 
 
 def _family_set_cover(quick: bool):
-    from ..set_cover import SetCoverPlacement
 
     out = []
     for s in range(2 if quick else 4):
@@ -219,8 +226,6 @@ def _family_set_cover(quick: bool):
 
 
 def _family_landmark_selection(quick: bool):
-    from ..landmark_selection import LandmarkSelection, paper_example
-    from ..common.windows import random_windows
 
     out = [("landmark-selection-paper-k2", paper_example(2))]
     for s in range(1 if quick else 3):
@@ -234,7 +239,6 @@ def _family_landmark_selection(quick: bool):
 
 
 def _family_multi_robot(quick: bool):
-    from ..multi_robot import MultiRobotAssignment
 
     out = []
     for s in range(2 if quick else 4):
@@ -245,8 +249,6 @@ def _family_multi_robot(quick: bool):
 
 
 def _family_multigoal(quick: bool):
-    from ..geometry.polygon_map import PolygonMap
-    from ..multigoal import MultiGoalTour
 
     m = PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
     out = []
@@ -259,7 +261,6 @@ def _family_multigoal(quick: bool):
 
 
 def _two_holes_map():
-    from ..geometry.polygon_map import PolygonMap
 
     return PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]],
                                 name="two-holes")
@@ -268,8 +269,6 @@ def _two_holes_map():
 def _family_tspn(quick: bool):
     from shapely.geometry import box
 
-    from ..tspn.model import TSPN
-    from ..common.regions import Disk
 
     out = []
     for s in range(1 if quick else 3):
@@ -286,7 +285,6 @@ def _family_tspn(quick: bool):
 def _family_watchman(quick: bool):
     import math
 
-    from ..watchman import WatchmanRoute
 
     ranges = (math.inf,) if quick else (math.inf, 4.0)
     return [(f"watchman-d{'inf' if math.isinf(d) else f'{d:g}'}", WatchmanRoute(_two_holes_map(), d)) for d in ranges]
@@ -305,9 +303,7 @@ def _models_suite(quick: bool) -> list[Instance]:
     import importlib.util
     import pkgutil
 
-    from solvers import Model
 
-    import formulations
 
     package_path = formulations.__path__
 
@@ -386,7 +382,6 @@ def _tsplib_reader():
 
 
 def _as_tour_problem(obj):
-    from solvers import Model, TourProblem
 
     if isinstance(obj, (TourProblem, Model)):
         return obj
@@ -433,7 +428,6 @@ def _tsplib_suite(quick: bool) -> list[Instance]:
 @register_suite("orlib-scp-4", "OR-Library set cover 4.1-4.10 (quick: 4.1, 4.2) with their proven optima; "
                 "needs ../shared/instances/setcover", lambda: _has_shared("setcover"))
 def _orlib_scp4_suite(quick: bool) -> list[Instance]:
-    from ..set_cover import SetCoverPlacement
 
     root = shared_instances_dir() / "setcover"
     optima = known_values("setcover")
@@ -446,7 +440,6 @@ def _orlib_scp4_suite(quick: bool) -> list[Instance]:
 # folders of model files
 # ------------------------------------------------------------------------------------------------
 def _folder_suite(path: Path) -> list[Instance]:
-    from .serialize import model_from_json
 
     files = sorted(path.glob("*.json"))
     if not files:

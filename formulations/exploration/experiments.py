@@ -24,6 +24,10 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
+from .simulator import explore
+from solvers import solve
+from ..multi_robot import MultiRobotAssignment
+from instances.tsplib import mtsp_known_values
 
 __all__ = ["perturbed_starts", "a9_sweep", "a9_table", "a10_sweep", "a10_table", "assignment_gaps",
            "gap_table", "mtsp_benchmark", "mtsp_table", "performance_table", "confidence_interval", "THESIS_A9_RATIOS", "THESIS_A10_L"]
@@ -73,7 +77,6 @@ def perturbed_starts(grid, base, count: int, seed: int, radius: float = 3.0) -> 
 
 
 def _run(args):
-    from .simulator import explore
 
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     grid, starts, strategy, kw, tags = args
@@ -203,9 +206,7 @@ def assignment_gaps(snapshots, max_goals: int = 11, milp_max_goals: int = 8, tim
     and by every heuristic; one row per (snapshot, method) with the gap to the optimum."""
     import pandas as pd
 
-    from solvers import solve
 
-    from ..multi_robot import MultiRobotAssignment
 
     rows = []
     for i, snap in enumerate(snapshots):
@@ -257,10 +258,7 @@ def mtsp_benchmark(instances_dir, cases, time_limit: float = 3.0, seed: int = 0)
 
     import pandas as pd
 
-    from solvers import solve
 
-    from ..multi_robot import MultiRobotAssignment
-    from instances.tsplib import mtsp_known_values
 
     d = Path(instances_dir)
     known = {(r["instance"], r["salesmen"]): r for r in mtsp_known_values(d / "known_values.csv")

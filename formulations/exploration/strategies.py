@@ -25,6 +25,7 @@ import warnings
 import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.optimize import linear_sum_assignment
+from solvers import TourProblem, solve
 
 __all__ = ["open_path_order", "open_path_length", "held_karp_table", "held_karp_path", "greedy_assignment", "iterative_assignment",
            "hungarian_assignment", "fix_assignment", "smacof", "mtsp_routes", "ASSIGNMENT_STRATEGIES",
@@ -151,7 +152,6 @@ def open_path_order(start_dist, goal_dist, *, seed: int | None = None, tour_meth
         return _held_karp(s, g)
     if tour_method in ("auto", "lkh"):
         return _lkh_open_path(s, g, seed, runs)
-    from solvers import TourProblem, solve
 
     full = np.zeros((n + 1, n + 1))
     full[0, 1:] = full[1:, 0] = s

@@ -4,6 +4,9 @@ SOMs of regions use, walks along those paths, and the border segments of goal re
 from __future__ import annotations
 
 import numpy as np
+from ..common.regions import Disk
+from .partition import ConvexPartition
+from .visibility_graph import VisibilityGraph
 
 __all__ = ["MapPaths", "border_segments"]
 
@@ -42,8 +45,6 @@ class MapPaths:
     """
 
     def __init__(self, map, partition=None, graph=None):
-        from .partition import ConvexPartition
-        from .visibility_graph import VisibilityGraph
 
         self.map = map
         self.partition = partition if partition is not None else ConvexPartition(map)
@@ -183,7 +184,6 @@ def border_segments(region, map=None) -> tuple[np.ndarray, np.ndarray]:
     """
     import shapely
 
-    from ..common.regions import Disk
 
     if isinstance(region, Disk):
         ring = np.asarray(region.to_shapely(4).exterior.coords)

@@ -18,6 +18,7 @@ from typing import Sequence
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
+from instances.polygon_maps import read_polygon_map
 
 __all__ = ["PolygonMap"]
 
@@ -177,7 +178,6 @@ class PolygonMap:
         ValueError
             A file that parses but describes an invalid map (self-intersecting polygon, ...).
         """
-        from instances.polygon_maps import read_polygon_map
 
         data = read_polygon_map(path)
         try:

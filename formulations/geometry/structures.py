@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 from ..common.regions import Disk
+from .map_paths import border_segments, MapPaths
+from .visibility_graph import VisibilityGraph
+from .partition import ConvexPartition
 
 _STRUCTURES: dict = {}
 
@@ -20,15 +23,12 @@ class MapStructures(dict):
 
     def __missing__(self, key):
         if key == "graph":
-            from .visibility_graph import VisibilityGraph
 
             value = VisibilityGraph(self.map)
         elif key == "partition":
-            from .partition import ConvexPartition
 
             value = ConvexPartition(self.map)
         elif key == "paths":
-            from .map_paths import MapPaths
 
             value = MapPaths(self.map, self["partition"], self["graph"])
         else:
@@ -111,7 +111,6 @@ def border_samples(region, spacing: float, map=None) -> np.ndarray:
     >>> len(border_samples(box(0, 0, 1, 0.1), 0.5))   # 4 corners, 2 + 2 points on the long sides
     8
     """
-    from .map_paths import border_segments
 
     if not (isinstance(spacing, (int, float, np.floating, np.integer)) and spacing > 0):
         raise ValueError(f"spacing must be positive, got {spacing!r}")

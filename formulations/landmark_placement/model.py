@@ -47,6 +47,7 @@ from ..uncertainty import (DifferentialDrive, HolonomicDrive, LinearizedNavigati
                           check_spd, obstacle_union, conservative_observability)
 from .solution import TOLERANCE, LandmarkSet, robust_subsets
 from . import methods
+from ..uncertainty import monte_carlo
 
 __all__ = ["RobustLandmarkPlacement"]
 
@@ -282,7 +283,6 @@ class RobustLandmarkPlacement(Model):
         ``deviation_q99`` (99 % quantile of the per-run maximum translational deviation, m), and whether the
         simulated traces stayed below ``epsilon`` at every step.
         """
-        from ..uncertainty import monte_carlo
 
         chosen = tuple(sorted(int(j) for j in chosen))
         kk = min(self.k, len(chosen))

@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 import numpy as np
 from .undesirability import bearing_dilution_of_precision
+from ..geometry.windows import path_points
 
 
 # ====================================================================== §5 combination graph
@@ -109,7 +110,6 @@ def combination_shortest_path(model, undesirability=None, weight: float = 1.0,
         if undesirability is None:
             return np.zeros(sel.shape[0])
         if undesirability == "dop":
-            from ..geometry.windows import path_points
 
             s = x[r] + (np.arange(samples) + 0.5) / samples * (x[r + 1] - x[r])
             robot = path_points(model.path, s)                              # (s, 2)

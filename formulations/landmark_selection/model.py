@@ -77,6 +77,7 @@ from .combination import selections, count_edges
 from .undesirability import bearing_dilution_of_precision
 from . import formulation
 from . import methods
+from ..geometry.windows import as_polygons, validate_scene, window_intervals
 
 __all__ = ["LandmarkSelection"]
 
@@ -209,7 +210,6 @@ class LandmarkSelection(Model):
         >>> p.solve("sweep").objective
         2.0
         """
-        from ..geometry.windows import as_polygons, validate_scene, window_intervals
 
         P, Q, polys, _ = validate_scene(path, landmarks, obstacles, sensor_range)
         labels = tuple(f"L{i + 1}" for i in range(len(Q))) if names is None else tuple(names)

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 import numpy as np
+from ..geometry.windows import path_points
 
 
 TRACKING_MODES = ("length", "interval")
@@ -94,7 +95,6 @@ class LandmarkSchedule:
             ax.set_xlabel("distance along the path")
             ax.set_title(title or "tracked landmarks")
             return ax
-        from ..geometry.windows import path_points
 
         for ob in self.obstacles:
             xs, ys = ob.exterior.xy

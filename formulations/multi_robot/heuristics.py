@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from solvers import Result, Status
 from ..exploration.strategies import (greedy_assignment, hungarian_assignment, iterative_assignment, mtsp_routes)
+from solvers import solve
 
 
 def rounds(problem, assign, rng=None):
@@ -60,7 +61,6 @@ def ortools(problem, *, time_limit=None, seed=None, threads=None, **options):
     Registered on the model so that ``"ortools"`` means routing here, not OR-Tools' MILP
     back-end on the :class:`LinearProgram` compile (``"ortools:SCIP"`` still reaches that one).
     """
-    from solvers import solve
 
     tp, decode = problem._compile_tour()
     r = solve(tp, "ortools", time_limit=time_limit, seed=seed, threads=threads, **options)

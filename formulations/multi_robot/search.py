@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from solvers import Result, Status, TourProblem
 from solvers.tours.routes import RouteSearch
+from solvers import solve, VerificationError
+from solvers.tours import two_opt
 
 
 def local_search(problem, *, time_limit=None, seed=None, threads=None, start: str | None = None,
@@ -51,7 +53,6 @@ def local_search(problem, *, time_limit=None, seed=None, threads=None, start: st
     import time
 
     t0 = time.perf_counter()
-    from solvers import solve
 
     deadline = None if time_limit is None else t0 + time_limit
     portfolio = start is None and importlib.util.find_spec("ortools") is not None and TourProblem in problem.forms()
@@ -88,7 +89,6 @@ def local_search(problem, *, time_limit=None, seed=None, threads=None, start: st
                                         f"{rounds} ruin-and-recreate rounds: at the lower bound")
     if start == "ortools":
         share = None if time_limit is None else max((0.25 if portfolio else start_share) * time_limit, 0.1)
-        from solvers import VerificationError
 
         try:
             first = solve(problem, "ortools", seed=seed, time_limit=share if share is not None else max(1.0, problem.n / 25))
@@ -113,7 +113,6 @@ def local_search(problem, *, time_limit=None, seed=None, threads=None, start: st
 
 
 def polish_route(problem, r: int, route: list[int]) -> list[int]:
-    from solvers.tours import two_opt
 
     if len(route) < 3:
         return route

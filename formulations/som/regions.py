@@ -56,6 +56,10 @@ from solvers import Result, Status
 
 from .ring import EpochClock, adaptation_gains, order_by_winners, small_circle
 from ..geometry.map_paths import MapPaths, border_segments
+from ..geometry.partition import ApproximatePaths
+from .ring import Ring
+from ..geometry.structures import map_structures, snap_into_free_space
+from ..common.regions import Disk
 
 __all__ = ["som_regions", "RULES"]
 
@@ -66,7 +70,6 @@ class _Goal:
     """Vectorised geometry of one goal: a point, a disk or a shapely polygon."""
 
     def __init__(self, region=None, point=None):
-        from ..common.regions import Disk
 
         self.point = None if point is None else np.asarray(point, dtype=float)
         self.disk = region if isinstance(region, Disk) else None
@@ -349,9 +352,6 @@ def _som_in_map(problem, rule, rng, max_epochs, nodes_per_goal, time_limit=None,
     path joins the visiting points by exact shortest paths."""
     import shapely
 
-    from ..geometry.partition import ApproximatePaths
-    from .ring import Ring
-    from ..geometry.structures import map_structures, snap_into_free_space
 
     wmap = problem.map
     st = map_structures(wmap)

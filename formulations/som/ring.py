@@ -23,6 +23,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
+from solvers import Result, Status
 
 __all__ = ["Ring", "small_circle", "hull_ring", "ring_distance", "neighbourhood", "order_by_winners",
            "EpochClock"]
@@ -222,7 +224,6 @@ def oracle_for(problem, refinement: str = "pa"):
     """The node–goal path oracle of a :class:`~formulations.multigoal.MultiGoalTour` (cached on
     the model): straight lines for an empty map, else
     :class:`~formulations.geometry.partition.ApproximatePaths` with the given refinement."""
-    from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
 
     key = ("som-oracle", refinement)
     cache = problem._cache
@@ -255,7 +256,6 @@ class BestTour:
         return length
 
     def result(self, message: str):
-        from solvers import Result, Status
 
         if self.order is None:
             return Result(Status.NO_SOLUTION, message=message)

@@ -12,6 +12,9 @@ from shapely.geometry import LineString
 from solvers import Result
 from ..common.polylines import polyline_length
 from .wrp_coverage import WrpCoverage, probe_edge_length, reach_pairs, seen_pairs
+from .ring import Ring, EpochClock, adaptation_gains
+from .inspection import closest_on_polyline
+from ..geometry.partition import ApproximatePaths, ConvexPartition
 
 
 #: A2 §4.4 and §3 (digest §3): parameters of the d-WRP SOM
@@ -30,7 +33,6 @@ WRP_SOM_PARAMETERS = dict(
 
 
 def wrp_ring_class():
-    from ..som.ring import Ring
 
     class _WrpRing(Ring):
         """The shared SOM ring, with nodes kept inside ``W``: a node that moved along an obstacle
@@ -67,7 +69,6 @@ def closest_ring_point(oracle, ring, cov, cand: int, g: int, dist: float):
     """A2 Algorithm 1 steps 2–4: on the ring segments from ``cand`` to its two neighbours, the
     point closest (Euclidean) to goal ``g``; returns ``(point, path length, insert position)`` when
     its path to the goal is shorter than ``dist`` (a new node goes there), else ``(None, dist, None)``."""
-    from ..som.inspection import closest_on_polyline
 
     m = ring.m
     found = (None, dist, None)
@@ -196,8 +197,6 @@ def wrp_som(problem, *, time_limit=None, seed=None, max_edge=None, max_epochs=No
     Faigl & Přeučil 2011 (A2) §3.5, §4.4, Table 4; Faigl 2010 (IEEE TNN 21(10)); digest_003.md §3,
     §13 item 4 (``δ = m/f``).
     """
-    from ..geometry.partition import ApproximatePaths, ConvexPartition
-    from ..som.ring import EpochClock, adaptation_gains
 
     P = WRP_SOM_PARAMETERS
     rng = np.random.default_rng(seed)

@@ -11,6 +11,8 @@ import shapely.affinity
 from shapely.geometry import LineString, Point
 from ..common.polylines import polyline_length
 from ..geometry.polygon_map import PolygonMap
+from ..geometry.mesh import triangulate
+from .inspection import segment_path
 
 
 def default_spacing(map: PolygonMap, d: float) -> float:
@@ -67,7 +69,6 @@ class WrpCoverage:
 
     def paths_of(self, ring, idx) -> list[np.ndarray]:
         """Point–point paths of the ring segments ``idx`` (straight when visible, vectorised test)."""
-        from ..som.inspection import segment_path
 
         idx = np.asarray(list(idx), dtype=np.int64)
         if not idx.size:
@@ -142,7 +143,6 @@ class WrpCoverage:
             while i < ring.m and ring.m > 3:
                 m = ring.m
                 prev, nxt = (i - 1) % m, (i + 1) % m
-                from ..som.inspection import segment_path
 
                 a, b = ring.nodes[prev], ring.nodes[nxt]
                 path = (np.array([a, b]) if self.oracle.map.segment_free(a[None], b[None])[0] else
@@ -239,7 +239,6 @@ def reach_pairs(problem, mesh, probe_edge: float):
     """
     from scipy.spatial import cKDTree
 
-    from ..geometry.mesh import triangulate
 
     d = problem.visibility_range
     probe = triangulate(problem.map, probe_edge)

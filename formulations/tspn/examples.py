@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 from .model import TSPN
+from ..geometry.mesh import convex_cover_set, triangulate
 
 _COVERS: dict = {}
 
@@ -61,7 +62,6 @@ def a4_goals(map, n: int, diameter: float = 2.0, seed: int | None = None, overla
     """
     import shapely
 
-    from ..geometry.mesh import convex_cover_set, triangulate
 
     if not (isinstance(n, (int, np.integer)) and n >= 1):
         raise ValueError(f"n must be an integer >= 1, got {n!r}")

@@ -8,10 +8,12 @@ from solvers import Result, Status
 from solvers.forms import TourProblem
 from .bnb import branch_and_bound
 from ..common.regions import sample_region
+from solvers import solve
+from ..geometry.visibility_graph import VisibilityGraph
+from ..som.regions import som_regions
 
 
 def gtsp(problem, backend: str, time_limit, seed, threads, resolution, interior, polish, options):
-    from solvers import solve
 
     if resolution is None:
         ext = np.ptp(np.vstack([problem.centroids()] + ([problem.start_point[None]] if problem.start else [])), axis=0)
@@ -36,7 +38,6 @@ def gtsp(problem, backend: str, time_limit, seed, threads, resolution, interior,
     if problem.map is None:
         d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
     else:
-        from ..geometry.visibility_graph import VisibilityGraph
 
         paths = VisibilityGraph(problem.map).point_paths(pts)
         d = paths.lengths
@@ -80,7 +81,6 @@ def method_gtsp_lkh(problem, *, time_limit=None, seed=None, threads=None, resolu
 
 def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=None, **options):
     """Centroid TSP order (exact) then the optimal visiting points of that order (touring SOCP)."""
-    from solvers import solve
 
     if order is None:
         c = problem.centroids()
@@ -109,27 +109,23 @@ def method_bnb(problem, *, time_limit=None, seed=None, threads=None, upper_bound
 
 def som_interior(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A4's goal-interior rule: adapt towards the centroid unless the winner is inside."""
-    from ..som.regions import som_regions
 
     return som_regions(problem, "interior", seed=seed, time_limit=time_limit, **options)
 
 
 def som_attraction(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A4's attraction rule: winner by centroid distance, adapt towards the border crossing."""
-    from ..som.regions import som_regions
 
     return som_regions(problem, "attraction", seed=seed, time_limit=time_limit, **options)
 
 
 def som_alternate(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A4's alternate-goal rule: winner and target by the nearest point of the region."""
-    from ..som.regions import som_regions
 
     return som_regions(problem, "alternate", seed=seed, time_limit=time_limit, **options)
 
 
 def som_polygonal(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A3's segment–segment winner selection with node creation and ring regeneration."""
-    from ..som.regions import som_regions
 
     return som_regions(problem, "polygonal", seed=seed, time_limit=time_limit, **options)

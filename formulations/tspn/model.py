@@ -65,6 +65,7 @@ from . import reference
 from ..common.regions import Disk
 from .solution import TSPNTour
 from ..common.regions import is_convex
+from ..geometry.polygon_map import PolygonMap
 
 __all__ = ["TSPN"]
 
@@ -112,7 +113,6 @@ class TSPN(Model):
         from shapely.geometry import Polygon
 
         if self.map is not None:
-            from ..geometry.polygon_map import PolygonMap
 
             if not isinstance(self.map, PolygonMap):
                 raise ValueError(f"map must be a PolygonMap or None, got {type(self.map).__name__}")
@@ -266,6 +266,13 @@ class TSPN(Model):
         return out
 
     @classmethod
+    def from_cetsp(cls, instance) -> "TSPN":
+        """The TSPN of a close-enough TSP instance (:class:`instances.cetsp.CETSPInstance`): its disks, the
+        start at the depot, no obstacles."""
+        return cls(regions=tuple(Disk(tuple(c), float(r)) for c, r in zip(instance.centers, instance.radii)),
+                   start=tuple(instance.depot))
+
+    @classmethod
     def from_dict(cls, data: dict) -> "TSPN":
         """Inverse of :meth:`to_dict`."""
         from shapely.geometry import Polygon
@@ -274,7 +281,6 @@ class TSPN(Model):
                 for r in data["regions"]]
         wmap = None
         if data.get("map") is not None:
-            from ..geometry.polygon_map import PolygonMap
 
             wmap = PolygonMap.from_dict(data["map"])
         return cls(map=wmap, regions=tuple(regs), start=None if data.get("start") is None else tuple(data["start"]))

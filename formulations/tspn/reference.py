@@ -9,6 +9,7 @@ from solvers import Result, Status
 from solvers.forms import TourProblem
 from ..common.regions import Disk
 from ..geometry.structures import border_samples, map_structures
+from solvers import solve
 
 
 def anchors(problem) -> np.ndarray:
@@ -41,7 +42,6 @@ def method_reference(problem, *, time_limit=None, seed=None, threads=None, spaci
     interior point when the centroid is outside a non-convex region); the start, when given, is
     a fixed point of the sequence.
     """
-    from solvers import solve
 
     if options:
         raise TypeError(f"unknown option(s) for reference: {', '.join(sorted(options))}")

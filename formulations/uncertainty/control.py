@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import numpy as np
 from .navigation import LinearizedNavigation
+from solvers import solve
+from solvers.forms import QuadraticProgram
 
 
 # ------------------------------------------------------------------------------------- Monte-Carlo
@@ -49,8 +51,6 @@ class MPCController:
     def controls(self, system: LinearizedNavigation, t: int, deviation_estimates: np.ndarray) -> np.ndarray:
         import scipy.sparse as sp
 
-        from solvers import solve
-        from solvers.forms import QuadraticProgram
 
         tr = system.trajectory
         nu = tr.drive.control_dim

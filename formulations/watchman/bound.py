@@ -7,6 +7,9 @@ import numpy as np
 import shapely
 import shapely.affinity
 from .solution import WatchmanBound
+from ..geometry.mesh import visibility_polygon
+from ..tspn.model import TSPN
+from ..common.validation import check_int
 
 
 def lower_bound(problem, n_witnesses: int = 12, *, candidates=None, time_limit: float | None = 30.0,
@@ -59,10 +62,7 @@ def lower_bound(problem, n_witnesses: int = 12, *, candidates=None, time_limit: 
     "Finding the shortest watchman route in a simple polygon", 1999: a route must visit the
     visibility region of every point); the TSPN bound: this package's ``TSPN`` ``"bnb"``.
     """
-    from ..geometry.mesh import visibility_polygon
-    from ..tspn.model import TSPN
 
-    from ..common.validation import check_int
 
     check_int("n_witnesses", n_witnesses, minimum=1)
     d = problem.visibility_range

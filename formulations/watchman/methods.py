@@ -8,6 +8,10 @@ import shapely.affinity
 from solvers import Result, Status
 from ..som.wrp import wrp_som
 from ..som.wrp_coverage import visiting_region
+from solvers import solve
+from ..geometry.partition import sensing_locations
+from ..multigoal import MultiGoalTour
+from ..tspn.model import TSPN
 
 
 def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_method: str = "highs-bc",
@@ -19,10 +23,7 @@ def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_m
     (fewer locations, a shorter reference; see
     :func:`~formulations.geometry.partition.sensing_locations`).
     """
-    from solvers import solve
 
-    from ..geometry.partition import sensing_locations
-    from ..multigoal import MultiGoalTour
 
     if placement not in ("ka", "set-cover"):
         raise ValueError(f"placement must be 'ka' or 'set-cover', got {placement!r}")
@@ -50,9 +51,7 @@ def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_m
 def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_edge=None, shrink: float = 0.9,
                        resolution=None, **options):
     """A4's reduction: a convex cover set of diameter d as TSPN goals, sampled GTSP by LKH."""
-    from solvers import solve
 
-    from ..tspn.model import TSPN
 
     cover = problem.cover_set(max_edge)
     # each convex polygon is replaced by the hull of at most four of its vertices (the extreme

@@ -73,6 +73,8 @@ from .solution import WatchmanBound, WatchmanTour
 from . import routes
 from . import methods
 from . import bound
+from ..geometry.visibility_graph import VisibilityGraph
+from ..geometry.mesh import triangulate, convex_cover_set, visibility_polygon
 
 __all__ = ["WatchmanRoute"]
 
@@ -184,14 +186,12 @@ class WatchmanRoute(Model):
     @property
     def visibility_graph(self):
         """The map's visibility graph (computed once)."""
-        from ..geometry.visibility_graph import VisibilityGraph
 
         return self._cached("vg", lambda: VisibilityGraph(self.map))
 
     def mesh(self, max_edge: float | None = None):
         """The triangular mesh of the free space (cached per ``max_edge``; default: ``d`` for a
         finite range, the constrained Delaunay triangles for ``d = inf``)."""
-        from ..geometry.mesh import triangulate
 
         if max_edge is None and math.isfinite(self.visibility_range):
             max_edge = self.visibility_range
@@ -199,7 +199,6 @@ class WatchmanRoute(Model):
 
     def cover_set(self, max_edge: float | None = None):
         """The convex cover set of diameter ``d`` on :meth:`mesh` (cached)."""
-        from ..geometry.mesh import convex_cover_set
 
         mesh = self.mesh(max_edge)
         return self._cached(("cover", id(mesh)), lambda: convex_cover_set(mesh, self.visibility_range))
@@ -219,7 +218,6 @@ class WatchmanRoute(Model):
         -------
         (uncovered, covered) : shapely geometries
         """
-        from ..geometry.mesh import visibility_polygon
 
         d = self.visibility_range
         pts = samples_along(drop_repeats(polyline), self.spacing)

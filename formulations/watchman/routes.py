@@ -9,6 +9,7 @@ import shapely.affinity
 from solvers import Result, Status
 from ..common.polylines import closed_polyline, drop_repeats
 from .solution import WatchmanTour
+from ..geometry.visibility_graph import minplus, pairwise
 
 
 def tour(problem, polyline, nodes=None) -> WatchmanTour:
@@ -31,7 +32,6 @@ def with_detours(problem, polyline: np.ndarray, targets: np.ndarray) -> np.ndarr
     Geodesic distances from the few targets to the many route vertices come from the
     visibility graph (target → graph node, then node → vertex when visible, or target → vertex
     directly), without the all-pairs matrix of the route vertices."""
-    from ..geometry.visibility_graph import minplus, pairwise
 
     route = drop_repeats(closed_polyline(polyline))
     body = route[:-1] if len(route) > 1 else route

@@ -11,6 +11,7 @@ import shapely.affinity
 from ..common.polylines import polyline_length, samples_along
 from ..geometry.polygon_map import PolygonMap
 from ..som.wrp_coverage import default_spacing
+from ..geometry.mesh import covered_region
 
 
 @dataclass
@@ -55,7 +56,6 @@ class WatchmanTour:
         if coverage and self.map is not None:
             cov = self.coverage
             if cov is None:
-                from ..geometry.mesh import covered_region
 
                 spacing = default_spacing(self.map, self.visibility_range)
                 cov = covered_region(self.map, samples_along(self.polyline, spacing), self.visibility_range)

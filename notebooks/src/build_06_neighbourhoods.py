@@ -179,7 +179,7 @@ if not files:
     print("../shared/instances/cetsp is absent: skipped")
 else:
     inst = read_cetsp(files["concentricCircles1"])
-    c = inst.tspn()
+    c = F.TSPN.from_cetsp(inst)
     t0 = time.perf_counter(); b = c.solve("bnb", time_limit=10 if QUICK else 60); tb = time.perf_counter() - t0
     print(b, b.message)
     rows = run_all(c, b.bound, resolution=1.5 if QUICK else 0.75, polish=True)

@@ -36,6 +36,7 @@ from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import nonempty_rows, resolve_limit
+from ._shared import new_highs, set_thread_pool
 
 __all__ = ["solve_lp", "inner_solvers", "STATUS_TABLE", "SOLVER_OPTIONS", "DEFAULT_SOLVER"]
 
@@ -158,7 +159,6 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     if trivial is not None:
         return trivial
     if solver == "HIGHS":  # swallow highspy's banner; let `threads` resize its pool
-        from ._shared import new_highs, set_thread_pool
 
         new_highs()
         set_thread_pool(threads)

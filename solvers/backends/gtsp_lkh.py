@@ -28,6 +28,7 @@ from ..result import Result, Status
 from ..forms import TourProblem
 from ..reductions.noon_bean import decode_atsp_order, noon_bean_matrix
 from ..tours.gtsp import exact_small_gtsp
+from ..tours.gtsp import best_nodes_for_cluster_order
 
 BACKENDS = [
     Backend("gtsp-lkh", TourProblem, "solvers.backends.gtsp_lkh:solve_gtsp_lkh", ("elkai",), "lkh", "heuristic",
@@ -72,7 +73,6 @@ def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None,
         cluster_of[np.asarray(c)] = k
     if len(tour) != m or len(set(cluster_of[tour].tolist())) != m:
         # LKH left a cluster's cycle more than once (only possible when M was not decisive)
-        from ..tours.gtsp import best_nodes_for_cluster_order
 
         seen: list[int] = []
         for v in order:

@@ -13,6 +13,7 @@ from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import new_highs, set_thread_pool
+from ._shared import solve_without_columns
 
 BACKENDS = [
     Backend("highs", LinearProgram, "solvers.backends.highs:solve_lp", ("highspy",), "highs", "exact",
@@ -95,7 +96,6 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     The returned ``bound`` is the MIP dual bound for MILPs and the objective for solved LPs.
     """
     if lp.num_cols == 0:  # HiGHS calls any model without columns "empty" = optimal, even 1 <= 0
-        from ._shared import solve_without_columns
 
         return solve_without_columns(lp, "highs")
     h = new_highs()

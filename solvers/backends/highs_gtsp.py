@@ -63,6 +63,7 @@ from ..result import Result, Status
 from ..forms import TourProblem
 from ..tours.gtsp import cluster_distances, gtsp_clusters, heuristic_gtsp_tour
 from ._gtsp_model import GtspCutModel, lp_guided_tour, patch_subtours
+from ._shared import configured_highs
 
 BACKENDS = [
     Backend("gtsp", TourProblem, "solvers.backends.highs_gtsp:solve_gtsp", ("highspy",), "highs",
@@ -117,7 +118,6 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     >>> r.status.name, r.objective, r.bound
     ('OPTIMAL', 9.0, 9.0)
     """
-    from ._shared import configured_highs
     import highspy
 
     if not tp.closed or tp.salesmen != 1:

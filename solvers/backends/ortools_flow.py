@@ -45,6 +45,8 @@ from ..forms import FlowNetwork, LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import IntegerFlowData, integer_flow_data, scaled_input  # noqa: F401  (integer_flow_data: doctests)
+from ..errors import BackendUnavailable
+from ._shared import resolve_limit, solve_without_columns
 
 __all__ = ["solve_flow", "solve_lp", "model_builder_of", "write_model", "has_negative_infinite_cycle", "STATUS_TABLE", "LP_STATUS_TABLE"]
 
@@ -274,8 +276,6 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     """
     from ortools.linear_solver.python import model_builder as mb
 
-    from ..errors import BackendUnavailable
-    from ._shared import resolve_limit, solve_without_columns
 
     solver_name = (inner or ("scip" if lp.is_mip else "glop")).lower()
     if lp.is_mip and solver_name in _LP_ONLY:

@@ -33,6 +33,7 @@ from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import nonempty_rows, resolve_limit
+from ._shared import new_highs, set_thread_pool
 
 __all__ = ["solve_lp", "build_model", "write_model", "inner_solvers", "STATUS_TABLE", "SOLVER_NAMES"]
 
@@ -210,7 +211,6 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     if not available:
         raise BackendUnavailable(f"Pyomo solver {name!r} is not available on this machine: {install}")
     if key == "highs":  # swallow highspy's banner; let `threads` resize its pool
-        from ._shared import new_highs, set_thread_pool
 
         new_highs()
         set_thread_pool(threads)

@@ -26,6 +26,7 @@ from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import resolve_limit, solve_without_columns
+from ..errors import UnsupportedForm
 
 __all__ = ["solve_lp", "STATUS_TABLE"]
 
@@ -77,7 +78,6 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     """
     from scipy.optimize import Bounds, LinearConstraint, milp
 
-    from ..errors import UnsupportedForm
 
     if inner is not None:
         raise UnsupportedForm(f"back-end 'scipy' has no inner solvers, got {inner!r}")

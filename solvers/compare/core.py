@@ -41,6 +41,9 @@ from typing import Any, Iterable, Mapping, Sequence
 from .tasks import DEFAULT_GRACE, SKIPPED, machine_info, make_task
 from .workers import make_executor
 from .store import ResultStore, open_store
+from ..forms import Form
+from ..model import Model
+from ..registry import backends_for, split_method
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
 
@@ -137,9 +140,6 @@ def _method_specs(methods) -> list[tuple[str, str, dict]] | None:
 
 def applicable_methods(problem) -> dict[str, str]:
     """``{method: kind}`` for ``problem``, including back-ends that accept it but are not installed."""
-    from ..forms import Form
-    from ..model import Model
-    from ..registry import backends_for
 
     if isinstance(problem, Form):
         forms = (type(problem),)
@@ -192,9 +192,6 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     >>> [(t["instance"], t["method"], t["seed"]) for t in tasks], notes
     ([('tiny', 'highs', 0), ('tiny', 'highs', 1)], [])
     """
-    from ..forms import Form
-    from ..model import Model
-    from ..registry import split_method
 
     if seeds is None:
         if not isinstance(repeats, int) or repeats < 1:

@@ -35,6 +35,7 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+from .core import add_gaps
 
 __all__ = ["performance_costs", "performance_ratios", "performance_profile", "plot_performance_profile",
            "plot_profiles_by_family", "plot_gap_bars", "SOLVED_STATUSES"]
@@ -212,7 +213,6 @@ def plot_gap_bars(df, ax=None, kinds=("heuristic",), title: str | None = None):
     """
     import matplotlib.pyplot as plt
 
-    from .core import add_gaps
 
     d = df.copy()
     if "gap_to_best" not in d:

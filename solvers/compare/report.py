@@ -24,6 +24,10 @@ import html
 import io
 from pathlib import Path
 from typing import Any
+from .core import tidy
+from .tasks import machine_info
+from .store import ResultStore
+from .profiles import plot_gap_bars, plot_performance_profile, plot_profiles_by_family
 
 __all__ = ["write_report", "summary_table", "report_html"]
 
@@ -45,9 +49,6 @@ def _load(source: Any):
     """(table, meta) from a DataFrame, a ResultStore or a store path."""
     import pandas as pd
 
-    from .core import tidy
-    from .tasks import machine_info
-    from .store import ResultStore
 
     if isinstance(source, pd.DataFrame):
         return tidy(source.copy()), {"machine": machine_info()}
@@ -101,7 +102,6 @@ def _figures(df) -> list[tuple[str, str, str]]:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .profiles import plot_gap_bars, plot_performance_profile, plot_profiles_by_family
 
     figs = []
     for measure, fid in (("seconds", "profile-time"), ("quality", "profile-quality")):
@@ -122,7 +122,6 @@ def report_html(df, meta: dict | None = None, title: str = "navopt solver compar
     """The HTML text of the report of table ``df`` (``meta``: the store's machine and call records)."""
     import pandas as pd
 
-    from .core import tidy
 
     df = tidy(df.copy())
     meta = meta or {}

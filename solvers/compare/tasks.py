@@ -39,6 +39,11 @@ import time
 from datetime import datetime, timezone
 from functools import lru_cache
 from typing import Any
+from ..forms import FlowNetwork, LinearProgram, TourProblem, Form, objective_of
+from ..errors import UnsupportedForm, VerificationError
+from ..model import Model
+from ..solving import solve
+from ..registry import all_backends, split_method
 
 __all__ = ["SKIPPED", "make_task", "run_task", "error_row", "package_versions", "machine_info",
            "DEFAULT_GRACE", "STARTUP_TIMEOUT"]
@@ -119,8 +124,6 @@ def _verify_form(form, solution) -> tuple[bool, str]:
     """Independent check of a raw form solution (a form has no model ``verify()``)."""
     import numpy as np
 
-    from ..forms import FlowNetwork, LinearProgram
-    from ..forms import TourProblem
 
     if isinstance(form, (LinearProgram, FlowNetwork)):
         x = np.asarray(solution, dtype=float)
@@ -148,10 +151,6 @@ def run_task(task: dict, problem: Any = None) -> dict:
     checked against its constraints here.  An answer that fails the check becomes an ``ERROR`` row
     with the violation, never a kept result.  ``problem`` is the task's problem when already unpickled.
     """
-    from ..errors import UnsupportedForm, VerificationError
-    from ..forms import Form, objective_of
-    from ..model import Model
-    from ..solving import solve
 
     row = _base_row(task)
     t0 = time.perf_counter()
@@ -245,7 +244,6 @@ def package_versions(method: str = "") -> dict[str, str]:
     """Versions of Python, navopt, numpy, scipy and the packages the method's back-end needs."""
     from importlib import metadata
 
-    from ..registry import all_backends, split_method
 
     names = ["navopt", "numpy", "scipy"]
     base, inner = split_method(method)

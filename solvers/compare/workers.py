@@ -30,6 +30,8 @@ import time
 from typing import Any, Iterable, Iterator
 
 from .tasks import DEFAULT_GRACE, HEADER, STARTUP_TIMEOUT, error_row, make_task, run_task  # noqa: F401  (make_task: doctests)
+import solvers.solving
+from ..registry import all_backends, split_method
 
 __all__ = ["WorkerProcess", "InlineExecutor", "LocalExecutor", "DaskExecutor", "make_executor", "worker_environment",
            "worker_main"]
@@ -52,7 +54,6 @@ def worker_main() -> None:  # pragma: no cover - runs in the child interpreter
 
     faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=False)  # where a hung run is stuck
     proto_in = sys.stdin.buffer
-    import solvers.solving  # noqa: F401  (warm the imports once)
 
     while True:
         head = proto_in.read(HEADER.size)
@@ -90,7 +91,6 @@ def _warm_up(method: str) -> None:
     not the run's time."""
     import importlib
 
-    from ..registry import all_backends, split_method
 
     base, _ = split_method(method)
     if base in _WARM:

@@ -179,7 +179,7 @@ def test_cetsp_instance_bnb_on_a_small_file(shared_instances):
     from instances.cetsp import read_cetsp
 
     inst = read_cetsp(shared_instances / "cetsp" / "cetsp-2d-cities_radius" / "concentricCircles1.cetsp")
-    p = inst.tspn()
+    p = TSPN.from_cetsp(inst)
     assert p.n == 16
     r = p.solve("bnb", time_limit=5 if QUICK else 60)
     heur = p.solve("som-alternate", seed=0)

@@ -24,61 +24,19 @@ also holds for multicover, Dobson 1982).  J. E. Beasley, EJOR 31 (1987) — the 
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 import scipy.sparse as sp
 
 from solvers import LinearProgram, Model, Result, Status, Verdict, method
+from instances.orlib import read_orlib_scp
+from ..uncertainty import visibility_matrix
+from .solution import SetCoverSolution, harmonic_number
+from . import methods
 
-__all__ = ["SetCoverPlacement", "SetCoverSolution", "harmonic_number"]
-
-
-def harmonic_number(d: int) -> float:
-    """:math:`H(d) = \\sum_{i=1}^d 1/i` (the greedy's approximation ratio for set cover).
-
-    Examples
-    --------
-    >>> round(harmonic_number(3), 4)
-    1.8333
-    """
-    return float(np.sum(1.0 / np.arange(1, int(d) + 1))) if d >= 1 else 0.0
-
-
-@dataclass(frozen=True, eq=False)
-class SetCoverSolution:
-    """Chosen candidate locations of a :class:`SetCoverPlacement`.
-
-    Attributes
-    ----------
-    chosen : tuple of int
-        Indices of the chosen candidates (sorted).
-    candidate_positions, demand_positions : numpy.ndarray or None
-        Copied from the model for plotting.
-    """
-
-    chosen: tuple[int, ...]
-    candidate_positions: np.ndarray | None = None
-    demand_positions: np.ndarray | None = None
-
-    def plot(self, ax=None):
-        """Draw demand points (blue), candidates (grey dots) and chosen landmarks (red triangles)."""
-        import matplotlib.pyplot as plt
-
-        ax = ax if ax is not None else plt.gca()
-        if self.demand_positions is not None:
-            d = self.demand_positions
-            ax.plot(d[:, 0], d[:, 1], ".", color="tab:blue", ms=3, label="demand points")
-        if self.candidate_positions is not None:
-            c = self.candidate_positions
-            ax.plot(c[:, 0], c[:, 1], ".", color="0.6", ms=4, label="candidates")
-            ch = c[list(self.chosen)]
-            ax.plot(ch[:, 0], ch[:, 1], "^", color="tab:red", ms=8, label="chosen")
-        ax.set_aspect("equal")
-        ax.set_title(f"{len(self.chosen)} landmarks")
-        return ax
+__all__ = ["SetCoverPlacement"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,7 +149,6 @@ class SetCoverPlacement(Model):
     @classmethod
     def from_orlib(cls, path, requirement: Any = 1) -> "SetCoverPlacement":
         """Read an OR-Library ``scpXX.txt`` file (:func:`instances.orlib.read_orlib_scp`)."""
-        from instances.orlib import read_orlib_scp
 
         d = read_orlib_scp(path)
         return cls(d.costs, d.incidence, requirement, name=d.name)
@@ -213,7 +170,6 @@ class SetCoverPlacement(Model):
         >>> p.coverage.toarray().astype(int).tolist()
         [[1, 0, 0], [0, 1, 0]]
         """
-        from .uncertainty import visibility_matrix
 
         cand = np.asarray(candidates, dtype=float)
         pts = np.asarray(demand_points, dtype=float)
@@ -316,105 +272,10 @@ class SetCoverPlacement(Model):
                       message=f"demand point {i} needs {self.requirement[i]} landmarks but only "
                               f"{int(np.diff(self.coverage.indptr)[i])} candidates cover it")
 
-    def greedy_cover(self, costs: np.ndarray | None = None) -> np.ndarray:
-        r"""Chvátal's cost-effectiveness greedy for multicover: repeatedly choose the candidate of least
-        :math:`c_j / |\{i \in S_j : \text{residual}_i > 0\}|`, ties to the lowest index.
+    greedy_cover = methods.greedy_cover
+    remove_redundant = methods.remove_redundant
 
-        Returns the chosen indices in the order chosen (vectorised: one sparse update per choice).
-        """
-        c = self.costs if costs is None else costs
-        A = self.coverage
-        At = A.T.tocsr()
-        residual = self.requirement.astype(np.int64).copy()
-        gain = np.asarray(A.sum(axis=0)).ravel()  # uncovered demand each column still serves
-        chosen = []
-        available = np.ones(self.num_candidates, dtype=bool)
-        while (residual > 0).any():
-            score = np.full(self.num_candidates, np.inf)
-            ok = available & (gain > 0)
-            if not ok.any():
-                break
-            score[ok] = c[ok] / gain[ok]
-            j = int(np.argmin(score))
-            chosen.append(j)
-            available[j] = False
-            rows = At.indices[At.indptr[j]:At.indptr[j + 1]]
-            rows = rows[residual[rows] > 0]
-            residual[rows] -= 1
-            done = rows[residual[rows] == 0]
-            if done.size:
-                gain -= np.asarray(A[done].sum(axis=0)).ravel().astype(np.int64)
-            gain[j] = 0
-        return np.asarray(chosen, dtype=np.int64)
+    _greedy = method("greedy", kind="heuristic")(methods.greedy)
+    _local_search = method("local-search", kind="heuristic")(methods.local_search)
 
-    def remove_redundant(self, chosen) -> np.ndarray:
-        """Drop chosen candidates, most expensive first, while every requirement stays met."""
-        chosen = np.asarray(sorted(set(int(j) for j in chosen), key=lambda j: (-self.costs[j], j)),
-                            dtype=np.int64)
-        cnt = self.cover_counts(chosen)
-        keep = np.ones(chosen.size, dtype=bool)
-        At = self.coverage.T.tocsr()
-        for pos, j in enumerate(chosen):
-            rows = At.indices[At.indptr[j]:At.indptr[j + 1]]
-            if np.all(cnt[rows] - 1 >= self.requirement[rows]):
-                keep[pos] = False
-                cnt[rows] -= 1
-        return chosen[keep]
-
-    @method("greedy", kind="heuristic")
-    def _greedy(self, *, time_limit=None, seed=None, threads=None, **options) -> Result:
-        """Chvátal's cost-effectiveness greedy; bound = cost / H(max set size)."""
-        bad = self._infeasible_result()
-        if bad is not None:
-            return bad
-        chosen = self.greedy_cover()
-        cost = float(self.costs[chosen].sum())
-        d = int(np.diff(self.coverage.T.tocsr().indptr).max())
-        H = harmonic_number(d)
-        return Result(Status.FEASIBLE, solution=self._solution(chosen), bound=cost / H,
-                      message=f"greedy: {chosen.size} candidates, H({d}) = {H:.4f}")
-
-    @method("local-search", kind="heuristic")
-    def _local_search(self, *, time_limit=None, seed=None, threads=None, iterations: int = 50,
-                      noise: float = 0.3, **options) -> Result:
-        """Greedy + redundancy removal, then re-greedy on randomly perturbed costs (seeded), keeping
-        the cheapest cover found (``iterations`` restarts or until ``time_limit``)."""
-        bad = self._infeasible_result()
-        if bad is not None:
-            return bad
-        t0 = time.perf_counter()
-        rng = np.random.default_rng(seed if seed is not None else 0)
-        best = self.remove_redundant(self.greedy_cover())
-        best_cost = float(self.costs[best].sum())
-        done = 0
-        for _ in range(int(iterations)):
-            if time_limit is not None and time.perf_counter() - t0 > time_limit:
-                break
-            perturbed = self.costs * rng.uniform(1 - noise, 1 + noise, self.num_candidates)
-            cand = self.remove_redundant(self.greedy_cover(perturbed))
-            cost = float(self.costs[cand].sum())
-            done += 1
-            if cost < best_cost - 1e-12:
-                best, best_cost = cand, cost
-        d = int(np.diff(self.coverage.T.tocsr().indptr).max())
-        return Result(Status.FEASIBLE, solution=self._solution(best),
-                      bound=float(self.costs[self.greedy_cover()].sum()) / harmonic_number(d),
-                      message=f"greedy + redundancy removal, {done} perturbed restarts")
-
-    @method("lp-rounding", kind="bound")
-    def _lp_rounding(self, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs",
-                     **options) -> Result:
-        """LP relaxation (bound) on an LP back-end; its support, redundancy-pruned, is a feasible cover."""
-        from solvers import solve
-
-        bad = self._infeasible_result()
-        if bad is not None:
-            return bad
-        lp, _ = self.compile(LinearProgram)
-        r = solve(lp.relaxation(), lp_method, time_limit=time_limit, threads=threads)
-        if r.status is not Status.OPTIMAL:
-            return Result(r.status if r.status is not Status.FEASIBLE else Status.NO_SOLUTION,
-                          message=f"LP relaxation: {r.message}")
-        chosen = self.remove_redundant(np.flatnonzero(r.solution > 1e-9))
-        return Result(Status.FEASIBLE, solution=self._solution(chosen), bound=float(r.objective),
-                      message=f"LP relaxation {r.objective:.6g}; support rounding")
+    _lp_rounding = method("lp-rounding", kind="bound")(methods.lp_rounding)
