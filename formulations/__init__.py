@@ -164,6 +164,5 @@ __all__ = [
 
 def model_classes() -> dict[str, type]:
     """``{class name: class}`` of every model exported here."""
-
     return {name: obj for name, obj in globals().items()
             if isinstance(obj, type) and issubclass(obj, Model) and obj is not Model}

@@ -52,7 +52,6 @@ class MultiGoalTourSolution:
     goals : ndarray, shape (n, 2)
     map : PolygonMap or None
     """
-
     order: list
     polyline: np.ndarray
     goals: np.ndarray
@@ -85,7 +84,6 @@ class MultiGoalTourSolution:
 @dataclass(frozen=True)
 class UnreachableGoals:
     """Infeasibility certificate: two goals in different connected components of the free space."""
-
     goal: int
     other: int
     components: tuple[int, int]
@@ -239,7 +237,6 @@ class MultiGoalTour(Model):
     def forms(self):
         """``TourProblem`` (every tour back-end), then the MTZ ``LinearProgram`` for the generic
         MILP back-ends (small n: a cross-check)."""
-
         return (TourProblem, LinearProgram)
 
     def compile(self, form=TourProblem):
@@ -252,7 +249,6 @@ class MultiGoalTour(Model):
             When a goal is unreachable (the tour problem would have infinite distances); the model's
             own methods report this as ``Status.INFEASIBLE`` instead.
         """
-
         if form not in (TourProblem, LinearProgram):
             raise TypeError(f"MultiGoalTour compiles to TourProblem or LinearProgram, not "
                             f"{getattr(form, '__name__', form)}")

@@ -46,7 +46,6 @@ class CETSPInstance:
     centers : numpy.ndarray, shape (n, 2)
     radii : numpy.ndarray, shape (n,)
     """
-
     name: str
     depot: np.ndarray
     centers: np.ndarray

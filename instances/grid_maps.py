@@ -52,7 +52,6 @@ class GridMap:
     >>> g.shape, g.free_cells, g.size_m
     ((2, 2), 3, (1.0, 1.0))
     """
-
     occupied: np.ndarray
     resolution: float = 1.0
     origin: tuple = (0.0, 0.0)

@@ -66,7 +66,6 @@ class GTSPInstance:
     coordinates : numpy.ndarray or None, shape (n, 2)
         Node coordinates when the file gives them.
     """
-
     name: str
     distances: np.ndarray
     clusters: tuple
@@ -79,7 +78,6 @@ class GTSPInstance:
 
     def tour_problem(self):
         """The :class:`solvers.TourProblem` (closed tour, exactly one node per cluster)."""
-
         return TourProblem(self.distances, clusters=self.clusters)
 
 

@@ -49,7 +49,6 @@ class SetCoverData:
     incidence : scipy.sparse.csr_matrix, shape (m, n)
         ``incidence[i, j] = 1`` when column ``j`` covers row ``i``.
     """
-
     name: str
     costs: np.ndarray
     incidence: sp.csr_matrix

@@ -148,7 +148,6 @@ class TSPLIBInstance:
     path : str
         The file read ("" when parsed from text).
     """
-
     name: str
     type: str
     dimension: int
@@ -220,7 +219,6 @@ class TSPLIBInstance:
 
     def to_tour_problem(self):
         """The :class:`solvers.TourProblem` of this instance (fixed edges included)."""
-
         return TourProblem(self.distance_matrix(), fixed_edges=self.fixed_edges or None)
 
 

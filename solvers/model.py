@@ -14,7 +14,7 @@ from typing import Any, Callable, ClassVar
 
 from .forms import Form
 from .result import Result, Verdict
-from .registry import backends_for
+from .registry import accepting_backends
 from .solving import solve
 
 __all__ = ["Model", "method", "ModelMethod"]
@@ -23,7 +23,6 @@ __all__ = ["Model", "method", "ModelMethod"]
 @dataclass(frozen=True)
 class ModelMethod:
     """A method a model registers: its name, kind, the function and when it applies."""
-
     name: str
     kind: str
     function: Callable[..., Result]
@@ -56,7 +55,6 @@ class Model:
     Subclasses implement :meth:`forms`, :meth:`compile` and :meth:`verify`, and may register methods
     with :func:`method`.  :meth:`solve` and :meth:`methods` come for free.
     """
-
     model_methods: ClassVar[dict[str, ModelMethod]] = {}
 
     def __init_subclass__(cls, **kw):
@@ -99,11 +97,12 @@ class Model:
 
     # --- provided -------------------------------------------------------------------------
     def methods(self) -> dict[str, str]:
-        """``{name: kind}`` of every method that applies to this instance and is installed."""
-
+        """``{name: kind}`` of every method that applies to this instance and is installed: the model's
+        own methods whose ``applies`` holds, and the back-ends of every form it compiles to that accept
+        the compiled instance (:meth:`solvers.Backend.refusal`)."""
         out: dict[str, str] = {}
         for form in self.forms():
-            for b in backends_for(form):
+            for b in accepting_backends(form, lambda form=form: self.compile(form)[0]):
                 out.setdefault(b.name, b.kind)
         for mm in self.model_methods.values():
             if mm.applies is None or mm.applies(self):
@@ -112,5 +111,4 @@ class Model:
 
     def solve(self, method: str, **kwargs) -> Result:
         """Shorthand for ``solvers.solve(self, method, **kwargs)``."""
-
         return solve(self, method, **kwargs)

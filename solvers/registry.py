@@ -27,7 +27,8 @@ from .errors import BackendUnavailable, UnsupportedForm
 from .forms import Form
 from . import backends as pkg
 
-__all__ = ["Backend", "all_backends", "backend_names", "find_backend", "backends_for", "split_method"]
+__all__ = ["Backend", "all_backends", "backend_names", "find_backend", "backends_for", "accepting_backends",
+           "split_method"]
 
 
 @dataclass(frozen=True)
@@ -51,8 +52,11 @@ class Backend:
         ``"exact"``, ``"heuristic"`` or ``"bound"``.
     description : str
         One line for listings.
+    accepts : callable, optional
+        ``accepts(form) -> str | None``: ``None`` when the back-end takes this instance of the form,
+        else the reason it refuses it (one salesman only, integer-scalable data, ...).  Checked by
+        :func:`solvers.solve` before solving and by ``Model.methods()`` to list only what applies.
     """
-
     name: str
     form: type
     function: str
@@ -60,6 +64,11 @@ class Backend:
     extra: str = ""
     kind: str = "exact"
     description: str = ""
+    accepts: Callable[[Form], str | None] | None = None
+
+    def refusal(self, form: Form) -> str | None:
+        """Why this back-end refuses ``form`` (``None`` when it takes it)."""
+        return None if self.accepts is None else self.accepts(form)
 
     @property
     def installed(self) -> bool:
@@ -79,7 +88,6 @@ class Backend:
 @lru_cache(maxsize=1)
 def all_backends() -> tuple[Backend, ...]:
     """Every back-end entry declared by the modules of :mod:`solvers.backends`."""
-
     out: list[Backend] = []
     for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
@@ -103,6 +111,20 @@ def split_method(method: str) -> tuple[str, str | None]:
 def backends_for(form_type: type, installed_only: bool = True) -> list[Backend]:
     """The back-ends that accept ``form_type`` (installed ones only, by default)."""
     return [b for b in all_backends() if issubclass(form_type, b.form) and (b.installed or not installed_only)]
+
+
+def accepting_backends(form_type: type, compiled, installed_only: bool = True) -> list[Backend]:
+    """The back-ends of ``form_type`` that take the instance ``compiled``: a form, or a callable that
+    builds it (called at most once, and only when some back-end declares ``accepts``)."""
+    out, form = [], None
+    for b in backends_for(form_type, installed_only=installed_only):
+        if b.accepts is not None:
+            if form is None:
+                form = compiled() if callable(compiled) and not isinstance(compiled, Form) else compiled
+            if b.refusal(form) is not None:
+                continue
+        out.append(b)
+    return out
 
 
 def find_backend(name: str, form_type: type) -> Backend:

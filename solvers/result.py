@@ -31,7 +31,6 @@ class Status(str, enum.Enum):
     ``ERROR``
         the solver failed; ``Result.message`` says how.
     """
-
     OPTIMAL = "optimal"
     FEASIBLE = "feasible"
     INFEASIBLE = "infeasible"
@@ -84,7 +83,6 @@ class Verdict:
     violations : tuple of str
         Human-readable descriptions of every violated constraint (empty when feasible).
     """
-
     feasible: bool
     objective: float | None
     violations: tuple[str, ...] = ()
@@ -123,7 +121,6 @@ class Result:
     verdict : Verdict or None
         The verdict of ``verify()`` on ``solution`` (models only).
     """
-
     status: Status
     objective: float | None = None
     bound: float | None = None

@@ -54,6 +54,9 @@ def _run_backend(form: Form, method: str, time_limit, seed, threads, options) ->
                 res.objective = objective_of(form, res.solution)
             return res
         raise
+    reason = backend.refusal(form)
+    if reason is not None:
+        raise UnsupportedForm(f"back-end {backend.name!r} refuses this {type(form).__name__}: {reason}")
     fn = backend.load()
     _, inner = split_method(method)
     t0 = time.perf_counter()

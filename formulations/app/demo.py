@@ -55,7 +55,6 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
 
 def section_all_families(quick: bool) -> pd.DataFrame:
     """Every model family on the small instances of the ``models`` suite, every method that applies."""
-
     return compare(load_suite("models", quick=True), "all", time_limit=20, progress=False)
 
 

@@ -21,7 +21,6 @@ def model_to_json(model: Any) -> str:
 
 def model_from_json(text: str):
     """The model of a JSON text written by :func:`model_to_json`."""
-
     doc = json.loads(text)
     if not isinstance(doc, dict) or "model" not in doc or "data" not in doc:
         raise ValueError("model JSON must be an object with keys 'model' and 'data'")

@@ -157,7 +157,6 @@ def random_flow_network(num_nodes: int, seed: int = 0, value: int = 3):
     >>> random_flow_network(6, seed=0).num_arcs >= 12
     True
     """
-
     rng = np.random.default_rng(seed)
     ring = np.arange(num_nodes)
     tail = np.concatenate([ring, (ring + 1) % num_nodes])
@@ -180,7 +179,6 @@ def random_euclidean_tour(n: int, seed: int = 0):
     >>> random_euclidean_tour(5, seed=0).n
     5
     """
-
     pts = np.random.default_rng(seed).random((n, 2))
     d = np.rint(100 * np.linalg.norm(pts[:, None] - pts[None], axis=-1))
     return TourProblem(d)

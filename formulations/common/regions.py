@@ -18,7 +18,6 @@ class Disk:
     >>> Disk((0, 0), 2).area > 12
     True
     """
-
     center: tuple
     radius: float
 

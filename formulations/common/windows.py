@@ -67,7 +67,6 @@ class WindowIntervals:
     >>> w.greedy(2)
     [[2], [0, 1]]
     """
-
     landmark: np.ndarray
     start: np.ndarray
     end: np.ndarray
@@ -314,7 +313,6 @@ class Schedule:
     windows : WindowIntervals
         The windows the schedule refers to.
     """
-
     breaks: np.ndarray
     tracked: np.ndarray
     windows: WindowIntervals

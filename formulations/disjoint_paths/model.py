@@ -24,7 +24,6 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import Any, Hashable, Iterable, Sequence
 
 import networkx as nx
@@ -34,7 +33,7 @@ from solvers import FlowNetwork, LinearProgram, Model, Verdict, flow_to_lp, meth
 
 from ..common.validation import check_int
 from ..common.windows import WindowIntervals
-from .solution import GOAL, ORIGIN, DisjointPathsSolution, VertexCut, check_weights, to_json_value, from_json_value
+from .solution import GOAL, ORIGIN, DisjointPathsSolution, check_weights, to_json_value, from_json_value
 from . import formulation
 from . import methods
 from . import checks
@@ -89,7 +88,6 @@ class KDisjointPaths(Model):
     >>> r.status.name, r.objective, [s[2] for s in r.solution.schedule.stretches]
     ('OPTIMAL', 3.0, [('L1',), ('L2',), ('L4',)])
     """
-
     graph: nx.Graph | None
     source: Hashable = ORIGIN
     target: Hashable = GOAL
@@ -196,14 +194,14 @@ class KDisjointPaths(Model):
     def compile(self, form):
         """Compile to a :class:`~solvers.FlowNetwork` (node splitting, or for window instances the
         O(m) timeline network) or to its :class:`~solvers.LinearProgram`."""
-        net, decode = self._network
+        net, decode = self._network()
         if form is FlowNetwork:
             return net, decode
         if form is LinearProgram:
             return flow_to_lp(net), decode
         raise TypeError(f"KDisjointPaths does not compile to {form.__name__}")
 
-    _network = cached_property(formulation.network)
+    _network = formulation.network
     _window_network = formulation.window_network
 
     _split_network = formulation.split_network

@@ -20,7 +20,6 @@ class VertexCut:
     For window instances ``stretch`` is the part of the path seen by fewer than ``k`` landmarks and
     ``vertices`` are the windows that see its midpoint.
     """
-
     vertices: frozenset
     direct_edge: bool = False
     stretch: tuple[float, float] | None = None
@@ -43,7 +42,6 @@ class DisjointPathsSolution:
     schedule : Schedule or None
         Which landmarks are tracked on each stretch of the path (window instances).
     """
-
     paths: tuple[tuple[Hashable, ...], ...]
     schedule: Schedule | None = None
 

@@ -39,7 +39,6 @@ class Snapshot:
 
     ``MultiRobotAssignment.from_snapshot(snapshot)`` turns it into a model.
     """
-
     step: int
     robot_cells: np.ndarray
     goal_cells: np.ndarray
@@ -69,7 +68,6 @@ class ExplorationRun:
     decisions, decision_seconds : int, float
         Number of goal decisions and the wall time spent in them.
     """
-
     grid: GridMap
     strategy: str
     starts: np.ndarray

@@ -56,7 +56,6 @@ class TriangleMesh:
         ``adjacency[i, j] = 1`` when triangles ``i`` and ``j`` share a boundary piece of positive
         length.
     """
-
     map: PolygonMap
     triangles: np.ndarray
     adjacency: sp.csr_matrix = field(repr=False)
@@ -242,7 +241,6 @@ class ConvexCoverSet:
     diameter : float
         The size limit ``d``.
     """
-
     mesh: TriangleMesh
     polygons: tuple
     members: tuple = field(repr=False)

@@ -178,7 +178,6 @@ class PolygonMap:
         ValueError
             A file that parses but describes an invalid map (self-intersecting polygon, ...).
         """
-
         data = read_polygon_map(path)
         try:
             return cls.from_dict(data)

@@ -283,7 +283,6 @@ class RobustLandmarkPlacement(Model):
         ``deviation_q99`` (99 % quantile of the per-run maximum translational deviation, m), and whether the
         simulated traces stayed below ``epsilon`` at every step.
         """
-
         chosen = tuple(sorted(int(j) for j in chosen))
         kk = min(self.k, len(chosen))
         hidden_sets = list(itertools.combinations(chosen, kk))

@@ -45,7 +45,6 @@ class LandmarkSet:
         :math:`\\hat S_t` with every chosen landmark observed (for the 99 % ellipses).
     obstacles : tuple
     """
-
     chosen: tuple[int, ...]
     positions: np.ndarray
     candidates: np.ndarray | None = None

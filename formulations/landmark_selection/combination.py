@@ -14,7 +14,6 @@ from ..geometry.windows import path_points
 @dataclass
 class CombinationResult:
     """What :func:`combination_shortest_path` found (``tracked`` None when no path exists)."""
-
     tracked: np.ndarray | None
     value: float
     vertices: int

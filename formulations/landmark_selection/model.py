@@ -74,7 +74,6 @@ from ..common.windows import WindowIntervals
 from .solution import CoverageGap, LandmarkSchedule, TRACKING_MODES, cost_vector
 from .sweep import stable_columns
 from .combination import selections, count_edges
-from .undesirability import bearing_dilution_of_precision
 from . import formulation
 from . import methods
 from ..geometry.windows import as_polygons, validate_scene, window_intervals
@@ -134,7 +133,6 @@ class LandmarkSelection(Model):
     ...     "highs").status.name
     'INFEASIBLE'
     """
-
     windows: WindowIntervals
     k: int
     detection_cost: Any = 1.0
@@ -210,7 +208,6 @@ class LandmarkSelection(Model):
         >>> p.solve("sweep").objective
         2.0
         """
-
         P, Q, polys, _ = validate_scene(path, landmarks, obstacles, sensor_range)
         labels = tuple(f"L{i + 1}" for i in range(len(Q))) if names is None else tuple(names)
         W = window_intervals(P, Q, polys, sensor_range, names=labels)

@@ -31,7 +31,6 @@ class LandmarkSchedule:
     path, landmark_positions, obstacles : optional
         Scene geometry, for :meth:`plot`.
     """
-
     endpoints: np.ndarray
     tracked: np.ndarray
     landmark_names: tuple
@@ -131,7 +130,6 @@ class CoverageGap:
     k : int
         Landmarks required.
     """
-
     start: float
     end: float
     visible: tuple

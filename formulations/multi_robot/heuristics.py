@@ -61,7 +61,6 @@ def ortools(problem, *, time_limit=None, seed=None, threads=None, **options):
     Registered on the model so that ``"ortools"`` means routing here, not OR-Tools' MILP
     back-end on the :class:`LinearProgram` compile (``"ortools:SCIP"`` still reaches that one).
     """
-
     tp, decode = problem._compile_tour()
     r = solve(tp, "ortools", time_limit=time_limit, seed=seed, threads=threads, **options)
     if not r.status.has_solution:

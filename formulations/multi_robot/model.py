@@ -80,7 +80,6 @@ class MultiRobotAssignment(Model):
     >>> p.solve("hungarian").objective
     2.0
     """
-
     distances: np.ndarray
     robots: tuple
     goals: tuple

@@ -28,7 +28,6 @@ class TeamRoutes:
     coordinates : ndarray, optional
         Node coordinates, for plotting.
     """
-
     routes: tuple
     starts: tuple
     closed: bool = False

@@ -99,7 +99,6 @@ def local_search(problem, *, time_limit=None, seed=None, threads=None, iteration
 def lp_rounding(problem, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs",
                  **options) -> Result:
     """LP relaxation (bound) on an LP back-end; its support, redundancy-pruned, is a feasible cover."""
-
     bad = problem._infeasible_result()
     if bad is not None:
         return bad

@@ -33,7 +33,7 @@ import scipy.sparse as sp
 from solvers import LinearProgram, Model, Result, Status, Verdict, method
 from instances.orlib import read_orlib_scp
 from ..uncertainty import visibility_matrix
-from .solution import SetCoverSolution, harmonic_number
+from .solution import SetCoverSolution
 from . import methods
 
 __all__ = ["SetCoverPlacement"]
@@ -149,7 +149,6 @@ class SetCoverPlacement(Model):
     @classmethod
     def from_orlib(cls, path, requirement: Any = 1) -> "SetCoverPlacement":
         """Read an OR-Library ``scpXX.txt`` file (:func:`instances.orlib.read_orlib_scp`)."""
-
         d = read_orlib_scp(path)
         return cls(d.costs, d.incidence, requirement, name=d.name)
 
@@ -170,7 +169,6 @@ class SetCoverPlacement(Model):
         >>> p.coverage.toarray().astype(int).tolist()
         [[1, 0, 0], [0, 1, 0]]
         """
-
         cand = np.asarray(candidates, dtype=float)
         pts = np.asarray(demand_points, dtype=float)
         vis = visibility_matrix(pts[:, :2], cand, sensor_range, obstacles, headings=headings,

@@ -28,7 +28,6 @@ class SetCoverSolution:
     candidate_positions, demand_positions : numpy.ndarray or None
         Copied from the model for plotting.
     """
-
     chosen: tuple[int, ...]
     candidate_positions: np.ndarray | None = None
     demand_positions: np.ndarray | None = None

@@ -224,7 +224,6 @@ def oracle_for(problem, refinement: str = "pa"):
     """The node–goal path oracle of a :class:`~formulations.multigoal.MultiGoalTour` (cached on
     the model): straight lines for an empty map, else
     :class:`~formulations.geometry.partition.ApproximatePaths` with the given refinement."""
-
     key = ("som-oracle", refinement)
     cache = problem._cache
     if key not in cache:

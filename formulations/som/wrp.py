@@ -69,7 +69,6 @@ def closest_ring_point(oracle, ring, cov, cand: int, g: int, dist: float):
     """A2 Algorithm 1 steps 2–4: on the ring segments from ``cand`` to its two neighbours, the
     point closest (Euclidean) to goal ``g``; returns ``(point, path length, insert position)`` when
     its path to the goal is shorter than ``dist`` (a new node goes there), else ``(None, dist, None)``."""
-
     m = ring.m
     found = (None, dist, None)
     for nb, seg, pos in (((cand + 1) % m, cand, cand + 1), ((cand - 1) % m, (cand - 1) % m, cand)):

@@ -69,7 +69,6 @@ class WrpCoverage:
 
     def paths_of(self, ring, idx) -> list[np.ndarray]:
         """Point–point paths of the ring segments ``idx`` (straight when visible, vectorised test)."""
-
         idx = np.asarray(list(idx), dtype=np.int64)
         if not idx.size:
             return []

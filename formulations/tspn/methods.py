@@ -79,9 +79,10 @@ def method_gtsp_lkh(problem, *, time_limit=None, seed=None, threads=None, resolu
     return problem._gtsp("gtsp-lkh", time_limit, seed, threads, resolution, interior, polish, options)
 
 
-def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=None, **options):
-    """Centroid TSP order (exact) then the optimal visiting points of that order (touring SOCP)."""
-
+def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=None, tour_method: str = "gtsp",
+                   touring_method: str = "clarabel", **options):
+    """Centroid TSP order (exact by ``tour_method``) then the optimal visiting points of that order (the
+    touring SOCP by ``touring_method``)."""
     if order is None:
         c = problem.centroids()
         if problem.start is not None:
@@ -90,7 +91,7 @@ def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=N
             seq = list(range(len(c)))
         else:
             d = np.linalg.norm(c[:, None, :] - c[None, :, :], axis=-1)
-            r = solve(TourProblem(d), "gtsp", time_limit=time_limit, threads=threads)
+            r = solve(TourProblem(d), tour_method, time_limit=time_limit, threads=threads)
             if not r.status.has_solution:
                 return Result(r.status, message=f"centroid TSP: {r.message}")
             seq = list(r.solution)
@@ -98,8 +99,8 @@ def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=N
             k0 = seq.index(0)
             seq = [v - 1 for v in seq[k0 + 1:] + seq[:k0]]
         order = seq
-    tour = problem.polish(problem.tour_of(order, problem.centroids()))
-    return Result(Status.FEASIBLE, solution=tour, message="centroid TSP + touring SOCP (Clarabel)")
+    tour = problem.polish(problem.tour_of(order, problem.centroids()), touring_method=touring_method)
+    return Result(Status.FEASIBLE, solution=tour, message=f"centroid TSP ({tour_method}) + touring SOCP ({touring_method})")
 
 
 def method_bnb(problem, *, time_limit=None, seed=None, threads=None, upper_bound_tour=None, **options):
@@ -109,23 +110,19 @@ def method_bnb(problem, *, time_limit=None, seed=None, threads=None, upper_bound
 
 def som_interior(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A4's goal-interior rule: adapt towards the centroid unless the winner is inside."""
-
     return som_regions(problem, "interior", seed=seed, time_limit=time_limit, **options)
 
 
 def som_attraction(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A4's attraction rule: winner by centroid distance, adapt towards the border crossing."""
-
     return som_regions(problem, "attraction", seed=seed, time_limit=time_limit, **options)
 
 
 def som_alternate(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A4's alternate-goal rule: winner and target by the nearest point of the region."""
-
     return som_regions(problem, "alternate", seed=seed, time_limit=time_limit, **options)
 
 
 def som_polygonal(problem, *, time_limit=None, seed=None, threads=None, **options):
     """A3's segment–segment winner selection with node creation and ring regeneration."""
-
     return som_regions(problem, "polygonal", seed=seed, time_limit=time_limit, **options)

@@ -104,7 +104,6 @@ class TSPN(Model):
     >>> p.n, p.all_convex
     (3, True)
     """
-
     map: object = None
     regions: tuple = ()
     start: tuple | None = None
@@ -291,13 +290,14 @@ class TSPN(Model):
         return TSPNTour(tuple(int(i) for i in order), np.asarray(points, dtype=float), self.start_point,
                         self.regions, polyline, self.map)
 
-    def polish(self, tour: TSPNTour) -> TSPNTour:
-        """The optimal visiting points for the order of ``tour`` (touring SOCP; convex regions)."""
+    def polish(self, tour: TSPNTour, touring_method: str = "clarabel") -> TSPNTour:
+        """The optimal visiting points for the order of ``tour`` (the touring SOCP solved by the back-end
+        ``touring_method``; convex regions)."""
         stops = self.stops()
         seq = [stops[i] for i in tour.order]
         if self.start is not None:
             seq = [Stop.point(self.start)] + seq
-        res = touring_points(seq)
+        res = touring_points(seq, method=touring_method)
         pts = res.points[1:] if self.start is not None else res.points
         points = np.array(tour.points, dtype=float)
         points[list(tour.order)] = pts

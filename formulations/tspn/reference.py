@@ -25,7 +25,7 @@ def anchors(problem) -> np.ndarray:
 
 
 def method_reference(problem, *, time_limit=None, seed=None, threads=None, spacing=None, order=None,
-                      epsilon=0.0, max_rounds=10_000, **options):
+                      epsilon=0.0, max_rounds=10_000, tour_method: str = "highs-bc", **options):
     """A4's deterministic reference (TSP + TPP): the optimal geodesic TSP of the region
     centroids gives the order; each region's border is sampled every ``spacing`` and the
     refinement loop picks one sample per region.
@@ -42,7 +42,6 @@ def method_reference(problem, *, time_limit=None, seed=None, threads=None, spaci
     interior point when the centroid is outside a non-convex region); the start, when given, is
     a fixed point of the sequence.
     """
-
     if options:
         raise TypeError(f"unknown option(s) for reference: {', '.join(sorted(options))}")
     t0 = time.perf_counter()
@@ -56,7 +55,7 @@ def method_reference(problem, *, time_limit=None, seed=None, threads=None, spaci
         tsp_msg = "trivial"
         seq = list(range(len(pts)))
         if len(pts) > 3:
-            r = solve(TourProblem(d), "highs-bc", time_limit=time_limit, threads=threads)
+            r = solve(TourProblem(d), tour_method, time_limit=time_limit, threads=threads)
             if not r.status.has_solution:
                 return Result(r.status, message=f"centroid TSP: {r.message}")
             seq, tsp_msg = list(r.solution), f"centroid TSP {r.status.name} {r.objective:.6g}"

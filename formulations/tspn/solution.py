@@ -20,7 +20,6 @@ class TSPNTour:
     start : numpy.ndarray or None
         The start point the closed path leaves from and returns to.
     """
-
     order: tuple
     points: np.ndarray
     start: np.ndarray | None = None

@@ -59,7 +59,6 @@ class TouringResult:
     status : str
         The status of the touring solve (a :class:`solvers.Status` value, ``"trivial"`` for one stop).
     """
-
     points: np.ndarray
     length: float
     status: str

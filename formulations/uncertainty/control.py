@@ -15,7 +15,6 @@ from solvers.forms import QuadraticProgram
 class LQRController:
     """The closed-form LQR feedback of eq. (18): :math:`\\mathbf u_t = \\mathbf u^\\star_t + L_t(\\boldsymbol\\mu_t - \\mathbf x^\\star_t)`,
     clipped to the robot's input limits when ``clip`` is set."""
-
     clip: bool = False
     name = "LQR"
 

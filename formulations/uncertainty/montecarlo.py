@@ -25,7 +25,6 @@ class MonteCarloResult:
         Landmarks hidden in this simulation.
     deviations : numpy.ndarray, shape (T, runs, 3) or None
     """
-
     traces: np.ndarray
     max_translational_deviation: np.ndarray
     hidden: tuple[int, ...] = ()

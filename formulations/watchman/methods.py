@@ -49,10 +49,9 @@ def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_m
 
 
 def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_edge=None, shrink: float = 0.9,
-                       resolution=None, **options):
-    """A4's reduction: a convex cover set of diameter d as TSPN goals, sampled GTSP by LKH."""
-
-
+                       resolution=None, tspn_method: str = "gtsp-lkh", **options):
+    """A4's reduction: a convex cover set of diameter d as TSPN goals, solved by the TSPN method
+    ``tspn_method`` (default: the sampled GTSP by LKH)."""
     cover = problem.cover_set(max_edge)
     # each convex polygon is replaced by the hull of at most four of its vertices (the extreme
     # ones in x and y), shrunk about its centroid: still convex and inside the polygon, so any
@@ -64,9 +63,10 @@ def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_
     if resolution is None:
         resolution = 2.0 * max(float(max(shapely.length(regions))), 1e-9)  # vertices of each polygon only
     p = TSPN(problem.map, regions, start=problem.start)
-    options.setdefault("runs", 1)         # LKH's RUNS and MAX_TRIALS: one run of 100 trials keeps
-    options.setdefault("max_trials", 100)  # the Noon–Bean ATSP of ~10^3 nodes at seconds
-    r = solve(p, "gtsp-lkh", time_limit=time_limit, seed=seed, threads=threads, resolution=resolution, **options)
+    if tspn_method == "gtsp-lkh":
+        options.setdefault("runs", 1)         # LKH's RUNS and MAX_TRIALS: one run of 100 trials keeps
+        options.setdefault("max_trials", 100)  # the Noon–Bean ATSP of ~10^3 nodes at seconds
+    r = solve(p, tspn_method, time_limit=time_limit, seed=seed, threads=threads, resolution=resolution, **options)
     if not r.status.has_solution:
         return Result(r.status, message=f"cover-tspn: the TSPN of {len(regions)} cover polygons ended "
                                         f"{r.status.name}: {r.message}", raw=r)

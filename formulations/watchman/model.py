@@ -67,9 +67,8 @@ from solvers import Model, Verdict, method
 
 from ..common.polylines import drop_repeats, polyline_length, samples_along
 from ..geometry.polygon_map import PolygonMap
-from ..som.wrp import WRP_SOM_PARAMETERS
 from ..som.wrp_coverage import default_spacing
-from .solution import WatchmanBound, WatchmanTour
+from .solution import WatchmanTour
 from . import routes
 from . import methods
 from . import bound
@@ -186,20 +185,17 @@ class WatchmanRoute(Model):
     @property
     def visibility_graph(self):
         """The map's visibility graph (computed once)."""
-
         return self._cached("vg", lambda: VisibilityGraph(self.map))
 
     def mesh(self, max_edge: float | None = None):
         """The triangular mesh of the free space (cached per ``max_edge``; default: ``d`` for a
         finite range, the constrained Delaunay triangles for ``d = inf``)."""
-
         if max_edge is None and math.isfinite(self.visibility_range):
             max_edge = self.visibility_range
         return self._cached(("mesh", max_edge), lambda: triangulate(self.map, max_edge))
 
     def cover_set(self, max_edge: float | None = None):
         """The convex cover set of diameter ``d`` on :meth:`mesh` (cached)."""
-
         mesh = self.mesh(max_edge)
         return self._cached(("cover", id(mesh)), lambda: convex_cover_set(mesh, self.visibility_range))
 
@@ -218,7 +214,6 @@ class WatchmanRoute(Model):
         -------
         (uncovered, covered) : shapely geometries
         """
-
         d = self.visibility_range
         pts = samples_along(drop_repeats(polyline), self.spacing)
         key = pts.tobytes()

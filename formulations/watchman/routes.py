@@ -32,7 +32,6 @@ def with_detours(problem, polyline: np.ndarray, targets: np.ndarray) -> np.ndarr
     Geodesic distances from the few targets to the many route vertices come from the
     visibility graph (target → graph node, then node → vertex when visible, or target → vertex
     directly), without the all-pairs matrix of the route vertices."""
-
     route = drop_repeats(closed_polyline(polyline))
     body = route[:-1] if len(route) > 1 else route
     targets = np.asarray(targets, dtype=float).reshape(-1, 2)

@@ -31,7 +31,6 @@ class WatchmanTour:
     coverage : shapely geometry, optional
         The covered area measured by :meth:`WatchmanRoute.verify` (filled in by it).
     """
-
     polyline: np.ndarray
     map: PolygonMap | None = field(default=None, repr=False)
     visibility_range: float = math.inf
@@ -100,7 +99,6 @@ class WatchmanBound:
         The (enlarged) convex hulls of the witnesses' d-visibility regions.
     message : str
     """
-
     value: float
     status: str
     witnesses: np.ndarray

@@ -80,7 +80,6 @@ class GtspCutModel:
     def _candidate_sides(self, w: sp.spmatrix) -> list[np.ndarray]:
         """Node sets of the support graph ``w`` whose cut is below 2: its components, else the light
         phase cuts of Stoer–Wagner (the shared separation of :func:`solvers.tours.violated_subtours`)."""
-
         up = sp.triu(w, 1).tocoo()
         return violated_subtours(w.shape[0], up.row.astype(np.int64), up.col.astype(np.int64), up.data,
                                  tol=1e-5)

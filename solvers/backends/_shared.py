@@ -23,7 +23,8 @@ from ..result import Result, Status
 
 __all__ = ["new_highs", "set_thread_pool", "configured_highs", "resolve_limit", "solve_without_columns",
            "nonempty_rows", "integer_scale", "IntegerFlowData", "integer_flow_data", "scaled_input",
-           "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR"]
+           "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",
+           "closed_single_salesman_only", "integer_scalable_flow_only"]
 
 
 _banner_lock = threading.Lock()
@@ -216,7 +217,6 @@ class IntegerFlowData:
     ``capacity`` holds ``-1`` where the arc's capacity is infinite (see ``infinite``); the original
     flow of arc ``a`` is ``flow[a] / flow_scale`` and its cost ``weight / cost_scale``.
     """
-
     tail: np.ndarray
     head: np.ndarray
     capacity: np.ndarray
@@ -380,3 +380,22 @@ def integer_matrix(d: np.ndarray, max_value: float = 1e7) -> tuple[np.ndarray, f
         return d.astype(np.int64), 1.0
     scale = max_value / top if top > 0 else 1.0
     return np.rint(d * scale).astype(np.int64), scale
+
+
+def single_tour_only(tp) -> str | None:
+    """The refusal of the single-salesman tour back-ends: ``None`` for one salesman without clusters."""
+    return None if tp.is_single_tour else "solves one salesman without clusters (this is an mTSP or a GTSP)"
+
+
+def closed_single_salesman_only(tp) -> str | None:
+    """The refusal of the (generalised) TSP back-ends: ``None`` for a closed tour of one salesman."""
+    return None if tp.closed and tp.salesmen == 1 else "solves closed single-salesman tours only"
+
+
+def integer_scalable_flow_only(net: FlowNetwork) -> str | None:
+    """The refusal of the integer flow solvers: ``None`` when the data scale to integers."""
+    try:
+        integer_flow_data(net)
+    except UnsupportedForm as exc:
+        return str(exc)
+    return None

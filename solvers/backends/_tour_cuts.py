@@ -106,7 +106,6 @@ def blossom_rows(combs, u, v, m_cols):
 
 def configured_tour_highs(threads, seed, options):
     """A quiet HiGHS object with the run's ``threads``, ``seed`` and verbatim options."""
-
     return configured_highs(threads, seed, options)
 
 

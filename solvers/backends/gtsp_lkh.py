@@ -29,10 +29,11 @@ from ..forms import TourProblem
 from ..reductions.noon_bean import decode_atsp_order, noon_bean_matrix
 from ..tours.gtsp import exact_small_gtsp
 from ..tours.gtsp import best_nodes_for_cluster_order
+from ._shared import closed_single_salesman_only
 
 BACKENDS = [
     Backend("gtsp-lkh", TourProblem, "solvers.backends.gtsp_lkh:solve_gtsp_lkh", ("elkai",), "lkh", "heuristic",
-            "generalised TSP by the Noon–Bean transformation to an ATSP solved by LKH (elkai)"),
+            "generalised TSP by the Noon–Bean transformation to an ATSP solved by LKH (elkai)", accepts=closed_single_salesman_only),
 ]
 
 __all__ = ["solve_gtsp_lkh"]

@@ -64,10 +64,11 @@ from ..forms import TourProblem
 from ..tours.gtsp import cluster_distances, gtsp_clusters, heuristic_gtsp_tour
 from ._gtsp_model import GtspCutModel, lp_guided_tour, patch_subtours
 from ._shared import configured_highs
+from ._shared import closed_single_salesman_only
 
 BACKENDS = [
     Backend("gtsp", TourProblem, "solvers.backends.highs_gtsp:solve_gtsp", ("highspy",), "highs",
-            "exact", "generalised TSP (one node per cluster) by branch-and-cut on HiGHS with cluster cuts"),
+            "exact", "generalised TSP (one node per cluster) by branch-and-cut on HiGHS with cluster cuts", accepts=closed_single_salesman_only),
 ]
 
 _log = logging.getLogger(__name__)

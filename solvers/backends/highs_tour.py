@@ -65,14 +65,15 @@ from ..tours.local_search import local_search
 from ..solving import solve
 from ..registry import find_backend
 from ._shared import lkh_closed_tour
+from ._shared import single_tour_only
 
 BACKENDS = [
     Backend("highs-bc", TourProblem, "solvers.backends.highs_tour:solve_branch_and_cut", ("highspy",), "highs",
-            "exact", "branch-and-cut on HiGHS: subtour cuts by components and min cut, reduced-cost fixing"),
+            "exact", "branch-and-cut on HiGHS: subtour cuts by components and min cut, reduced-cost fixing", accepts=single_tour_only),
     Backend("mtz", TourProblem, "solvers.backends.highs_tour:solve_mtz", ("highspy",), "highs", "exact",
-            "Miller-Tucker-Zemlin MILP on an LP back-end ('mtz:highs', 'mtz:cvxpy:SCIP', ...)"),
+            "Miller-Tucker-Zemlin MILP on an LP back-end ('mtz:highs', 'mtz:cvxpy:SCIP', ...)", accepts=single_tour_only),
     Backend("highs", TourProblem, "solvers.backends.highs_tour:solve_mtz_highs", ("highspy",), "highs", "exact",
-            "the Miller-Tucker-Zemlin MILP solved by HiGHS (small n; prefer 'highs-bc')"),
+            "the Miller-Tucker-Zemlin MILP solved by HiGHS (small n; prefer 'highs-bc')", accepts=single_tour_only),
 ]
 
 
@@ -88,7 +89,6 @@ def _require_single(tp: TourProblem, name: str) -> None:
 def solve_mtz(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
     """Solve ``tp`` as the MTZ MILP (:func:`solvers.tours.tour_problem_to_mtz`) on the LP back-end
     ``inner`` (default ``"highs"``); the solution is the node order."""
-
     _require_single(tp, "mtz")
     lp, decode = tour_problem_to_mtz(tp)
     res = solve(lp, inner or "highs", time_limit=time_limit, seed=seed, threads=threads, **options)
@@ -110,7 +110,6 @@ def solve_mtz_highs(tp: TourProblem, *, inner=None, **kw) -> Result:
 def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, time_limit: float | None = None) -> list[int]:
     """A good closed tour of matrix ``d`` for an upper bound: LKH (elkai) when installed, else
     nearest neighbour followed by 2-opt and Or-opt."""
-
     n = d.shape[0]
     if n >= 5 and find_backend("lkh", TourProblem).installed:
 

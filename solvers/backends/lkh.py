@@ -27,7 +27,7 @@ References
 from __future__ import annotations
 
 
-import numpy as np
+import numpy as np  # noqa: F401  (used by the doctests)
 
 from ..errors import UnsupportedForm
 from ..registry import Backend
@@ -35,10 +35,11 @@ from ..result import Result, Status
 from ._shared import lkh_closed_tour
 from ..forms import TourProblem
 from ..reductions.closed_tour import reduce_to_closed
+from ._shared import single_tour_only
 
 BACKENDS = [
     Backend("lkh", TourProblem, "solvers.backends.lkh:solve_lkh", ("elkai",), "lkh", "heuristic",
-            "LKH-3 (Lin-Kernighan-Helsgaun) through elkai; research-use licence"),
+            "LKH-3 (Lin-Kernighan-Helsgaun) through elkai; research-use licence", accepts=single_tour_only),
 ]
 
 

@@ -34,10 +34,11 @@ from ..result import Result, Status
 from ._shared import IntegerFlowData, run_in_thread, scaled_input
 
 __all__ = ["solve_flow", "STATUS_TABLE"]
+from ._shared import integer_scalable_flow_only
 
 BACKENDS = [
     Backend("networkx", FlowNetwork, "solvers.backends.networkx_flow:solve_flow", ("networkx",), "", "exact",
-            "networkx network simplex (pure Python; integer-scaled data)"),
+            "networkx network simplex (pure Python; integer-scaled data)", accepts=integer_scalable_flow_only),
 ]
 
 

@@ -44,6 +44,7 @@ from ..errors import UnsupportedForm
 from ..forms import FlowNetwork, LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
+from ._shared import integer_scalable_flow_only
 from ._shared import IntegerFlowData, integer_flow_data, scaled_input  # noqa: F401  (integer_flow_data: doctests)
 from ..errors import BackendUnavailable
 from ._shared import resolve_limit, solve_without_columns
@@ -52,7 +53,7 @@ __all__ = ["solve_flow", "solve_lp", "model_builder_of", "write_model", "has_neg
 
 BACKENDS = [
     Backend("ortools", FlowNetwork, "solvers.backends.ortools_flow:solve_flow", ("ortools",), "ortools", "exact",
-            "OR-Tools SimpleMinCostFlow (cost scaling, integer-scaled data)"),
+            "OR-Tools SimpleMinCostFlow (cost scaling, integer-scaled data)", accepts=integer_scalable_flow_only),
     Backend("ortools", LinearProgram, "solvers.backends.ortools_flow:solve_lp", ("ortools",), "ortools", "exact",
             "OR-Tools model_builder: GLOP for LP, SCIP for MILP (ortools:sat, ortools:pdlp)"),
 ]

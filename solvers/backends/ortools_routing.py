@@ -32,9 +32,19 @@ from ..result import Result, Status
 from ..forms import TourProblem
 from ._shared import integer_matrix
 
+def routing_refusal(tp: TourProblem) -> str | None:
+    """Why OR-Tools routing refuses ``tp``: fixed edges, or a closed tour with clusters and no start."""
+    if tp.fixed_edges:
+        return "'ortools' does not take fixed_edges; use 'highs-bc', 'lkh' or '2opt'"
+    if tp.closed and tp.clusters is not None and tp.start is None and tp.salesmen == 1:
+        return "'ortools' needs a start node for a closed tour with clusters"
+    return None
+
+
 BACKENDS = [
     Backend("ortools", TourProblem, "solvers.backends.ortools_routing:solve_routing", ("ortools",), "ortools",
-            "heuristic", "OR-Tools routing: guided local search, time-limited; mTSP (min-sum / min-max), GTSP"),
+            "heuristic", "OR-Tools routing: guided local search, time-limited; mTSP (min-sum / min-max), GTSP",
+            accepts=routing_refusal),
 ]
 
 

@@ -25,9 +25,16 @@ from ..forms import FlowNetwork
 from ..registry import Backend
 from ..result import Result, Status
 
+
+def non_negative_costs_only(net: FlowNetwork) -> str | None:
+    """``ssp`` needs non-negative arc costs (Dijkstra with potentials from zero)."""
+    return None if not (net.weight < 0).any() else "ssp needs non-negative arc costs; use 'highs', 'ortools' or 'networkx'"
+
+
 BACKENDS = [
     Backend("ssp", FlowNetwork, "solvers.backends.ssp:solve_flow", ("scipy",), "", "exact",
-            "successive shortest paths with potentials (scipy Dijkstra); best for small flow values"),
+            "successive shortest paths with potentials (scipy Dijkstra); best for small flow values",
+            accepts=non_negative_costs_only),
 ]
 
 

@@ -28,12 +28,13 @@ from ..forms import TourProblem
 from ..tours.local_search import local_search
 from ..reductions.closed_tour import to_reduced_order, reduce_to_closed
 from ..tours import fixed_edge_penalty, nearest_neighbour_tour
+from ._shared import single_tour_only
 
 BACKENDS = [
     Backend("2opt", TourProblem, "solvers.backends.tour_local:solve_two_opt", (), "", "heuristic",
-            "nearest neighbour + 2-opt local search (numpy-vectorised)"),
+            "nearest neighbour + 2-opt local search (numpy-vectorised)", accepts=single_tour_only),
     Backend("oropt", TourProblem, "solvers.backends.tour_local:solve_or_opt", (), "", "heuristic",
-            "nearest neighbour + 2-opt and Or-opt local search"),
+            "nearest neighbour + 2-opt and Or-opt local search", accepts=single_tour_only),
 ]
 
 

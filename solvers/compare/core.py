@@ -43,7 +43,7 @@ from .workers import make_executor
 from .store import ResultStore, open_store
 from ..forms import Form
 from ..model import Model
-from ..registry import backends_for, split_method
+from ..registry import accepting_backends, split_method
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
 
@@ -74,7 +74,6 @@ class Instance:
     >>> Instance("tiny", LinearProgram(c=[1.0], A=[[1.0]], row_lower=[2.0], row_upper=[3.0]), 2.0).name
     'tiny'
     """
-
     name: str
     problem: Any
     known_optimum: float | None = None
@@ -140,7 +139,6 @@ def _method_specs(methods) -> list[tuple[str, str, dict]] | None:
 
 def applicable_methods(problem) -> dict[str, str]:
     """``{method: kind}`` for ``problem``, including back-ends that accept it but are not installed."""
-
     if isinstance(problem, Form):
         forms = (type(problem),)
         own: dict[str, str] = {}
@@ -151,7 +149,8 @@ def applicable_methods(problem) -> dict[str, str]:
         raise TypeError(f"problem must be a navopt model or form, got {type(problem).__name__}")
     out: dict[str, str] = {}
     for f in forms:
-        for b in backends_for(f, installed_only=False):
+        compiled = problem if isinstance(problem, Form) else (lambda f=f: problem.compile(f)[0])
+        for b in accepting_backends(f, compiled, installed_only=False):
             out.setdefault(b.name, b.kind)
     out.update(own)
     return out
@@ -192,7 +191,6 @@ def plan_runs(problems, methods, *, repeats: int = 1, seeds: Sequence[int] | Non
     >>> [(t["instance"], t["method"], t["seed"]) for t in tasks], notes
     ([('tiny', 'highs', 0), ('tiny', 'highs', 1)], [])
     """
-
     if seeds is None:
         if not isinstance(repeats, int) or repeats < 1:
             raise ValueError(f"repeats must be a positive integer, got {repeats!r}")

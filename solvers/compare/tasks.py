@@ -5,18 +5,6 @@ A *task* is a plain dict (instance name, method, seed, time limit, options, the 
 *row* is the plain dict :func:`run_task` returns (status, objective, bound, seconds, peak memory,
 versions, message).  Every executor maps tasks to rows and yields each row as soon as it is ready.
 
-Isolation
-    :class:`WorkerProcess` is a separate Python interpreter (a fresh ``subprocess``, never a fork:
-    cvxpy/OpenBLAS and ``fork`` do not mix) that runs one task at a time with ``OPENBLAS_NUM_THREADS=1``
-    and, when asked, an address-space limit.  A task that gives no answer within its time limit plus a
-    grace period is killed with ``SIGKILL``; a task that kills the interpreter (a native segfault, an
-    out-of-memory abort, ``os._exit``) becomes an ``ERROR`` row naming the signal or exit code with
-    the tail of the worker's stderr.  The worker is then restarted and the sweep goes on.
-Executors
-    :class:`InlineExecutor` (this process, no isolation: for doctests and debugging),
-    :class:`LocalExecutor` (one isolated worker per core, the default), :class:`DaskExecutor` (each
-    Dask worker drives isolated worker processes of its own, so isolation holds on a cluster too).
-
 Examples
 --------
 >>> import pickle
@@ -151,7 +139,6 @@ def run_task(task: dict, problem: Any = None) -> dict:
     checked against its constraints here.  An answer that fails the check becomes an ``ERROR`` row
     with the violation, never a kept result.  ``problem`` is the task's problem when already unpickled.
     """
-
     row = _base_row(task)
     t0 = time.perf_counter()
     limit = _set_memory_limit(task.get("memory_limit_mb"))

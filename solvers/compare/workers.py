@@ -30,7 +30,7 @@ import time
 from typing import Any, Iterable, Iterator
 
 from .tasks import DEFAULT_GRACE, HEADER, STARTUP_TIMEOUT, error_row, make_task, run_task  # noqa: F401  (make_task: doctests)
-import solvers.solving
+import solvers.solving  # noqa: F401  (the worker warms its imports once, before any task)
 from ..registry import all_backends, split_method
 
 __all__ = ["WorkerProcess", "InlineExecutor", "LocalExecutor", "DaskExecutor", "make_executor", "worker_environment",
@@ -309,7 +309,6 @@ class InlineExecutor:
 
     For doctests, debugging (breakpoints work) and sweeps of trusted, tiny runs.
     """
-
     workers = 1
 
     def map(self, tasks: Iterable[dict]) -> Iterator[dict]:

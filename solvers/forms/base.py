@@ -29,7 +29,6 @@ def float_vector(name: str, value: Any, n: int, default: float | None = None) ->
 
 class Form:
     """Marker base class of the intermediate forms."""
-
     #: short name used by the registry and in error messages
     form_name = "form"
 

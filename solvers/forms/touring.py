@@ -38,7 +38,6 @@ class Stop:
     A point has ``center``; a disk ``center`` and ``radius``; a convex polygon the half-planes
     ``A p <= b``.
     """
-
     kind: str
     center: np.ndarray | None = None
     radius: float = 0.0
@@ -120,7 +119,6 @@ class TouringProblem(Form):
     >>> r.status.name, round(r.objective, 4)
     ('OPTIMAL', 9.0)
     """
-
     stops: Sequence[Stop]
     closed: bool = True
 

@@ -35,7 +35,6 @@ class ClosedReduction:
         Closed order of the reduced problem (any rotation, either direction when symmetric) →
         node order of the original problem.
     """
-
     distances: np.ndarray
     symmetric: bool
     fixed_edges: tuple[tuple[int, int], ...]
