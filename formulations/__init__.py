@@ -14,6 +14,7 @@ model                      problem                                              
 :class:`TSPN`              TSP with neighbourhoods (disks, polygons; in maps)      003 A3/A4
 :class:`WatchmanRoute`     watchman route with restricted visibility range         003 A2
 :class:`MultiRobotAssignment` multi-robot goal assignment (mTSP)                   003 A10
+:class:`ExplorationMission` exploration by one robot or a team (simulated)        003 A9/A10
 =========================  =====================================================  ===============
 
 Exploration (A9/A10) is the simulator :func:`explore`; the packages below this one are
@@ -25,8 +26,10 @@ Examples
 >>> F.KDisjointPaths.__name__
 'KDisjointPaths'
 >>> sorted(F.model_classes())[:3]
-['KDisjointPaths', 'LandmarkSelection', 'MultiGoalTour']
+['ExplorationMission', 'KDisjointPaths', 'LandmarkSelection']
 """
+
+from solvers import Model
 
 from .common.polylines import closed_polyline, drop_repeats, polyline_length, samples_along
 from .common.regions import Disk, is_convex, sample_region
@@ -35,6 +38,7 @@ from .common.windows import Schedule, WindowIntervals, random_windows
 from .disjoint_paths import DisjointPathsSolution, KDisjointPaths, VertexCut
 from .exploration import (
     EXPLORATION_STRATEGIES,
+    ExplorationMission,
     ExplorationRun,
     RangeSensor,
     Snapshot,
@@ -53,6 +57,7 @@ from .exploration import (
     open_path_order,
     representative_count,
     smacof,
+    two_rooms_grid,
 )
 from .geometry import (
     REFINEMENTS,
@@ -133,7 +138,6 @@ from .uncertainty import (
     wrap_angle,
 )
 from .watchman import WRP_SOM_PARAMETERS, WatchmanBound, WatchmanRoute, WatchmanTour
-from solvers import Model
 
 __all__ = [
     "check_int", "WindowIntervals", "Schedule", "random_windows", "closed_polyline", "drop_repeats",
@@ -155,10 +159,11 @@ __all__ = [
     "MultiGoalTour", "MultiGoalTourSolution", "UnreachableGoals", "TSPN", "TSPNTour", "a4_goals",
     "a4_potholes_2a", "random_regions_in_map", "Stop", "TouringResult", "touring_points", "WatchmanRoute",
     "WatchmanTour", "WatchmanBound", "WRP_SOM_PARAMETERS", "MultiRobotAssignment", "TeamRoutes",
-    "SUBSET_DP_LIMIT", "explore", "ExplorationRun", "Snapshot", "EXPLORATION_STRATEGIES", "RangeSensor",
-    "frontier_cells", "frontier_components", "frontier_representatives", "representative_count",
-    "free_space_graph", "geodesic_distances", "open_path_order", "open_path_length", "greedy_assignment",
-    "iterative_assignment", "hungarian_assignment", "fix_assignment", "mtsp_routes", "smacof", "model_classes",
+    "SUBSET_DP_LIMIT", "explore", "ExplorationRun", "Snapshot", "EXPLORATION_STRATEGIES", "ExplorationMission",
+    "two_rooms_grid", "RangeSensor", "frontier_cells", "frontier_components", "frontier_representatives",
+    "representative_count", "free_space_graph", "geodesic_distances", "open_path_order", "open_path_length",
+    "greedy_assignment", "iterative_assignment", "hungarian_assignment", "fix_assignment", "mtsp_routes",
+    "smacof", "model_classes",
 ]
 
 

@@ -26,15 +26,14 @@ from typing import Any
 import numpy as np
 import shapely
 
-from solvers import Model, Result, Status, Verdict, method
+from solvers import LinearProgram, Model, Result, Status, Verdict, method
 from solvers.forms import TourProblem
+from solvers.reductions.mtz import tour_problem_to_mtz
+from solvers.tours import polish as polish_order
 
 from .geometry.polygon_map import PolygonMap
 from .geometry.visibility_graph import PointPaths, VisibilityGraph
-from solvers import LinearProgram
-from solvers.reductions.mtz import tour_problem_to_mtz
-from solvers.tours import polish as polish_order
-from .som import sme, coadaptive_net, inspection_som
+from .som import coadaptive_net, inspection_som, sme
 
 __all__ = ["MultiGoalTour", "MultiGoalTourSolution", "UnreachableGoals"]
 
@@ -359,3 +358,16 @@ class MultiGoalTour(Model):
         m = data.get("map")
         return cls(None if m is None else PolygonMap.from_dict(m), data["goals"], data.get("start"))
 
+
+
+def suite_examples(quick: bool) -> list[tuple[str, object]]:
+    """Seeded generated instances of this family for :func:`solvers.compare` and ``navopt demo``
+    (``quick``: fewer and smaller)."""
+    m = PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
+    out = []
+    for s in range(1 if quick else 3):
+        rng = np.random.default_rng(s)
+        xs = np.concatenate([rng.uniform(0.5, 3.5, 3), rng.uniform(6.5, 9.5, 3)])  # both sides of the wall
+        out.append((f"multigoal-s{s}", MultiGoalTour(m, [(float(x), float(y)) for x, y in
+                                                         zip(xs, rng.uniform(0.5, 9.5, 6))])))
+    return out

@@ -46,8 +46,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ParseError, shared_instances_dir
 from solvers.forms import TourProblem
+
+from . import ParseError, shared_instances_dir
 
 __all__ = ["GTSPInstance", "read_gtsplib", "parse_gtsplib", "gtsplib_best_known", "gtsplib_dir"]
 

@@ -54,8 +54,9 @@ from typing import Sequence
 
 import numpy as np
 
-from . import ParseError, shared_instances_dir
 from solvers.forms import TourProblem
+
+from . import ParseError, shared_instances_dir
 
 __all__ = ["TSPLIBInstance", "read_tsplib", "parse_tsplib", "read_tour", "parse_tour", "write_tsplib", "write_tour",
            "tsplib_distances", "known_optimum", "tsplib_instances", "EDGE_WEIGHT_FORMATS", "EDGE_WEIGHT_TYPES", "read_tsplib_coordinates", "mtsp_known_values"]

@@ -13,14 +13,14 @@ Examples
 (True, -1.0)
 """
 
+from .compare import compare  # noqa: E402  (eager: a lazy attribute would be shadowed by the submodule)
 from .errors import BackendUnavailable, SolverError, UnsupportedForm, VerificationError
-from .forms import FlowNetwork, Form, LinearProgram, QuadraticProgram, Stop, TourProblem, TouringProblem
-from .reductions.flow_lp import flow_to_lp
+from .forms import FlowNetwork, Form, LinearProgram, QuadraticProgram, Stop, TouringProblem, TourProblem
 from .model import Model, method
+from .reductions.flow_lp import flow_to_lp
 from .registry import Backend, all_backends, backend_names, backends_for
 from .result import Result, Status, Verdict, relative_gap
 from .solving import solve
-from .compare import compare  # noqa: E402  (eager: a lazy attribute would be shadowed by the submodule)
 
 __all__ = [
     "BackendUnavailable", "SolverError", "UnsupportedForm", "VerificationError",

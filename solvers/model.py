@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from typing import Any, Callable, ClassVar
 
 from .forms import Form
-from .result import Result, Verdict
 from .registry import accepting_backends
+from .result import Result, Verdict
 from .solving import solve
 
 __all__ = ["Model", "method", "ModelMethod"]

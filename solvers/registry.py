@@ -23,9 +23,9 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
 
+from . import backends as pkg
 from .errors import BackendUnavailable, UnsupportedForm
 from .forms import Form
-from . import backends as pkg
 
 __all__ = ["Backend", "all_backends", "backend_names", "find_backend", "backends_for", "accepting_backends",
            "split_method"]

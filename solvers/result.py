@@ -120,6 +120,9 @@ class Result:
         The native result object, for those who need it.
     verdict : Verdict or None
         The verdict of ``verify()`` on ``solution`` (models only).
+    metrics : dict
+        Numbers a method measures beside the objective (an exploration run's steps, a search's node
+        count, ...); :func:`solvers.compare` stores them with the row.
     """
     status: Status
     objective: float | None = None
@@ -131,6 +134,7 @@ class Result:
     message: str = ""
     raw: Any = None
     verdict: Verdict | None = None
+    metrics: dict[str, Any] = field(default_factory=dict)
 
     @property
     def gap(self) -> float | None:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import numpy as np
-from typing import Any
 
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
 from .forms import FlowNetwork, Form, LinearProgram, objective_of

@@ -15,9 +15,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+
 from solvers import Status, solve
-from .serialize import load_model
+
 from .demo import main as demo_main
+from .serialize import load_model
 
 
 def _cmd_solve(args) -> int:

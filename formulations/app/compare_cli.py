@@ -22,9 +22,11 @@ Examples
 from __future__ import annotations
 
 import sys
+
 from solvers.compare import compare
 from solvers.compare.report import write_report
 from solvers.compare.store import ResultStore
+
 from .suites import load_suite, suite_names
 
 __all__ = ["add_parsers"]

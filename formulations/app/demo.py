@@ -11,8 +11,9 @@ import time
 import pandas as pd
 
 from solvers import compare
-from ..disjoint_paths import KDisjointPaths
+
 from ..common.windows import random_windows
+from ..disjoint_paths import KDisjointPaths
 from .suites import load_suite
 
 COLUMNS = ["instance", "method", "status", "objective", "bound", "gap_to_best", "seconds"]

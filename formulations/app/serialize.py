@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 from typing import Any
+
 from .. import model_classes
 
 __all__ = ["dump_model", "load_model", "model_to_json", "model_from_json"]

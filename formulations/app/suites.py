@@ -44,21 +44,12 @@ from typing import Callable
 
 import numpy as np
 
-from instances import shared_instances_dir
-from solvers.compare import Instance
 import formulations
-from solvers import LinearProgram, FlowNetwork, TourProblem, Model
-from ..disjoint_paths import KDisjointPaths
-from ..common.windows import random_windows
-from ..landmark_placement import random_trajectory_scene
+from instances import shared_instances_dir
+from solvers import FlowNetwork, LinearProgram, Model, TourProblem
+from solvers.compare import Instance
+
 from ..set_cover import SetCoverPlacement
-from ..landmark_selection import LandmarkSelection, paper_example
-from ..multi_robot import MultiRobotAssignment
-from ..geometry.polygon_map import PolygonMap
-from ..multigoal import MultiGoalTour
-from ..tspn.model import TSPN
-from ..common.regions import Disk
-from ..watchman import WatchmanRoute
 from .serialize import model_from_json
 
 __all__ = ["register_suite", "suite_names", "load_suite", "known_values", "random_milp", "random_flow_network",
@@ -199,138 +190,36 @@ def _forms_suite(quick: bool) -> list[Instance]:
 # ------------------------------------------------------------------------------------------------
 # generated model instances
 # ------------------------------------------------------------------------------------------------
-def _family_disjoint_paths(quick: bool):
-
-    return [(f"kpaths-m{m}-k{k}", KDisjointPaths.from_windows(random_windows(m, seed=k), k=k))
-            for m in ((20,) if quick else (20, 60)) for k in (1, 2)]
 
 
-def _family_landmark_placement(quick: bool):
-
-    if quick:  # a coarse ceiling grid: about a second per method
-        return [("landmarks-s0", random_trajectory_scene(0, spacing=3.0))]
-    return [(f"landmarks-s{s}", random_trajectory_scene(s, spacing=2.0)) for s in range(2)]
-
-
-def _family_set_cover(quick: bool):
-
-    out = []
-    for s in range(2 if quick else 4):
-        rng = np.random.default_rng(s)
-        n, m = 15 + 5 * s, 20 + 5 * s
-        covers = [sorted(set(rng.choice(n, size=rng.integers(2, 5), replace=False).tolist())) for _ in range(m)]
-        out.append((f"setcover-s{s}", SetCoverPlacement.from_sets(rng.integers(1, 10, n).astype(float), covers)))
-    return out
-
-
-def _family_landmark_selection(quick: bool):
-
-    out = [("landmark-selection-paper-k2", paper_example(2))]
-    for s in range(1 if quick else 3):
-        w = random_windows(10 if quick else 30, length=100.0, seed=s)
-        labels = sorted(set(w.landmark.tolist()))
-        rng = np.random.default_rng(s)
-        out.append((f"landmark-selection-s{s}", LandmarkSelection(
-            w.tuples(), k=2, detection_cost={a: float(rng.integers(1, 6)) for a in labels},
-            tracking_cost={a: float(rng.integers(1, 4)) / 10 for a in labels})))
-    return out
-
-
-def _family_multi_robot(quick: bool):
-
-    out = []
-    for s in range(2 if quick else 4):
-        pts = np.random.default_rng(s).random((2 + 5 + s, 2)) * 10
-        D = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
-        out.append((f"team-s{s}", MultiRobotAssignment(D, robots=[0, 1], goals=list(range(2, len(pts))))))
-    return out
-
-
-def _family_multigoal(quick: bool):
-
-    m = PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]])
-    out = []
-    for s in range(1 if quick else 3):
-        rng = np.random.default_rng(s)
-        xs = np.concatenate([rng.uniform(0.5, 3.5, 3), rng.uniform(6.5, 9.5, 3)])  # both sides of the wall
-        out.append((f"multigoal-s{s}", MultiGoalTour(m, [(float(x), float(y)) for x, y in
-                                                         zip(xs, rng.uniform(0.5, 9.5, 6))])))
-    return out
-
-
-def _two_holes_map():
-
-    return PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]],
-                                name="two-holes")
-
-
-def _family_tspn(quick: bool):
-    from shapely.geometry import box
-
-
-    out = []
-    for s in range(1 if quick else 3):
-        c = np.random.default_rng(s).uniform(0, 10, (5, 2))
-        out.append((f"tspn-s{s}", TSPN(regions=tuple(Disk((float(x), float(y)), 0.7) for x, y in c),
-                                       start=(0.0, 0.0))))
-    # region goals among obstacles (A4): the SOM rules, the reference and the sampled GTSP in a map
-    out.append(("tspn-map", TSPN(map=_two_holes_map(), start=(0.2, 5.8),
-                                 regions=(box(0.5, 0.5, 1.5, 1.5), box(8, 4.5, 9, 5.5), box(4.5, 2.5, 5.5, 3.5),
-                                          box(8.5, 0.5, 9.5, 1.2)))))
-    return out
-
-
-def _family_watchman(quick: bool):
-    import math
-
-
-    ranges = (math.inf,) if quick else (math.inf, 4.0)
-    return [(f"watchman-d{'inf' if math.isinf(d) else f'{d:g}'}", WatchmanRoute(_two_holes_map(), d)) for d in ranges]
-
-
-#: builders for families that define no ``suite_examples``: module → builder
-_FAMILY_BUILDERS = {"disjoint_paths": _family_disjoint_paths,
-                    "landmark_placement": _family_landmark_placement, "set_cover": _family_set_cover,
-                    "landmark_selection": _family_landmark_selection, "multi_robot": _family_multi_robot,
-                    "multigoal": _family_multigoal, "tspn": _family_tspn, "watchman": _family_watchman}
-
-
-@register_suite("models", "seeded generated instances of every model family present")
+@register_suite("models", "seeded generated instances of every model family (each family's suite_examples)")
 def _models_suite(quick: bool) -> list[Instance]:
-    import importlib
-    import importlib.util
-    import pkgutil
-
-
-
-    package_path = formulations.__path__
-
     out: list[Instance] = []
-    covered: set[str] = set()
-    for info in sorted(pkgutil.iter_modules(package_path), key=lambda m: m.name):
-        if info.name.startswith("_") or info.name in ("app", "common", "geometry", "som", "uncertainty"):
-            continue
-        try:  # like formulations.model_classes(), but one broken module leaves only itself out
-            mod = importlib.import_module(f"formulations.{info.name}")
+    for family in model_families():
+        try:  # a family whose generator fails leaves only itself out, with a warning
+            items = family.suite_examples(quick)
         except Exception as exc:
-            warnings.warn(f"suite 'models': module formulations.{info.name} left out: {exc}", stacklevel=2)
+            warnings.warn(f"suite 'models': family {family.__name__} left out: {type(exc).__name__}: {exc}",
+                          stacklevel=2)
             continue
-        for name in getattr(mod, "__all__", ()):
-            cls = getattr(mod, name, None)
-            hook = getattr(cls, "suite_examples", None)
-            if isinstance(cls, type) and issubclass(cls, Model) and callable(hook):
-                for inst_name, model in hook(quick):
-                    out.append(Instance(inst_name, model, source=f"{name}.suite_examples"))
-                covered.add(info.name)
-    for module, build in _FAMILY_BUILDERS.items():
-        if module in covered or importlib.util.find_spec(f"formulations.{module}") is None:
-            continue
-        try:
-            items = build(quick)
-        except Exception as exc:  # a family mid-change must not break every comparison
-            warnings.warn(f"suite 'models': family {module} left out: {type(exc).__name__}: {exc}", stacklevel=2)
-            continue
-        out += [Instance(n, m, source=f"formulations.{module}") for n, m in items]
+        out += [Instance(n, m, source=f"{family.__name__}.suite_examples") for n, m in items]
+    return out
+
+
+def model_families() -> list:
+    """The family packages (and modules) of the exported models that define ``suite_examples(quick)``, in
+    the order of :func:`formulations.model_classes`."""
+    import importlib
+
+    out = []
+    for cls in formulations.model_classes().values():
+        parts = cls.__module__.split(".")
+        for k in (2, len(parts)):  # the family package (formulations.<family>), or the model's own module
+            mod = importlib.import_module(".".join(parts[:k]))
+            if callable(getattr(mod, "suite_examples", None)):
+                if mod not in out:
+                    out.append(mod)
+                break
     return out
 
 

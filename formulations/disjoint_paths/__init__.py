@@ -6,7 +6,8 @@
   the vertex-cut certificate; :mod:`.solution` — paths and cuts.
 """
 
+from .examples import suite_examples  # noqa: F401
 from .model import KDisjointPaths
 from .solution import GOAL, ORIGIN, DisjointPathsSolution, VertexCut
 
-__all__ = ["KDisjointPaths", "DisjointPathsSolution", "VertexCut", "ORIGIN", "GOAL"]
+__all__ = ["suite_examples", "KDisjointPaths", "DisjointPathsSolution", "VertexCut", "ORIGIN", "GOAL"]

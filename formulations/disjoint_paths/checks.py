@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import networkx as nx
 import numpy as np
+
 from solvers import Verdict
+
 from .solution import GOAL, ORIGIN, VertexCut, is_window
 
 

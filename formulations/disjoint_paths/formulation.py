@@ -4,7 +4,9 @@
 from __future__ import annotations
 
 import numpy as np
+
 from solvers import FlowNetwork
+
 from .solution import DisjointPathsSolution
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from solvers import Result, Status
+
 from .solution import GOAL, ORIGIN, DisjointPathsSolution
 
 

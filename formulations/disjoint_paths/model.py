@@ -33,10 +33,8 @@ from solvers import FlowNetwork, LinearProgram, Model, Verdict, flow_to_lp, meth
 
 from ..common.validation import check_int
 from ..common.windows import WindowIntervals
-from .solution import GOAL, ORIGIN, DisjointPathsSolution, check_weights, to_json_value, from_json_value
-from . import formulation
-from . import methods
-from . import checks
+from . import checks, formulation, methods
+from .solution import GOAL, ORIGIN, DisjointPathsSolution, check_weights, from_json_value, to_json_value
 
 __all__ = ["KDisjointPaths"]
 

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Hashable
+
 import networkx as nx
 import numpy as np
+
 from ..common.windows import Schedule
 
 #: the source and target nodes of a window instance

@@ -10,7 +10,8 @@ benchmark script and the notebook.
   every heuristic: the measured gap of each heuristic to the optimum.
 * :func:`mtsp_benchmark` — the mTSP benchmark files (depot = node 1) against the best-known values.
 
-Runs go through a process pool when ``workers > 1`` (each run is independent and seeded).
+Sweeps go through :func:`solvers.compare` (isolated worker processes when ``workers > 1``; a store makes
+them resumable); each run is an :class:`~formulations.exploration.model.ExplorationMission`.
 
 References
 ----------
@@ -19,15 +20,16 @@ Faigl, thesis, A9 Tables II–III and A10 Table I (digest §10–§11).
 
 from __future__ import annotations
 
-import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-from .simulator import explore
-from solvers import solve
-from ..multi_robot import MultiRobotAssignment
+
 from instances.tsplib import mtsp_known_values
+from solvers import compare, solve
+from solvers.compare.workers import InlineExecutor, LocalExecutor
+
+from ..multi_robot import MultiRobotAssignment
+from .model import ExplorationMission
 
 __all__ = ["perturbed_starts", "a9_sweep", "a9_table", "a10_sweep", "a10_table", "assignment_gaps",
            "gap_table", "mtsp_benchmark", "mtsp_table", "performance_table", "confidence_interval", "THESIS_A9_RATIOS", "THESIS_A10_L"]
@@ -76,35 +78,58 @@ def perturbed_starts(grid, base, count: int, seed: int, radius: float = 3.0) -> 
     return [tuple(int(v) for v in pool[i]) for i in pick]
 
 
-def _run(args):
-
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    grid, starts, strategy, kw, tags = args
-    run = explore(grid, starts, strategy, **kw)
+def _row(run, grid, strategy, tags) -> dict:
     row = dict(tags)
-    row.update(strategy=strategy, robots=len(starts), steps=run.steps, L_m=run.max_distance * grid.resolution,
-               total_m=run.total_distance * grid.resolution, complete=run.complete, decisions=run.decisions,
-               decision_s=run.decision_seconds, simulation_s=run.simulation_seconds)
-    if kw.get("record_snapshots"):
-        row["snapshots"] = run.snapshots
+    row.update(strategy=strategy, robots=len(run.trajectories), steps=run.steps,
+               L_m=run.max_distance * grid.resolution, total_m=run.total_distance * grid.resolution,
+               complete=run.complete, decisions=run.decisions, decision_s=run.decision_seconds,
+               simulation_s=run.simulation_seconds)
     return row
 
 
-def _map_all(jobs, workers: int):
-    if workers <= 1:
-        return [_run(j) for j in jobs]
-    with ProcessPoolExecutor(workers) as pool:
-        return list(pool.map(_run, jobs))
+def _sweep(missions, workers: int, store, time_limit=None):
+    """Run every ``(tags, mission, strategies, seed)`` through :func:`solvers.compare` (isolated workers, a
+    resumable store) and return one row per run with the tags, ``L_m`` (the verified objective) and the
+    run's measurements."""
+    import pandas as pd
+
+
+    executor = InlineExecutor() if workers <= 1 else LocalExecutor(workers, keep_alive=True)
+    by_seed: dict[int, dict] = {}
+    for name, (tags, mission, strategies, seed) in missions.items():
+        by_seed.setdefault(seed, {})[name] = (mission, strategies, tags)
+    rows = []
+    try:
+        for seed, group in by_seed.items():
+            methods = sorted({m for _, strategies, _ in group.values() for m in strategies})
+            df = compare({name: mission for name, (mission, _, _) in group.items()}, methods, seeds=[seed],
+                         store=store, executor=executor, progress=False, time_limit=time_limit)
+            for rec in df.to_dict("records"):
+                mission, strategies, tags = group[rec["instance"]]
+                if rec["method"] not in strategies:
+                    continue
+                m = rec.get("metrics") or {}
+                row = dict(tags)
+                row.update(strategy=rec["method"], robots=mission.robots, steps=m.get("steps"), L_m=rec["objective"],
+                           total_m=m.get("total_m"), complete=bool(m.get("complete", False)),
+                           decisions=m.get("decisions"), decision_s=m.get("decision_s"),
+                           simulation_s=m.get("simulation_s"), status=rec["status"])
+                rows.append(row)
+    finally:
+        close = getattr(executor, "close", None)
+        if close is not None:
+            close()
+    return pd.DataFrame(rows)
 
 
 def a9_sweep(maps, ranges_m=(2.0, 3.0, 5.0), runs: int = 5, poses: int = 1, replanning_period: int = 2,
-             workers: int = 1, seed: int = 0):
+             workers: int = 1, seed: int = 0, store=None):
     """Paired single-robot runs: for every (map, range, pose, run) both strategies start from the same
     perturbed cell with the same seed.  ``maps`` is ``{kind: GridMap}`` with kind ``"open"`` or
-    ``"office"`` (the thesis's cave and autolab).  Representatives follow A9's rule."""
-    import pandas as pd
-
-    jobs = []
+    ``"office"`` (the thesis's cave and autolab).  Representatives follow A9's rule.  Every run is an
+    :class:`~formulations.exploration.model.ExplorationMission` solved through :func:`solvers.compare`
+    (``store``: a SQLite file to resume an interrupted sweep)."""
+    missions = {}
     for kind, grid in maps.items():
         free = np.argwhere(grid.free)
         rng = np.random.default_rng(seed)
@@ -113,12 +138,12 @@ def a9_sweep(maps, ranges_m=(2.0, 3.0, 5.0), runs: int = 5, poses: int = 1, repl
             for p, base in enumerate(bases):
                 for k in range(runs):
                     start = perturbed_starts(grid, base, 1, seed + 1000 * p + k)
-                    kw = dict(sensor_range=rho / grid.resolution, replanning_period=replanning_period,
-                              representatives="a9", seed=seed + k)
+                    mission = ExplorationMission(grid, tuple(start), sensor_range=rho / grid.resolution,
+                                                 replanning_period=replanning_period, representatives="a9")
                     tags = dict(kind=kind, map=grid.name, rho_m=rho, pose=p + 1, run=k)
-                    for s in ("greedy", "tsp-cost"):
-                        jobs.append((grid, start, s, kw, tags))
-    return pd.DataFrame(_map_all(jobs, workers))
+                    name = f"{grid.name}-rho{rho:g}-pose{p + 1}-run{k}"
+                    missions[name] = (tags, mission, ("greedy", "tsp-cost"), seed + k)
+    return _sweep(missions, workers, store)
 
 
 def a9_table(df) -> str:
@@ -143,23 +168,35 @@ def a9_table(df) -> str:
 
 
 def a10_sweep(grid, team_sizes=(2, 3, 5, 7, 10), ranges_m=(3.0,), runs: int = 5, replanning_period: int = 7,
-              workers: int = 1, seed: int = 0, record_snapshots: bool = False, base=None):
+              workers: int = 1, seed: int = 0, record_snapshots: bool = False, base=None, store=None):
     """Team runs: for every (m, ρ, run) all four strategies start from the same perturbed positions
-    (A10's 20 perturbations per problem; ``runs`` here).  Representatives follow A10's rule."""
+    (A10's 20 perturbations per problem; ``runs`` here).  Representatives follow A10's rule.  Runs go
+    through :func:`solvers.compare` as :class:`~formulations.exploration.model.ExplorationMission` s;
+    with ``record_snapshots`` they run in this process instead, and each row keeps the run's
+    replanning snapshots (objects a comparison store does not hold)."""
     import pandas as pd
 
     free = np.argwhere(grid.free)
     base = tuple(free[len(free) // 2]) if base is None else base
-    jobs = []
+    missions = {}
     for m in team_sizes:
         for rho in ranges_m:
             for k in range(runs):
                 starts = perturbed_starts(grid, base, m, seed + 100 * m + k)
-                kw = dict(sensor_range=rho / grid.resolution, replanning_period=replanning_period,
-                          representatives="a10", seed=seed + k, record_snapshots=record_snapshots)
-                for s in TEAM_STRATEGIES:
-                    jobs.append((grid, starts, s, kw, dict(map=grid.name, rho_m=rho, run=k)))
-    return pd.DataFrame(_map_all(jobs, workers))
+                mission = ExplorationMission(grid, tuple(starts), sensor_range=rho / grid.resolution,
+                                             replanning_period=replanning_period, representatives="a10")
+                tags = dict(map=grid.name, rho_m=rho, run=k)
+                missions[f"{grid.name}-m{m}-rho{rho:g}-run{k}"] = (tags, mission, TEAM_STRATEGIES, seed + k)
+    if not record_snapshots:
+        return _sweep(missions, workers, store)
+    rows = []
+    for tags, mission, strategies, s in missions.values():
+        for strategy in strategies:
+            run = mission.run(strategy, seed=s, record_snapshots=True)
+            row = _row(run, grid, strategy, tags)
+            row["snapshots"] = run.snapshots
+            rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def a10_table(df) -> str:

@@ -24,8 +24,15 @@ from instances.grid_maps import GridMap
 from .frontiers import REPRESENTATIVE_RULES, frontier_cells, frontier_components, frontier_representatives
 from .grid import SQRT2, free_space_graph, geodesic_distances, path_from_predecessors
 from .sensing import RangeSensor
-from .strategies import (ASSIGNMENT_STRATEGIES, fix_assignment, greedy_assignment, hungarian_assignment,
-                         iterative_assignment, mtsp_routes, open_path_order)
+from .strategies import (
+    ASSIGNMENT_STRATEGIES,
+    fix_assignment,
+    greedy_assignment,
+    hungarian_assignment,
+    iterative_assignment,
+    mtsp_routes,
+    open_path_order,
+)
 
 __all__ = ["explore", "ExplorationRun", "Snapshot", "STRATEGIES"]
 

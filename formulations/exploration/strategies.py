@@ -25,6 +25,7 @@ import warnings
 import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.optimize import linear_sum_assignment
+
 from solvers import TourProblem, solve
 
 __all__ = ["open_path_order", "open_path_length", "held_karp_table", "held_karp_path", "greedy_assignment", "iterative_assignment",

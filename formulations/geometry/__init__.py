@@ -10,7 +10,7 @@ approximate shortest paths between moving points, window intervals along paths.
 
 from .map_paths import MapPaths, border_segments
 from .mesh import ConvexCoverSet, TriangleMesh, convex_cover_set, covered_region, triangulate, visibility_polygon
-from .partition import ApproximatePaths, ConvexPartition, EuclideanPaths, REFINEMENTS, sensing_locations
+from .partition import REFINEMENTS, ApproximatePaths, ConvexPartition, EuclideanPaths, sensing_locations
 from .polygon_map import PolygonMap
 from .structures import MapStructures, border_samples, map_structures, snap_into_free_space
 from .visibility_graph import PointPaths, VisibilityGraph, geodesic_distance_matrix, shortest_path

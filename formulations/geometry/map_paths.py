@@ -4,6 +4,7 @@ SOMs of regions use, walks along those paths, and the border segments of goal re
 from __future__ import annotations
 
 import numpy as np
+
 from ..common.regions import Disk
 from .partition import ConvexPartition
 from .visibility_graph import VisibilityGraph

@@ -18,6 +18,7 @@ from typing import Sequence
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
+
 from instances.polygon_maps import read_polygon_map
 
 __all__ = ["PolygonMap"]
@@ -358,3 +359,9 @@ class PolygonMap:
 def _orient(a, b, c):
     """Twice the signed area of triangle (a, b, c), broadcast over leading axes."""
     return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+
+
+def two_holes_map():
+    """A 10 × 6 m rectangle with two 1 × 2 m holes: the small map of the suites and tests."""
+    return PolygonMap.rectangle(10, 6, holes=[[(3, 2), (4, 2), (4, 4), (3, 4)], [(6, 2), (7, 2), (7, 4), (6, 4)]],
+                                name="two-holes")

@@ -4,10 +4,11 @@ path oracle; snapping points into free space; samples on the borders of regions 
 from __future__ import annotations
 
 import numpy as np
+
 from ..common.regions import Disk
-from .map_paths import border_segments, MapPaths
-from .visibility_graph import VisibilityGraph
+from .map_paths import MapPaths, border_segments
 from .partition import ConvexPartition
+from .visibility_graph import VisibilityGraph
 
 _STRUCTURES: dict = {}
 

@@ -20,7 +20,6 @@ every map vertex, shortest paths between all vertices and from all vertices to a
 
 from __future__ import annotations
 
-
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra

@@ -6,10 +6,16 @@
 * :mod:`.solution` — the chosen set; :mod:`.examples` — the §VI scenes.
 """
 
-from .examples import random_trajectory_scene, surveillance_obstacles, surveillance_scene, sweeping_scene
+from .examples import (
+           random_trajectory_scene,
+           suite_examples,  # noqa: F401
+           surveillance_obstacles,
+           surveillance_scene,
+           sweeping_scene,
+)
 from .model import RobustLandmarkPlacement
 from .objective import RobustObjective
 from .solution import LandmarkSet, robust_subsets
 
-__all__ = ["RobustLandmarkPlacement", "LandmarkSet", "sweeping_scene", "surveillance_scene", "surveillance_obstacles",
+__all__ = ["suite_examples", "RobustLandmarkPlacement", "LandmarkSet", "sweeping_scene", "surveillance_scene", "surveillance_obstacles",
            "random_trajectory_scene", "robust_subsets", "RobustObjective"]

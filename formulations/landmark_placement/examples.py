@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from ..uncertainty import (random_goal_trajectory, surveillance_trajectory, sweeping_trajectory)
+
+from ..uncertainty import random_goal_trajectory, surveillance_trajectory, sweeping_trajectory
 from .model import RobustLandmarkPlacement
 
 
@@ -69,3 +70,11 @@ def random_trajectory_scene(seed: int, k: int = 0, epsilon: float = 0.05, spacin
     tr = random_goal_trajectory(seed)
     V = _ceiling_grid(0, 15, 0, 15, spacing)
     return RobustLandmarkPlacement(tr, V, epsilon, k, mounting="ceiling", name=f"random seed={seed} k={k}", **kw)
+
+
+def suite_examples(quick: bool) -> list[tuple[str, object]]:
+    """Seeded generated instances of this family for :func:`solvers.compare` and ``navopt demo``
+    (``quick``: fewer and smaller)."""
+    if quick:  # a coarse ceiling grid: about a second per method
+        return [("landmarks-s0", random_trajectory_scene(0, spacing=3.0))]
+    return [(f"landmarks-s{s}", random_trajectory_scene(s, spacing=2.0)) for s in range(2)]

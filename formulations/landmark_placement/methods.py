@@ -7,8 +7,11 @@ import heapq
 import itertools
 import math
 import time
+
 import numpy as np
+
 from solvers import Result, Status
+
 from .solution import TOLERANCE, robust_subsets
 
 

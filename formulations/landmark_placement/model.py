@@ -42,12 +42,20 @@ import numpy as np
 
 from solvers import Model, Result, Status, Verdict, method
 
-from .objective import RobustObjective
-from ..uncertainty import (DifferentialDrive, HolonomicDrive, LinearizedNavigation, RangeBearingSensor, Trajectory,
-                          check_spd, obstacle_union, conservative_observability)
-from .solution import TOLERANCE, LandmarkSet, robust_subsets
+from ..uncertainty import (
+    DifferentialDrive,
+    HolonomicDrive,
+    LinearizedNavigation,
+    RangeBearingSensor,
+    Trajectory,
+    check_spd,
+    conservative_observability,
+    monte_carlo,
+    obstacle_union,
+)
 from . import methods
-from ..uncertainty import monte_carlo
+from .objective import RobustObjective
+from .solution import TOLERANCE, LandmarkSet, robust_subsets
 
 __all__ = ["RobustLandmarkPlacement"]
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 from typing import Sequence
+
 import numpy as np
-from ..uncertainty import (Trajectory,
-                          confidence_ellipse)
+
+from ..uncertainty import Trajectory, confidence_ellipse
 
 #: numerical tolerance of the trace comparisons
 TOLERANCE = 1e-9

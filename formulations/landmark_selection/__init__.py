@@ -7,11 +7,17 @@
 """
 
 from .combination import CombinationResult, combination_shortest_path
-from .examples import paper_example
+from .examples import (
+           FIG1_OBSTACLES,
+           FIG1_PATH,
+           FIG6_LANDMARKS,
+           paper_example,
+           suite_examples,  # noqa: F401
+)
 from .model import LandmarkSelection
 from .solution import CoverageGap, LandmarkSchedule
 from .sweep import sweep_schedule
 from .undesirability import bearing_dilution_of_precision
 
-__all__ = ["LandmarkSelection", "LandmarkSchedule", "CoverageGap", "bearing_dilution_of_precision", "paper_example",
+__all__ = ["suite_examples", "LandmarkSelection", "LandmarkSchedule", "CoverageGap", "bearing_dilution_of_precision", "paper_example", "FIG6_LANDMARKS", "FIG1_PATH", "FIG1_OBSTACLES",
            "sweep_schedule", "combination_shortest_path", "CombinationResult"]

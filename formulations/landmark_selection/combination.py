@@ -5,9 +5,11 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+
 import numpy as np
-from .undesirability import bearing_dilution_of_precision
+
 from ..geometry.windows import path_points
+from .undesirability import bearing_dilution_of_precision
 
 
 # ====================================================================== §5 combination graph

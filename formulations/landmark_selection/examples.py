@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..common.windows import random_windows
 from .model import LandmarkSelection
-
 
 # ====================================================================== the paper's example
 #: Fig. 6: landmark, x, y, detection cost, tracking cost
@@ -47,3 +47,17 @@ def paper_example(k: int = 2, tracking: str = "interval") -> LandmarkSelection:
                                         detection_cost=[row[3] for row in FIG6_LANDMARKS],
                                         tracking_cost=[row[4] for row in FIG6_LANDMARKS],
                                         tracking=tracking, names=names)
+
+
+def suite_examples(quick: bool) -> list[tuple[str, object]]:
+    """Seeded generated instances of this family for :func:`solvers.compare` and ``navopt demo``
+    (``quick``: fewer and smaller)."""
+    out = [("landmark-selection-paper-k2", paper_example(2))]
+    for s in range(1 if quick else 3):
+        w = random_windows(10 if quick else 30, length=100.0, seed=s)
+        labels = sorted(set(w.landmark.tolist()))
+        rng = np.random.default_rng(s)
+        out.append((f"landmark-selection-s{s}", LandmarkSelection(
+            w.tuples(), k=2, detection_cost={a: float(rng.integers(1, 6)) for a in labels},
+            tracking_cost={a: float(rng.integers(1, 4)) / 10 for a in labels})))
+    return out

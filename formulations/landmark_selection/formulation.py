@@ -4,8 +4,11 @@ cost on every primitive interval passed) and its LP."""
 from __future__ import annotations
 
 from typing import Callable
+
 import numpy as np
+
 from solvers import FlowNetwork
+
 from .solution import LandmarkSchedule
 
 

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from solvers import Result, Status
-from .sweep import sweep_schedule
+
 from .combination import combination_shortest_path
+from .sweep import sweep_schedule
 
 
 def sweep(problem, *, time_limit=None, seed=None, threads=None, switch_cost_type1=None,

@@ -71,12 +71,11 @@ from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, 
 
 from ..common.validation import check_int
 from ..common.windows import WindowIntervals
-from .solution import CoverageGap, LandmarkSchedule, TRACKING_MODES, cost_vector
-from .sweep import stable_columns
-from .combination import selections, count_edges
-from . import formulation
-from . import methods
 from ..geometry.windows import as_polygons, validate_scene, window_intervals
+from . import formulation, methods
+from .combination import count_edges, selections
+from .solution import TRACKING_MODES, CoverageGap, LandmarkSchedule, cost_vector
+from .sweep import stable_columns
 
 __all__ = ["LandmarkSelection"]
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from typing import Any
-import numpy as np
-from ..geometry.windows import path_points
 
+import numpy as np
+
+from ..geometry.windows import path_points
 
 TRACKING_MODES = ("length", "interval")
 

@@ -6,7 +6,8 @@
 * :mod:`.exact` — the subset dynamic programme; :mod:`.search` — the iterated inter-route local search.
 """
 
+from .examples import suite_examples  # noqa: F401
 from .model import MultiRobotAssignment
 from .solution import SUBSET_DP_LIMIT, TeamRoutes
 
-__all__ = ["MultiRobotAssignment", "TeamRoutes", "SUBSET_DP_LIMIT"]
+__all__ = ["suite_examples", "MultiRobotAssignment", "TeamRoutes", "SUBSET_DP_LIMIT"]

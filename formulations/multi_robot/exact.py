@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+
 from solvers import Result, Status
-from ..exploration.strategies import (held_karp_path, held_karp_table)
+
+from ..exploration.strategies import held_karp_path, held_karp_table
 
 
 def subset_dp(problem, *, time_limit=None, seed=None, threads=None, **options):

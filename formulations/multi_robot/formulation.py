@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+
 from solvers import LinearProgram, TourProblem
-from ..exploration.strategies import (hungarian_assignment, iterative_assignment)
+
+from ..exploration.strategies import hungarian_assignment, iterative_assignment
 
 
 def compile_tour(problem):

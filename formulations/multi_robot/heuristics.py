@@ -4,9 +4,10 @@ cluster-first route-second mTSP, and OR-Tools routing."""
 from __future__ import annotations
 
 import numpy as np
-from solvers import Result, Status
-from ..exploration.strategies import (greedy_assignment, hungarian_assignment, iterative_assignment, mtsp_routes)
-from solvers import solve
+
+from solvers import Result, Status, solve
+
+from ..exploration.strategies import greedy_assignment, hungarian_assignment, iterative_assignment, mtsp_routes
 
 
 def rounds(problem, assign, rng=None):

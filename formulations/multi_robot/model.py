@@ -38,12 +38,8 @@ from instances.tsplib import read_tsplib_coordinates
 from solvers import LinearProgram, Model, Result, Status, TourProblem, Verdict, method
 from solvers.result import relative_gap
 
+from . import exact, formulation, heuristics, search
 from .solution import OBJECTIVES, SUBSET_DP_LIMIT, TeamRoutes
-from . import formulation
-from . import heuristics
-from . import exact
-from . import search
-
 
 __all__ = ["MultiRobotAssignment"]
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from solvers import Result, Status, TourProblem
-from solvers.tours.routes import RouteSearch
-from solvers import solve, VerificationError
+
+from solvers import Result, Status, TourProblem, VerificationError, solve
 from solvers.tours import two_opt
+from solvers.tours.routes import RouteSearch
 
 
 def local_search(problem, *, time_limit=None, seed=None, threads=None, start: str | None = None,

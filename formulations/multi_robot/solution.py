@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-import numpy as np
 
+import numpy as np
 
 #: the exact subset dynamic programme takes snapshots of at most this many goals
 SUBSET_DP_LIMIT = 13

@@ -4,7 +4,8 @@
   search, LP rounding; :mod:`.solution` — the chosen candidates.
 """
 
+from .examples import suite_examples  # noqa: F401
 from .model import SetCoverPlacement
 from .solution import SetCoverSolution, harmonic_number
 
-__all__ = ["SetCoverPlacement", "SetCoverSolution", "harmonic_number"]
+__all__ = ["suite_examples", "SetCoverPlacement", "SetCoverSolution", "harmonic_number"]

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import time
+
 import numpy as np
-from solvers import LinearProgram, Result, Status
-from solvers import solve
+
+from solvers import LinearProgram, Result, Status, solve
+
 from .solution import harmonic_number
 
 

@@ -30,11 +30,12 @@ from typing import Any, Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from solvers import LinearProgram, Model, Result, Status, Verdict, method
 from instances.orlib import read_orlib_scp
+from solvers import LinearProgram, Model, Result, Status, Verdict, method
+
 from ..uncertainty import visibility_matrix
-from .solution import SetCoverSolution
 from . import methods
+from .solution import SetCoverSolution
 
 __all__ = ["SetCoverPlacement"]
 

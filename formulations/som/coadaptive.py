@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .ring import BestTour, Ring, start_run, oracle_for, order_by_winners, ring_distance, small_circle
+from .ring import BestTour, Ring, oracle_for, order_by_winners, ring_distance, small_circle, start_run
 
 __all__ = ["coadaptive_net", "COADAPTIVE_PARAMETERS"]
 

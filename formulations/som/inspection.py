@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .ring import BestTour, Ring, adaptation_gains, start_run, hull_ring, oracle_for, order_by_winners
+from .ring import BestTour, Ring, adaptation_gains, hull_ring, oracle_for, order_by_winners, start_run
 
 __all__ = ["inspection_som", "INSPECTION_PARAMETERS"]
 

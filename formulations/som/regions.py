@@ -54,12 +54,11 @@ import numpy as np
 
 from solvers import Result, Status
 
-from .ring import EpochClock, adaptation_gains, order_by_winners, small_circle
+from ..common.regions import Disk
 from ..geometry.map_paths import MapPaths, border_segments
 from ..geometry.partition import ApproximatePaths
-from .ring import Ring
 from ..geometry.structures import map_structures, snap_into_free_space
-from ..common.regions import Disk
+from .ring import EpochClock, Ring, adaptation_gains, order_by_winners, small_circle
 
 __all__ = ["som_regions", "RULES"]
 

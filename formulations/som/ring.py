@@ -23,8 +23,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
+
 from solvers import Result, Status
+
+from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
 
 __all__ = ["Ring", "small_circle", "hull_ring", "ring_distance", "neighbourhood", "order_by_winners",
            "EpochClock"]

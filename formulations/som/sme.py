@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .ring import BestTour, Ring, adaptation_gains, start_run, hull_ring, oracle_for, order_by_winners, small_circle
+from .ring import BestTour, Ring, adaptation_gains, hull_ring, oracle_for, order_by_winners, small_circle, start_run
 
 __all__ = ["sme"]
 

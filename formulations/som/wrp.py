@@ -5,17 +5,19 @@ from __future__ import annotations
 
 import time
 from typing import Any
+
 import numpy as np
 import shapely
 import shapely.affinity
 from shapely.geometry import LineString
-from solvers import Result
-from ..common.polylines import polyline_length
-from .wrp_coverage import WrpCoverage, probe_edge_length, reach_pairs, seen_pairs
-from .ring import Ring, EpochClock, adaptation_gains
-from .inspection import closest_on_polyline
-from ..geometry.partition import ApproximatePaths, ConvexPartition
 
+from solvers import Result
+
+from ..common.polylines import polyline_length
+from ..geometry.partition import ApproximatePaths, ConvexPartition
+from .inspection import closest_on_polyline
+from .ring import EpochClock, Ring, adaptation_gains
+from .wrp_coverage import WrpCoverage, probe_edge_length, reach_pairs, seen_pairs
 
 #: A2 §4.4 and §3 (digest §3): parameters of the d-WRP SOM
 WRP_SOM_PARAMETERS = dict(

@@ -4,14 +4,16 @@ which probe-mesh triangles a ring segment covers."""
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import scipy.sparse as sp
 import shapely
 import shapely.affinity
 from shapely.geometry import LineString, Point
+
 from ..common.polylines import polyline_length
-from ..geometry.polygon_map import PolygonMap
 from ..geometry.mesh import triangulate
+from ..geometry.polygon_map import PolygonMap
 from .inspection import segment_path
 
 

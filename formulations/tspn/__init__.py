@@ -8,10 +8,15 @@ thesis A3/A4: :class:`TSPN`.
 """
 
 from ..common.regions import Disk, sample_region
-from .examples import a4_goals, a4_potholes_2a, random_regions_in_map
+from .examples import (
+           a4_goals,
+           a4_potholes_2a,
+           random_regions_in_map,
+           suite_examples,  # noqa: F401
+)
 from .model import TSPN
 from .solution import TSPNTour
 from .touring import Stop, TouringResult, touring_points
 
-__all__ = ["TSPN", "TSPNTour", "Disk", "sample_region", "a4_goals", "a4_potholes_2a", "random_regions_in_map",
+__all__ = ["suite_examples", "TSPN", "TSPNTour", "Disk", "sample_region", "a4_goals", "a4_potholes_2a", "random_regions_in_map",
            "Stop", "TouringResult", "touring_points"]

@@ -6,12 +6,15 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
+
 import numpy as np
+
 from solvers import Result, Status
 from solvers.forms.touring import Stop
-from .touring import touring_points
+
 from ..common.regions import Disk
 from .solution import TSPNTour
+from .touring import touring_points
 
 
 def branch_and_bound(p, time_limit, upper_bound_tour) -> Result:

@@ -4,8 +4,11 @@ random regions in a map."""
 from __future__ import annotations
 
 import numpy as np
-from .model import TSPN
+
+from ..common.regions import Disk
 from ..geometry.mesh import convex_cover_set, triangulate
+from ..geometry.polygon_map import two_holes_map
+from .model import TSPN
 
 _COVERS: dict = {}
 
@@ -168,3 +171,21 @@ def random_regions_in_map(map, n: int, size: float = 1.0, seed: int | None = Non
     if len(out) < n:
         raise ValueError(f"could not place {n} regions of size {size} in the map")
     return tuple(out)
+
+
+def suite_examples(quick: bool) -> list[tuple[str, object]]:
+    """Seeded generated instances of this family for :func:`solvers.compare` and ``navopt demo``
+    (``quick``: fewer and smaller)."""
+    from shapely.geometry import box
+
+
+    out = []
+    for s in range(1 if quick else 3):
+        c = np.random.default_rng(s).uniform(0, 10, (5, 2))
+        out.append((f"tspn-s{s}", TSPN(regions=tuple(Disk((float(x), float(y)), 0.7) for x, y in c),
+                                       start=(0.0, 0.0))))
+    # region goals among obstacles (A4): the SOM rules, the reference and the sampled GTSP in a map
+    out.append(("tspn-map", TSPN(map=two_holes_map(), start=(0.2, 5.8),
+                                 regions=(box(0.5, 0.5, 1.5, 1.5), box(8, 4.5, 9, 5.5), box(4.5, 2.5, 5.5, 3.5),
+                                          box(8.5, 0.5, 9.5, 1.2)))))
+    return out

@@ -4,13 +4,14 @@ refinement, the exact branch-and-bound, and A4's SOM rules (:mod:`formulations.s
 from __future__ import annotations
 
 import numpy as np
-from solvers import Result, Status
+
+from solvers import Result, Status, solve
 from solvers.forms import TourProblem
-from .bnb import branch_and_bound
+
 from ..common.regions import sample_region
-from solvers import solve
 from ..geometry.visibility_graph import VisibilityGraph
 from ..som.regions import som_regions
+from .bnb import branch_and_bound
 
 
 def gtsp(problem, backend: str, time_limit, seed, threads, resolution, interior, polish, options):

@@ -57,15 +57,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from solvers import Model, Verdict, method
-
 from solvers.forms.touring import Stop
-from .touring import touring_points
-from . import methods
-from . import reference
-from ..common.regions import Disk
-from .solution import TSPNTour
-from ..common.regions import is_convex
+
+from ..common.regions import Disk, is_convex
 from ..geometry.polygon_map import PolygonMap
+from . import methods, reference
+from .solution import TSPNTour
+from .touring import touring_points
 
 __all__ = ["TSPN"]
 

@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 import time
+
 import numpy as np
-from solvers import Result, Status
+
+from solvers import Result, Status, solve
 from solvers.forms import TourProblem
+
 from ..common.regions import Disk
 from ..geometry.structures import border_samples, map_structures
-from solvers import solve
 
 
 def anchors(problem) -> np.ndarray:

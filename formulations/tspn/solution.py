@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
 import numpy as np
+
 from ..common.regions import Disk
 
 

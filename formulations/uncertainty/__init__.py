@@ -35,8 +35,13 @@ from .control import LQRController, MPCController
 from .montecarlo import MonteCarloResult, monte_carlo
 from .motion import STATE_DIM, DifferentialDrive, HolonomicDrive, check_spd, wrap_angle
 from .navigation import LinearizedNavigation, confidence_ellipse, lqr_gains
-from .sensing import (RangeBearingSensor, conservative_observability, obstacle_union, observability_radius,
-                      visibility_matrix)
+from .sensing import (
+                      RangeBearingSensor,
+                      conservative_observability,
+                      observability_radius,
+                      obstacle_union,
+                      visibility_matrix,
+)
 from .trajectories import Trajectory, random_goal_trajectory, surveillance_trajectory, sweeping_trajectory
 
 __all__ = [

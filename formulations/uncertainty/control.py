@@ -4,10 +4,13 @@ whose QPs are solved through a ``solvers`` back-end."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
-from .navigation import LinearizedNavigation
+
 from solvers import solve
 from solvers.forms import QuadraticProgram
+
+from .navigation import LinearizedNavigation
 
 
 # ------------------------------------------------------------------------------------- Monte-Carlo

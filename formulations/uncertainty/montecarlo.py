@@ -4,11 +4,13 @@ linearisation (§VI-A)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
+
 from .control import LQRController
+from .motion import wrap_angle
 from .navigation import LinearizedNavigation
 from .sensing import obstacle_union
-from .motion import wrap_angle
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,8 +6,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any
-import numpy as np
 
+import numpy as np
 
 STATE_DIM = 3
 

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
+
 import numpy as np
+
+from .motion import check_spd, inv3_last, sandwich
 from .sensing import RangeBearingSensor
 from .trajectories import Trajectory
-from .motion import check_spd, inv3_last, sandwich
 
 
 # ------------------------------------------------------------------------------------- control

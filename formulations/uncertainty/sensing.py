@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
 import numpy as np
+
 from .motion import STATE_DIM, wrap_angle
 from .trajectories import Trajectory
 

@@ -6,7 +6,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any
+
 import numpy as np
+
 from .motion import DifferentialDrive, wrap_angle
 
 

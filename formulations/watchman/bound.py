@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import shapely
 import shapely.affinity
-from .solution import WatchmanBound
+
+from ..common.validation import check_int
 from ..geometry.mesh import visibility_polygon
 from ..tspn.model import TSPN
-from ..common.validation import check_int
+from .solution import WatchmanBound
 
 
 def lower_bound(problem, n_witnesses: int = 12, *, candidates=None, time_limit: float | None = 30.0,

@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 import shapely
 import shapely.affinity
-from solvers import Result, Status
-from ..som.wrp import wrp_som
-from ..som.wrp_coverage import visiting_region
-from solvers import solve
+
+from solvers import Result, Status, solve
+
 from ..geometry.partition import sensing_locations
 from ..multigoal import MultiGoalTour
+from ..som.wrp import wrp_som
+from ..som.wrp_coverage import visiting_region
 from ..tspn.model import TSPN
 
 

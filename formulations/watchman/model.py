@@ -66,14 +66,12 @@ import shapely.affinity
 from solvers import Model, Verdict, method
 
 from ..common.polylines import drop_repeats, polyline_length, samples_along
+from ..geometry.mesh import convex_cover_set, triangulate, visibility_polygon
 from ..geometry.polygon_map import PolygonMap
-from ..som.wrp_coverage import default_spacing
-from .solution import WatchmanTour
-from . import routes
-from . import methods
-from . import bound
 from ..geometry.visibility_graph import VisibilityGraph
-from ..geometry.mesh import triangulate, convex_cover_set, visibility_polygon
+from ..som.wrp_coverage import default_spacing
+from . import bound, methods, routes
+from .solution import WatchmanTour
 
 __all__ = ["WatchmanRoute"]
 

@@ -6,10 +6,12 @@ from __future__ import annotations
 import numpy as np
 import shapely
 import shapely.affinity
+
 from solvers import Result, Status
+
 from ..common.polylines import closed_polyline, drop_repeats
-from .solution import WatchmanTour
 from ..geometry.visibility_graph import minplus, pairwise
+from .solution import WatchmanTour
 
 
 def tour(problem, polyline, nodes=None) -> WatchmanTour:

@@ -5,13 +5,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from typing import Any
+
 import numpy as np
 import shapely
 import shapely.affinity
+
 from ..common.polylines import polyline_length, samples_along
+from ..geometry.mesh import covered_region
 from ..geometry.polygon_map import PolygonMap
 from ..som.wrp_coverage import default_spacing
-from ..geometry.mesh import covered_region
 
 
 @dataclass

@@ -5,10 +5,18 @@ branch-and-bound over fractional edges; not a back-end itself."""
 from __future__ import annotations
 
 import time
+
 import numpy as np
 import scipy.sparse as sp
+
 from ..result import Result, Status
-from ..tours import tour_from_edges, violated_blossoms, violated_blossoms_by_threshold, violated_subtours, edge_components
+from ..tours import (
+    edge_components,
+    tour_from_edges,
+    violated_blossoms,
+    violated_blossoms_by_threshold,
+    violated_subtours,
+)
 from ._shared import configured_highs
 
 

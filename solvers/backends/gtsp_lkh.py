@@ -23,12 +23,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import UnsupportedForm
-from ..registry import Backend
-from ..result import Result, Status
 from ..forms import TourProblem
 from ..reductions.noon_bean import decode_atsp_order, noon_bean_matrix
-from ..tours.gtsp import exact_small_gtsp
-from ..tours.gtsp import best_nodes_for_cluster_order
+from ..registry import Backend
+from ..result import Result, Status
+from ..tours.gtsp import best_nodes_for_cluster_order, exact_small_gtsp
 from ._shared import closed_single_salesman_only
 
 BACKENDS = [

@@ -6,14 +6,12 @@ of an object; its banner and log are silenced.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import new_highs, set_thread_pool
-from ._shared import solve_without_columns
+from ._shared import new_highs, set_thread_pool, solve_without_columns
 
 BACKENDS = [
     Backend("highs", LinearProgram, "solvers.backends.highs:solve_lp", ("highspy",), "highs", "exact",

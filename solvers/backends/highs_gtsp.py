@@ -58,13 +58,12 @@ import time
 import numpy as np
 
 from ..errors import UnsupportedForm
+from ..forms import TourProblem
 from ..registry import Backend
 from ..result import Result, Status
-from ..forms import TourProblem
 from ..tours.gtsp import cluster_distances, gtsp_clusters, heuristic_gtsp_tour
 from ._gtsp_model import GtspCutModel, lp_guided_tour, patch_subtours
-from ._shared import configured_highs
-from ._shared import closed_single_salesman_only
+from ._shared import closed_single_salesman_only, configured_highs
 
 BACKENDS = [
     Backend("gtsp", TourProblem, "solvers.backends.highs_gtsp:solve_gtsp", ("highspy",), "highs",

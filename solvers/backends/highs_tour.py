@@ -53,19 +53,25 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import UnsupportedForm
-from ..registry import Backend
-from ..result import Result, Status
 from ..forms import TourProblem
-from ..tours import fixed_edge_penalty, nearest_neighbour_tour, tour_from_edges, violated_subtours
 from ..reductions.closed_tour import reduce_to_closed
-from ._tour_cuts import (add_rows, blossom_rows, configured_tour_highs, edge_set, mip_search, root_blossoms, sec_rows,
-                         tour_branch_and_bound)
 from ..reductions.mtz import tour_problem_to_mtz
-from ..tours.local_search import local_search
+from ..registry import Backend, find_backend
+from ..result import Result, Status
 from ..solving import solve
-from ..registry import find_backend
-from ._shared import lkh_closed_tour
-from ._shared import single_tour_only
+from ..tours import fixed_edge_penalty, nearest_neighbour_tour, tour_from_edges, violated_subtours
+from ..tours.local_search import local_search
+from ._shared import lkh_closed_tour, single_tour_only
+from ._tour_cuts import (
+    add_rows,
+    blossom_rows,
+    configured_tour_highs,
+    edge_set,
+    mip_search,
+    root_blossoms,
+    sec_rows,
+    tour_branch_and_bound,
+)
 
 BACKENDS = [
     Backend("highs-bc", TourProblem, "solvers.backends.highs_tour:solve_branch_and_cut", ("highspy",), "highs",

@@ -26,16 +26,14 @@ References
 
 from __future__ import annotations
 
-
 import numpy as np  # noqa: F401  (used by the doctests)
 
 from ..errors import UnsupportedForm
-from ..registry import Backend
-from ..result import Result, Status
-from ._shared import lkh_closed_tour
 from ..forms import TourProblem
 from ..reductions.closed_tour import reduce_to_closed
-from ._shared import single_tour_only
+from ..registry import Backend
+from ..result import Result, Status
+from ._shared import lkh_closed_tour, single_tour_only
 
 BACKENDS = [
     Backend("lkh", TourProblem, "solvers.backends.lkh:solve_lkh", ("elkai",), "lkh", "heuristic",

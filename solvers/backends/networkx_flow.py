@@ -25,7 +25,6 @@ Examples
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..forms import FlowNetwork

@@ -40,14 +40,18 @@ import time
 
 import numpy as np
 
-from ..errors import UnsupportedForm
+from ..errors import BackendUnavailable, UnsupportedForm
 from ..forms import FlowNetwork, LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import integer_scalable_flow_only
-from ._shared import IntegerFlowData, integer_flow_data, scaled_input  # noqa: F401  (integer_flow_data: doctests)
-from ..errors import BackendUnavailable
-from ._shared import resolve_limit, solve_without_columns
+from ._shared import (  # noqa: F401  (integer_flow_data: doctests)
+    IntegerFlowData,
+    integer_flow_data,
+    integer_scalable_flow_only,
+    resolve_limit,
+    scaled_input,
+    solve_without_columns,
+)
 
 __all__ = ["solve_flow", "solve_lp", "model_builder_of", "write_model", "has_negative_infinite_cycle", "STATUS_TABLE", "LP_STATUS_TABLE"]
 

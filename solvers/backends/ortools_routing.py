@@ -27,10 +27,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import UnsupportedForm
+from ..forms import TourProblem
 from ..registry import Backend
 from ..result import Result, Status
-from ..forms import TourProblem
 from ._shared import integer_matrix
+
 
 def routing_refusal(tp: TourProblem) -> str | None:
     """Why OR-Tools routing refuses ``tp``: fixed edges, or a closed tour with clusters and no start."""

@@ -32,8 +32,7 @@ from ..errors import BackendUnavailable
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import nonempty_rows, resolve_limit
-from ._shared import new_highs, set_thread_pool
+from ._shared import new_highs, nonempty_rows, resolve_limit, set_thread_pool
 
 __all__ = ["solve_lp", "build_model", "write_model", "inner_solvers", "STATUS_TABLE", "SOLVER_NAMES"]
 

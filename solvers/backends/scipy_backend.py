@@ -22,11 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import UnsupportedForm
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import resolve_limit, solve_without_columns
-from ..errors import UnsupportedForm
 
 __all__ = ["solve_lp", "STATUS_TABLE"]
 

@@ -22,12 +22,12 @@ import time
 import numpy as np
 
 from ..errors import UnsupportedForm
+from ..forms import TourProblem
+from ..reductions.closed_tour import reduce_to_closed, to_reduced_order
 from ..registry import Backend
 from ..result import Result, Status
-from ..forms import TourProblem
-from ..tours.local_search import local_search
-from ..reductions.closed_tour import to_reduced_order, reduce_to_closed
 from ..tours import fixed_edge_penalty, nearest_neighbour_tour
+from ..tours.local_search import local_search
 from ._shared import single_tour_only
 
 BACKENDS = [

@@ -38,12 +38,12 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass, replace
 from typing import Any, Iterable, Mapping, Sequence
 
-from .tasks import DEFAULT_GRACE, SKIPPED, machine_info, make_task
-from .workers import make_executor
-from .store import ResultStore, open_store
 from ..forms import Form
 from ..model import Model
 from ..registry import accepting_backends, split_method
+from .store import ResultStore, open_store
+from .tasks import DEFAULT_GRACE, SKIPPED, machine_info, make_task
+from .workers import make_executor
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "TABLE_COLUMNS"]
 

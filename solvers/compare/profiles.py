@@ -35,6 +35,7 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+
 from .core import add_gaps
 
 __all__ = ["performance_costs", "performance_ratios", "performance_profile", "plot_performance_profile",

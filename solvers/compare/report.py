@@ -24,10 +24,11 @@ import html
 import io
 from pathlib import Path
 from typing import Any
+
 from .core import tidy
-from .tasks import machine_info
-from .store import ResultStore
 from .profiles import plot_gap_bars, plot_performance_profile, plot_profiles_by_family
+from .store import ResultStore
+from .tasks import machine_info
 
 __all__ = ["write_report", "summary_table", "report_html"]
 

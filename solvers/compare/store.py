@@ -52,6 +52,7 @@ ROW_COLUMNS: tuple[tuple[str, str], ...] = (
     ("options", "TEXT"),
     ("versions", "TEXT"),
     ("message", "TEXT"),
+    ("metrics", "TEXT"),
     ("worker", "TEXT"),
     ("finished_at", "TEXT"),
 )
@@ -86,6 +87,10 @@ class ResultStore:
             self._db.execute("PRAGMA synchronous=NORMAL")
         cols = ", ".join(f"{c} {t}" for c, t in ROW_COLUMNS)
         self._db.execute(f"CREATE TABLE IF NOT EXISTS runs ({cols})")
+        have = {r[1] for r in self._db.execute("PRAGMA table_info(runs)")}
+        for c, t in ROW_COLUMNS:  # a store written before a column existed gets it (empty) on open
+            if c not in have:
+                self._db.execute(f"ALTER TABLE runs ADD COLUMN {c} {t}")
         self._db.execute("CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT)")
 
     # --- rows ---------------------------------------------------------------------------------
@@ -121,6 +126,7 @@ class ResultStore:
                   "verify_seconds", "seconds", "peak_memory_mb", "time_limit"):
             df[c] = pd.to_numeric(df[c], errors="coerce").astype(float)
         df["seed"] = df["seed"].astype("Int64")
+        df["metrics"] = [json.loads(m) if isinstance(m, str) and m else {} for m in df["metrics"]]
         return df
 
     # --- metadata (machine, versions, the call) ----------------------------------------------
@@ -138,7 +144,9 @@ class ResultStore:
     # --- export -------------------------------------------------------------------------------
     def to_csv(self, path: str | Path) -> Path:
         """Write every row to a CSV file; returns its path."""
-        self.rows().to_csv(path, index=False)
+        df = self.rows()
+        df["metrics"] = [json.dumps(m, sort_keys=True) for m in df["metrics"]]
+        df.to_csv(path, index=False)
         return Path(path)
 
     def to_parquet(self, path: str | Path) -> Path:
@@ -153,7 +161,9 @@ class ResultStore:
 
         if importlib.util.find_spec("pyarrow") is None and importlib.util.find_spec("fastparquet") is None:
             raise ImportError("Parquet export needs pyarrow (pip install pyarrow) or fastparquet")
-        self.rows().to_parquet(path, index=False)
+        df = self.rows()
+        df["metrics"] = [json.dumps(m, sort_keys=True) for m in df["metrics"]]  # Parquet takes no empty structs
+        df.to_parquet(path, index=False)
         return Path(path)
 
     def integrity_ok(self) -> bool:

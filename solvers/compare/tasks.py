@@ -27,11 +27,12 @@ import time
 from datetime import datetime, timezone
 from functools import lru_cache
 from typing import Any
-from ..forms import FlowNetwork, LinearProgram, TourProblem, Form, objective_of
+
 from ..errors import UnsupportedForm, VerificationError
+from ..forms import FlowNetwork, Form, LinearProgram, TourProblem, objective_of
 from ..model import Model
-from ..solving import solve
 from ..registry import all_backends, split_method
+from ..solving import solve
 
 __all__ = ["SKIPPED", "make_task", "run_task", "error_row", "package_versions", "machine_info",
            "DEFAULT_GRACE", "STARTUP_TIMEOUT"]
@@ -150,7 +151,7 @@ def run_task(task: dict, problem: Any = None) -> dict:
         res = solve(problem, task.get("method_name") or task["method"], time_limit=task["time_limit"],
                     seed=task["seed"], **task["options"])
         row.update(status=res.status.name, objective=res.objective, bound=res.bound, gap=res.gap,
-                   message=res.message or "")
+                   message=res.message or "", metrics=dict(res.metrics) or None)
         verify_s = res.timings.get("verify")
         if isinstance(problem, Form) and res.status.has_solution:
             tv = time.perf_counter()

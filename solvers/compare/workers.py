@@ -29,9 +29,10 @@ import threading
 import time
 from typing import Any, Iterable, Iterator
 
-from .tasks import DEFAULT_GRACE, HEADER, STARTUP_TIMEOUT, error_row, make_task, run_task  # noqa: F401  (make_task: doctests)
 import solvers.solving  # noqa: F401  (the worker warms its imports once, before any task)
+
 from ..registry import all_backends, split_method
+from .tasks import DEFAULT_GRACE, HEADER, STARTUP_TIMEOUT, error_row, make_task, run_task  # noqa: F401  (make_task: doctests)
 
 __all__ = ["WorkerProcess", "InlineExecutor", "LocalExecutor", "DaskExecutor", "make_executor", "worker_environment",
            "worker_main"]

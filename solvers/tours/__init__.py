@@ -12,8 +12,15 @@ The bridges between tour forms (open → closed, tour → MTZ MILP, GTSP → TSP
 """
 
 from .construction import fixed_edge_penalty, nearest_neighbour_tour
-from .cuts import (edge_components, stoer_wagner_phase_cuts, tour_edges, tour_from_edges, violated_blossoms,
-                   violated_blossoms_by_threshold, violated_subtours)
+from .cuts import (
+                   edge_components,
+                   stoer_wagner_phase_cuts,
+                   tour_edges,
+                   tour_from_edges,
+                   violated_blossoms,
+                   violated_blossoms_by_threshold,
+                   violated_subtours,
+)
 from .local_search import local_search, or_opt, polish, two_opt
 
 __all__ = ["fixed_edge_penalty", "nearest_neighbour_tour", "edge_components", "stoer_wagner_phase_cuts",

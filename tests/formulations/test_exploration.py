@@ -167,3 +167,65 @@ def test_cells_per_step_moves_faster():
     assert one.complete and three.complete
     assert three.steps < 0.8 * one.steps      # goals are often nearer than 3 cells, so not 1/3
     assert max(np.abs(np.diff(three.trajectories[0], axis=0)).max(), 0) <= 1   # still one cell per move
+
+
+# ---------------------------------------------------------------- the mission as a model
+def test_mission_verify_recomputes_the_simulators_distance():
+    from formulations.exploration import ExplorationMission, two_rooms_grid
+
+    g = two_rooms_grid()
+    p = ExplorationMission(g, ((2, 2), (9, 2)), sensor_range=3.0, replanning_period=3)
+    for strategy in p.methods():
+        r = p.solve(strategy, seed=2)
+        assert r.verdict.feasible, (strategy, r.verdict.violations)
+        run = r.solution
+        assert r.objective == pytest.approx(run.max_distance * g.resolution)
+        assert r.metrics["steps"] == run.steps
+
+
+def test_mission_verify_rejects_a_teleporting_trajectory():
+    import dataclasses
+
+    from formulations.exploration import ExplorationMission, two_rooms_grid
+
+    p = ExplorationMission(two_rooms_grid(), ((2, 2),), sensor_range=3.0)
+    run = p.solve("greedy", seed=0).solution
+    t = np.array(run.trajectories[0])
+    t[len(t) // 2] = (2, 15)  # a jump across the map
+    bad = dataclasses.replace(run, trajectories=[t])
+    v = p.verify(bad)
+    assert not v.feasible and any("jumps" in s for s in v.violations)
+
+
+def test_mission_rejects_bad_input():
+    from formulations.exploration import ExplorationMission, two_rooms_grid
+
+    g = two_rooms_grid()
+    with pytest.raises(ValueError, match="starts\\[0\\]"):
+        ExplorationMission(g, ((0, 0),))
+    with pytest.raises(ValueError, match="sensor_range"):
+        ExplorationMission(g, ((2, 2),), sensor_range=0.5)
+    with pytest.raises(TypeError, match="starts"):
+        ExplorationMission(g, ((2.5, 2),))
+
+
+def test_a9_sweep_through_compare_matches_direct_runs(tmp_path):
+    from formulations.exploration import explore, two_rooms_grid
+    from formulations.exploration.experiments import a9_sweep
+
+    g = two_rooms_grid()
+    df = a9_sweep({"office": g}, ranges_m=(1.5,), runs=2, store=tmp_path / "a9.sqlite")
+    assert len(df) == 4 and set(df.strategy) == {"greedy", "tsp-cost"}
+    for row in df.to_dict("records"):
+        start = None  # recompute the run directly from the same mission and seed
+        from formulations.exploration.experiments import perturbed_starts
+
+        free = np.argwhere(g.free)
+        base = tuple(free[np.random.default_rng(0).choice(len(free), size=1, replace=False)[0]])
+        start = perturbed_starts(g, base, 1, 0 + 1000 * (row["pose"] - 1) + row["run"])
+        run = explore(g, start, row["strategy"], sensor_range=1.5 / g.resolution, replanning_period=2,
+                      representatives="a9", seed=row["run"])
+        assert row["L_m"] == pytest.approx(run.max_distance * g.resolution)
+        assert row["steps"] == run.steps
+    again = a9_sweep({"office": g}, ranges_m=(1.5,), runs=2, store=tmp_path / "a9.sqlite")  # resumed: same rows
+    assert sorted(again.L_m) == sorted(df.L_m)
