@@ -1,6 +1,6 @@
 """SOM variants of the thesis against the exact optimum: the potholes map and Euclidean TSPLIB.
 
-Table 1 reproduces A1 Table 10 (and A2 Table 2 for the node creation/deletion schema) on the
+Table 1 is an analogue of A1 Table 10 (and A2 Table 2 for the node creation/deletion schema) on the
 thesis's potholes map with its three goal sets: ``potholes`` (17 goals; ours are uniform random,
 the thesis's set is not published), ``potholes_2`` and ``potholes_1`` (sensing locations for a
 visibility range of 2 m and 1 m; our placement gives other goal counts than the thesis's 68 and

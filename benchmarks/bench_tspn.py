@@ -16,7 +16,8 @@ Five markdown tables, written to ``benchmarks/results/tspn.md``:
   against A4's reference ``"reference"``, seconds), the reference, ``"gtsp-lkh"`` in the map, and
   the proven lower bound of ``"bnb"`` on the same regions without obstacles; beside it A4 Table 2's
   numbers for potholes_2-A and whether Table 3's ordering (interior > attraction > alternate)
-  is reproduced.  (The GTSPLIB check lives in ``benchmarks/bench_gtsp.py``.)
+  holds on our goal sets (an analogue: A4's goals are not published).  (The GTSPLIB check lives in
+  ``benchmarks/bench_gtsp.py``.)
 
 Gap = (objective − bound) / objective, in percent; every answer is verified by the model.
 Usage: ``python benchmarks/bench_tspn.py [--quick] [--large]``.

@@ -258,7 +258,8 @@ def test_paper_example_combination_and_flow_give_the_same_schedule():
     assert flow.status is comb.status is lp.status is Status.OPTIMAL
     assert comb.objective == pytest.approx(flow.objective) == pytest.approx(lp.objective)
     assert np.array_equal(np.sort(comb.solution.tracked, axis=1), np.sort(flow.solution.tracked, axis=1))
-    # it avoids the costly landmarks (§7): the two most expensive are never tracked
+    # in OUR layout the two most expensive landmarks are never tracked; the paper's Fig. 8 schedule (its own,
+    # unpublished layout) does track L4, so this is a property of our analogue, not a claim of the paper
     used = {p.landmarks[i] for i in flow.solution.tracked.ravel()}
     costly = [p.landmarks[i] for i in np.argsort(p.detection_cost)[-2:]]
     assert not used & set(costly)
