@@ -38,6 +38,7 @@ from instances.tsplib import read_tsplib_coordinates
 from solvers import LinearProgram, Model, Result, Status, TourProblem, Verdict, method
 from solvers.result import relative_gap
 
+from ..common.validation import as_float_array, as_indices, check_bool
 from . import exact, formulation, heuristics, search
 from .solution import OBJECTIVES, SUBSET_DP_LIMIT, TeamRoutes
 
@@ -97,8 +98,8 @@ class MultiRobotAssignment(Model):
             raise ValueError(f"distances[{i}, {j}] = {d[i, j]} is negative")
         np.fill_diagonal(d, 0.0)
         d.setflags(write=False)
-        robots = tuple(int(v) for v in np.atleast_1d(self.robots))
-        goals = tuple(int(v) for v in np.atleast_1d(self.goals))
+        robots = tuple(int(v) for v in as_indices("robots", np.atleast_1d(self.robots)))
+        goals = tuple(int(v) for v in as_indices("goals", np.atleast_1d(self.goals)))
         if not robots:
             raise ValueError("robots: at least one robot is needed, got zero robots")
         for name, seq in (("robots", robots), ("goals", goals)):
@@ -113,14 +114,14 @@ class MultiRobotAssignment(Model):
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.coordinates is not None:
-            c = np.asarray(self.coordinates, dtype=float)
+            c = as_float_array("coordinates", self.coordinates)
             if c.shape != (N, 2):
                 raise ValueError(f"coordinates must have shape ({N}, 2), got {c.shape}")
             object.__setattr__(self, "coordinates", c)
         object.__setattr__(self, "distances", d)
         object.__setattr__(self, "robots", robots)
         object.__setattr__(self, "goals", goals)
-        object.__setattr__(self, "closed", bool(self.closed))
+        object.__setattr__(self, "closed", check_bool("closed", self.closed))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -230,6 +231,11 @@ class MultiRobotAssignment(Model):
         is recomputed from ``distances``."""
         routes = getattr(solution, "routes", solution)
         v = []
+        try:
+            routes = [tuple(int(g) for g in as_indices(f"route {r}", route, size=self.distances.shape[0]))
+                      for r, route in enumerate(routes)]
+        except (TypeError, ValueError) as exc:
+            return Verdict(False, None, (str(exc),))
         if len(routes) != self.m:
             return Verdict(False, None, (f"{len(routes)} routes for {self.m} robots",))
         seen: dict[int, int] = {}

@@ -33,6 +33,7 @@ import scipy.sparse as sp
 from instances.orlib import read_orlib_scp
 from solvers import LinearProgram, Model, Result, Status, Verdict, method
 
+from ..common.validation import as_binary_matrix, as_float_array, as_indices, check_int
 from ..uncertainty import visibility_matrix
 from . import methods
 from .solution import SetCoverSolution
@@ -82,36 +83,25 @@ class SetCoverPlacement(Model):
     name: str = ""
 
     def __post_init__(self) -> None:
-        c = np.asarray(self.costs, dtype=float).ravel()
+        c = as_float_array("costs", self.costs, ndim=None, nonnegative=True).ravel()
         if c.size == 0:
             raise ValueError("costs is empty: a set cover needs at least one candidate")
-        if not np.isfinite(c).all():
-            j = int(np.flatnonzero(~np.isfinite(c))[0])
-            raise ValueError(f"costs[{j}] = {c[j]} is not finite")
-        if (c < 0).any():
-            j = int(np.flatnonzero(c < 0)[0])
-            raise ValueError(f"costs[{j}] = {c[j]} is negative")
-        A = self.coverage
-        A = sp.csr_matrix(A if sp.issparse(A) else np.atleast_2d(np.asarray(A, dtype=float)), dtype=float)
-        if A.shape[1] != c.size:
-            raise ValueError(f"coverage has {A.shape[1]} columns but costs has {c.size} entries")
+        A = as_binary_matrix("coverage", self.coverage, columns=c.size)
         if A.shape[0] == 0:
             raise ValueError("coverage has no rows: there is no demand point to cover")
-        A.eliminate_zeros()
-        A.data[:] = 1.0
         sizes = np.diff(A.indptr)
         if (sizes == 0).any():
             i = int(np.flatnonzero(sizes == 0)[0])
             raise ValueError(f"coverage row {i} is empty: demand point {i} is covered by no candidate")
         m = A.shape[0]
-        r = np.asarray(self.requirement)
-        if r.ndim == 0:
-            r = np.full(m, r)
-        if r.shape != (m,):
-            raise ValueError(f"requirement must be a scalar or have shape ({m},), got {r.shape}")
-        if not np.all(np.isfinite(r.astype(float))) or np.any(r != np.round(r)):
-            raise ValueError(f"requirement must be integers, got {r[np.flatnonzero(r != np.round(r))[:1]]}")
-        r = r.astype(np.int64)
+        req = self.requirement
+        if np.ndim(req) == 0:
+            r = np.full(m, check_int("requirement", req.item() if isinstance(req, np.ndarray) else req),
+                        dtype=np.int64)
+        else:
+            r = as_indices("requirement", req)
+            if r.shape != (m,):
+                raise ValueError(f"requirement must be a scalar or have shape ({m},), got {r.shape}")
         if (r < 1).any():
             i = int(np.flatnonzero(r < 1)[0])
             raise ValueError(f"requirement[{i}] = {r[i]} must be at least 1")
@@ -121,10 +111,12 @@ class SetCoverPlacement(Model):
         for nm, n_exp in (("candidate_positions", c.size), ("demand_positions", m)):
             v = getattr(self, nm)
             if v is not None:
-                v = np.asarray(v, dtype=float)
+                v = as_float_array(nm, v)
                 if v.ndim != 2 or v.shape[0] != n_exp:
                     raise ValueError(f"{nm} must have shape ({n_exp}, 2), got {v.shape}")
                 object.__setattr__(self, nm, v)
+        if not isinstance(self.name, str):
+            raise TypeError(f"name must be a string, got {self.name!r}")
 
     # ----------------------------------------------------------------- constructors
     @classmethod
@@ -138,13 +130,14 @@ class SetCoverPlacement(Model):
         [[1.0, 0.0], [1.0, 1.0]]
         """
         n = len(costs)
-        rows = np.concatenate([np.full(len(s), i) for i, s in enumerate(covers)]) if covers else np.zeros(0)
-        cols = np.concatenate([np.asarray(s, dtype=np.int64) for s in covers]) if covers else np.zeros(0)
-        bad = np.flatnonzero((cols < 0) | (cols >= n))
-        if bad.size:
-            raise ValueError(f"covers names candidate {cols[bad[0]]}, outside 0..{n - 1}")
+        if isinstance(covers, (str, bytes)) or not hasattr(covers, "__len__"):
+            raise TypeError(f"covers must be a sequence of index sequences, got {covers!r}")
+        sets = [as_indices(f"covers[{i}]", s, size=n) for i, s in enumerate(covers)]
+        rows = np.concatenate([np.full(s.size, i) for i, s in enumerate(sets)]) if sets else np.zeros(0)
+        cols = np.concatenate(sets) if sets else np.zeros(0)
         A = sp.csr_matrix((np.ones(cols.size), (rows.astype(np.int64), cols.astype(np.int64))),
                           shape=(len(covers), n))
+        A.data[:] = 1.0
         return cls(costs, A, requirement, **kw)
 
     @classmethod
@@ -217,10 +210,11 @@ class SetCoverPlacement(Model):
     def verify(self, solution: SetCoverSolution) -> Verdict:
         """Each demand point covered at least :math:`r_i` times by distinct valid candidates;
         objective = total cost of the chosen candidates."""
-        chosen = np.asarray(list(getattr(solution, "chosen", solution)), dtype=np.int64)
+        try:
+            chosen = as_indices("chosen", getattr(solution, "chosen", solution), size=self.num_candidates)
+        except (TypeError, ValueError) as exc:
+            return Verdict(False, None, (str(exc),))
         viol = []
-        if chosen.size and (chosen.min() < 0 or chosen.max() >= self.num_candidates):
-            return Verdict(False, None, (f"chosen names a candidate outside 0..{self.num_candidates - 1}",))
         if np.unique(chosen).size != chosen.size:
             viol.append("a candidate is chosen twice")
         cnt = self.cover_counts(np.unique(chosen))
