@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["shared_instances_dir", "ParseError"]
+__all__ = ["shared_instances_dir", "ParseError", "read_text", "decode_text"]
 
 
 class ParseError(ValueError):
@@ -37,3 +37,37 @@ def shared_instances_dir() -> Path | None:
         if c.is_dir():
             return c
     return None
+
+
+def decode_text(data: bytes, path="<bytes>") -> str:
+    """``data`` decoded as UTF-8 text; binary or other-encoded input is a :class:`ParseError` naming
+    the file and the line of the first bad byte (a NUL byte marks a binary file).
+
+    Examples
+    --------
+    >>> decode_text(b"NAME : a\\nDIM\\xe9 : 3\\n", "x.tsp")
+    Traceback (most recent call last):
+    ...
+    instances.ParseError: x.tsp:2: not UTF-8 text (byte 0xe9 at column 4)
+    """
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        line = data.count(b"\n", 0, nul) + 1
+        raise ParseError(path, line, "binary data (a NUL byte): not a text instance file")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ParseError(path, line, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at column {col})") from None
+
+
+def read_text(path) -> str:
+    """The text of the file ``path``: a :class:`ParseError` (not a raw ``OSError`` or
+    ``UnicodeDecodeError``) when it cannot be read or is not UTF-8 text."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise ParseError(p, None, f"cannot read: {exc.strerror or exc}") from None
+    return decode_text(data, p)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ParseError, shared_instances_dir
+from . import ParseError, read_text, shared_instances_dir
 
 __all__ = ["CETSPInstance", "read_cetsp", "parse_cetsp", "cetsp_files"]
 
@@ -74,7 +74,7 @@ def read_cetsp(path: str | Path, radius: float | None = None) -> CETSPInstance:
         A malformed line, a negative radius, or a missing radius.
     """
     path = Path(path)
-    return parse_cetsp(path.read_text(), radius=radius, name=path.stem, source=path)
+    return parse_cetsp(read_text(path), radius=radius, name=path.stem, source=path)
 
 
 def parse_cetsp(text: str, radius: float | None = None, name: str = "cetsp",

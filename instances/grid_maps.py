@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ParseError
+from . import ParseError, read_text
 
 __all__ = ["GridMap", "read_moving_ai_map", "read_ros_map", "read_grid_map", "rasterize_free_space",
            "office_map", "parse_moving_ai_map_text"]
@@ -76,7 +76,10 @@ class GridMap:
             object.__setattr__(self, "unknown", unk)
         object.__setattr__(self, "occupied", occ)
         object.__setattr__(self, "resolution", float(self.resolution))
-        object.__setattr__(self, "origin", tuple(float(v) for v in self.origin))
+        origin = tuple(float(v) for v in self.origin)
+        if len(origin) != 2 or not np.isfinite(origin).all():
+            raise ValueError(f"origin must be two finite numbers (x, y) in metres, got {self.origin!r}")
+        object.__setattr__(self, "origin", origin)
         free = ~occ
         free.setflags(write=False)
         object.__setattr__(self, "free", free)
@@ -164,6 +167,10 @@ def parse_moving_ai_map_text(text: str, path: str = "<string>", name: str = "") 
     rows = lines[i:i + h]
     if len(rows) < h:
         raise ParseError(path, len(lines), f"expected {h} map rows, found {len(rows)}")
+    extra = [k for k in range(i + h, len(lines)) if lines[k].strip()]
+    if extra:
+        raise ParseError(path, extra[0] + 1, f"more map rows than height = {h} "
+                                             f"({h + len(extra)} non-empty rows after 'map')")
     grid = np.zeros((h, w), dtype=bool)
     for r, row in enumerate(rows):
         row = row.rstrip("\r\n")
@@ -188,13 +195,13 @@ def read_moving_ai_map(path, resolution: float = 1.0) -> GridMap:
     (1, 2)
     """
     path = Path(path)
-    g = parse_moving_ai_map_text(path.read_text(), str(path), path.stem)
+    g = parse_moving_ai_map_text(read_text(path), str(path), path.stem)
     return GridMap(g.occupied, resolution, g.origin, g.name)
 
 
 def _read_yaml_keys(path: Path) -> dict[str, str]:
     out: dict[str, str] = {}
-    for n, raw in enumerate(path.read_text().splitlines(), start=1):
+    for n, raw in enumerate(read_text(path).splitlines(), start=1):
         line = raw.split("#", 1)[0].strip()
         if not line:
             continue
@@ -276,21 +283,34 @@ def read_ros_map(yaml_path) -> GridMap:
     def number(k):
         v, n = keys[k]
         try:
-            return float(v)
+            x = float(v)
         except ValueError:
             raise ParseError(yaml_path, n, f"{k} = {v!r} is not a number") from None
+        if not np.isfinite(x):
+            raise ParseError(yaml_path, n, f"{k} = {v!r} is not finite")
+        return x
 
     res = number("resolution")
     if not res > 0:
         raise ParseError(yaml_path, keys["resolution"][1], f"resolution = {res} must be positive")
     occ_t, free_t = number("occupied_thresh"), number("free_thresh")
-    negate = int(number("negate")) if "negate" in keys else 0
+    for k, t in (("occupied_thresh", occ_t), ("free_thresh", free_t)):
+        if not 0.0 <= t <= 1.0:
+            raise ParseError(yaml_path, keys[k][1], f"{k} = {t} is outside [0, 1]")
+    if free_t > occ_t:
+        raise ParseError(yaml_path, keys["free_thresh"][1],
+                         f"free_thresh = {free_t} exceeds occupied_thresh = {occ_t}")
+    negate = number("negate") if "negate" in keys else 0
+    if negate not in (0, 1):
+        raise ParseError(yaml_path, keys["negate"][1], f"negate = {negate} must be 0 or 1")
     ov, on = keys["origin"]
     try:
         origin = [float(t) for t in ov.strip("[]").split(",")]
         assert len(origin) >= 2
     except (ValueError, AssertionError):
         raise ParseError(yaml_path, on, f"origin = {ov!r} is not a list [x, y, yaw]") from None
+    if not np.isfinite(origin).all():
+        raise ParseError(yaml_path, on, f"origin = {ov!r} is not finite")
     image = Path(keys["image"][0].strip("'\""))
     image = image if image.is_absolute() else yaml_path.parent / image
     if not image.is_file():

@@ -48,7 +48,7 @@ import numpy as np
 
 from solvers.forms import TourProblem
 
-from . import ParseError, shared_instances_dir
+from . import ParseError, read_text, shared_instances_dir
 
 __all__ = ["GTSPInstance", "read_gtsplib", "parse_gtsplib", "gtsplib_best_known", "gtsplib_dir"]
 
@@ -116,7 +116,7 @@ def read_gtsplib(path: str | Path) -> GTSPInstance:
         Malformed file; the message names the file and line.
     """
     path = Path(path)
-    return parse_gtsplib(path.read_text(), source=path)
+    return parse_gtsplib(read_text(path), source=path)
 
 
 def _nint(x: np.ndarray) -> np.ndarray:
@@ -125,19 +125,21 @@ def _nint(x: np.ndarray) -> np.ndarray:
 
 def _explicit(values: list[float], n: int, fmt: str, source) -> np.ndarray:
     v = np.asarray(values, dtype=float)
-    d = np.zeros((n, n))
+    if not np.isfinite(v).all():
+        raise ParseError(source, None, f"EDGE_WEIGHT_SECTION holds a non-finite value {v[~np.isfinite(v)][0]}")
     if fmt == "FULL_MATRIX":
         need = n * n
         if v.size < need:
             raise ParseError(source, None, f"EDGE_WEIGHT_SECTION has {v.size} values, FULL_MATRIX needs {need}")
         return v[:need].reshape(n, n).copy()
-    tri = {"UPPER_ROW": (np.triu_indices(n, 1)), "LOWER_ROW": np.tril_indices(n, -1),
-           "UPPER_DIAG_ROW": np.triu_indices(n), "LOWER_DIAG_ROW": np.tril_indices(n)}
-    if fmt not in tri:
+    if fmt not in ("UPPER_ROW", "LOWER_ROW", "UPPER_DIAG_ROW", "LOWER_DIAG_ROW"):
         raise ParseError(source, None, f"EDGE_WEIGHT_FORMAT = {fmt!r} is not supported")
-    i, j = tri[fmt]
-    if v.size < i.size:
-        raise ParseError(source, None, f"EDGE_WEIGHT_SECTION has {v.size} values, {fmt} needs {i.size}")
+    need = n * (n - 1) // 2 + (n if "DIAG" in fmt else 0)
+    if v.size < need:
+        raise ParseError(source, None, f"EDGE_WEIGHT_SECTION has {v.size} values, {fmt} needs {need}")
+    i, j = {"UPPER_ROW": np.triu_indices(n, 1), "LOWER_ROW": np.tril_indices(n, -1),
+            "UPPER_DIAG_ROW": np.triu_indices(n), "LOWER_DIAG_ROW": np.tril_indices(n)}[fmt]
+    d = np.zeros((n, n))
     d[i, j] = v[: i.size]
     d[j, i] = v[: i.size]
     return d
@@ -154,15 +156,26 @@ def _parse_glns_matrix(lines: list[str], source) -> GTSPInstance:
         n, m = int(header["N"]), int(header["M"])
     except (KeyError, ValueError):
         raise ParseError(source, 1, "GLNS matrix format needs 'N: <nodes>' and 'M: <sets>'") from None
+    if not (1 <= n <= len(lines) * 1000 and 1 <= m <= n):
+        raise ParseError(source, 1, f"N = {n}, M = {m}: need 1 <= M <= N and N no larger than the file")
     clusters = []
     for s in range(m):
         if k >= len(lines):
             raise ParseError(source, None, f"file ends before set {s + 1} of {m}")
         nums = lines[k].split()
-        clusters.append(np.asarray([int(t) - 1 for t in nums[1:]], dtype=np.int64))
+        try:
+            clusters.append(np.asarray([int(t) - 1 for t in nums[1:]], dtype=np.int64))
+        except ValueError:
+            raise ParseError(source, None, f"set {s + 1}: expected integers, got {lines[k]!r}") from None
         k += 1
     values = " ".join(lines[k:]).split()
-    d = _explicit([float(t) for t in values], n, "FULL_MATRIX", source)
+    if len(values) < n * n:
+        raise ParseError(source, None, f"the matrix has {len(values)} values, N = {n} needs {n * n}")
+    try:
+        vals = [float(t) for t in values]
+    except ValueError as exc:
+        raise ParseError(source, None, f"matrix: {exc}") from None
+    d = _explicit(vals, n, "FULL_MATRIX", source)
     return _finish("glns", d, clusters, None, source)
 
 
@@ -216,6 +229,8 @@ def parse_gtsplib(text: str, source: str | Path = "<string>") -> GTSPInstance:
         elif section == "EDGE_WEIGHT_SECTION":
             weights.extend(nums)
         elif section == "GTSP_SET_SECTION":
+            if any(x != int(x) for x in nums if np.isfinite(x)) or not np.isfinite(nums).all():
+                raise ParseError(source, lineno, f"GTSP_SET_SECTION: expected integers, got {line!r}")
             sets_tokens.extend(int(x) for x in nums)
         elif section == "DISPLAY_DATA_SECTION":
             pass
@@ -225,12 +240,21 @@ def parse_gtsplib(text: str, source: str | Path = "<string>") -> GTSPInstance:
         n = int(spec["DIMENSION"])
     except (KeyError, ValueError):
         raise ParseError(source, None, "DIMENSION is missing or not an integer") from None
+    tokens = len(text.split())
+    if not 1 <= n <= tokens:
+        raise ParseError(source, None, f"DIMENSION = {n} must be in 1..{tokens} (the numbers in the file)")
     wtype = spec.get("EDGE_WEIGHT_TYPE", "").upper()
     coords = None
     if wtype in ("EUC_2D", "CEIL_2D"):
         if len(coords_rows) != n:
             raise ParseError(source, None, f"NODE_COORD_SECTION has {len(coords_rows)} nodes, DIMENSION = {n}")
         arr = np.asarray(coords_rows)
+        bad = ~np.isfinite(arr) | (np.abs(np.nan_to_num(arr)) > 1e15)
+        if bad.any():
+            raise ParseError(source, None, f"NODE_COORD_SECTION: node {arr[np.flatnonzero(bad.any(1))[0], 0]} has a "
+                                           "non-finite or huge coordinate (|x| > 1e15)")
+        if not np.array_equal(np.sort(arr[:, 0]), np.arange(1, n + 1)):
+            raise ParseError(source, None, f"NODE_COORD_SECTION: node ids must be the integers 1..{n} once each")
         order = np.argsort(arr[:, 0], kind="stable")
         coords = arr[order, 1:3]
         diff = coords[:, None, :] - coords[None, :, :]
@@ -253,6 +277,10 @@ def parse_gtsplib(text: str, source: str | Path = "<string>") -> GTSPInstance:
             current.append(t)
     if current is not None:
         raise ParseError(source, None, "GTSP_SET_SECTION: the last set is not closed by -1")
-    if "GTSP_SETS" in spec and int(spec["GTSP_SETS"]) != len(clusters):
+    try:
+        declared = int(spec["GTSP_SETS"]) if "GTSP_SETS" in spec else None
+    except ValueError:
+        raise ParseError(source, None, f"GTSP_SETS = {spec['GTSP_SETS']!r} is not an integer") from None
+    if declared is not None and declared != len(clusters):
         raise ParseError(source, None, f"GTSP_SETS = {spec['GTSP_SETS']} but {len(clusters)} sets were read")
     return _finish(spec.get("NAME", Path(str(source)).stem), d, clusters, coords, source)

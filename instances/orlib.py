@@ -24,14 +24,13 @@ arise in computing the 1-width of incidence matrices of Steiner triple systems",
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 
-from . import ParseError
+from . import ParseError, read_text
 
 __all__ = ["SetCoverData", "read_orlib_scp", "read_steiner_triple", "orlib_scp_name"]
 
@@ -66,7 +65,7 @@ class SetCoverData:
 
 def _tokens(path: Path) -> list[tuple[int, str]]:
     out = []
-    for lineno, line in enumerate(path.read_text().splitlines(), start=1):
+    for lineno, line in enumerate(read_text(path).splitlines(), start=1):
         out.extend((lineno, tok) for tok in line.split())
     return out
 
@@ -117,11 +116,14 @@ def read_orlib_scp(path: str | Path) -> SetCoverData:
     pos = 2
     if len(toks) < pos + n:
         raise ParseError(path, toks[-1][0], f"file ends inside the {n} column costs")
-    try:
-        costs = np.array([float(t) for _, t in toks[pos:pos + n]])
-    except ValueError:
-        bad = next(t for t in toks[pos:pos + n] if not re.fullmatch(r"[-+0-9.eE]+", t[1]))
-        raise ParseError(path, bad[0], f"column cost: expected a number, got {bad[1]!r}") from None
+    costs = np.empty(n)
+    for j, (lineno, t) in enumerate(toks[pos:pos + n]):
+        try:
+            costs[j] = float(t)
+        except ValueError:
+            raise ParseError(path, lineno, f"column cost {j + 1}: expected a number, got {t!r}") from None
+        if not (np.isfinite(costs[j]) and costs[j] >= 0):
+            raise ParseError(path, lineno, f"column cost {j + 1} = {t!r} must be finite and non-negative")
     pos += n
     indptr = [0]
     indices: list[int] = []
@@ -164,7 +166,7 @@ def read_steiner_triple(path: str | Path) -> SetCoverData:
     [[1.0, 1.0, 1.0]]
     """
     path = Path(path)
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip()]
+    lines = [ln for ln in read_text(path).splitlines() if ln.strip()]
     if not lines:
         raise ParseError(path, 1, "empty file")
     head = lines[0].split()

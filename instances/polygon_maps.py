@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from . import ParseError
+from . import ParseError, read_text
 
 __all__ = ["read_polygon_map", "write_polygon_map", "parse_polygon_map_text"]
 
@@ -121,7 +121,7 @@ def read_polygon_map(path) -> dict:
         A malformed file (message with file and line).
     """
     path = Path(path)
-    text = path.read_text()
+    text = read_text(path)
     if path.suffix.lower() == ".json":
         try:
             data = json.loads(text)

@@ -56,7 +56,7 @@ import numpy as np
 
 from solvers.forms import TourProblem
 
-from . import ParseError, shared_instances_dir
+from . import ParseError, read_text, shared_instances_dir
 
 __all__ = ["TSPLIBInstance", "read_tsplib", "parse_tsplib", "read_tour", "parse_tour", "write_tsplib", "write_tour",
            "tsplib_distances", "known_optimum", "tsplib_instances", "EDGE_WEIGHT_FORMATS", "EDGE_WEIGHT_TYPES", "read_tsplib_coordinates", "mtsp_known_values"]
@@ -229,6 +229,7 @@ class _Lines:
     def __init__(self, text: str, path: str):
         self.path = path
         self.lines = text.splitlines()
+        self.tokens = len(text.split())
         self.i = 0
 
     def error(self, message: str, line: int | None = None):
@@ -340,6 +341,10 @@ def parse_tsplib(text: str, path: str = "<string>") -> TSPLIBInstance:
                     width = 3
                 start_line = L.i + 1
                 vals = np.array(_numbers(L, n * width, key), dtype=float).reshape(n, width)
+                _check_magnitude(vals[:, 1:], key, L, start_line, width)
+                if not np.array_equal(vals[:, 0], np.round(vals[:, 0])):
+                    r = int(np.flatnonzero(vals[:, 0] != np.round(vals[:, 0]))[0])
+                    raise L.error(f"{key}: node id {float(vals[r, 0])!r} is not an integer", start_line + r)
                 ids = vals[:, 0].astype(np.int64)
                 if not np.array_equal(np.sort(ids), np.arange(1, n + 1)):
                     raise L.error(f"{key}: node ids must be 1..{n} once each", start_line)
@@ -357,6 +362,7 @@ def parse_tsplib(text: str, path: str = "<string>") -> TSPLIBInstance:
                                   spec_line.get("EDGE_WEIGHT_FORMAT"))
                 start_line = L.i
                 vals = np.array(_numbers(L, count, key, cast=_int_or_float), dtype=float)
+                _check_magnitude(vals, key, L, start_line, None)
                 if np.array_equal(vals, np.round(vals)):
                     vals = vals.astype(np.int64)
                 weights = _matrix_from_format(vals, n, fmt, L, start_line)
@@ -406,6 +412,20 @@ def _int_or_float(tok: str):
         return float(tok)
 
 
+#: largest coordinate or weight magnitude: TSPLIB distances are int64 (``nint``), so larger values
+#: (1e308, inf) would overflow into garbage such as -9223372036854775808
+MAX_MAGNITUDE = 1e15
+
+
+def _check_magnitude(vals: np.ndarray, key: str, L: _Lines, start_line: int, width: int | None) -> None:
+    bad = ~np.isfinite(vals) | (np.abs(np.nan_to_num(vals, nan=0.0)) > MAX_MAGNITUDE)
+    if bad.any():
+        k = int(np.flatnonzero(bad.ravel())[0])
+        v = float(vals.ravel()[k])
+        what = "not finite" if not np.isfinite(v) else f"larger than {MAX_MAGNITUDE:g} in magnitude"
+        raise L.error(f"{key}: value {v!r} is {what}", start_line + (k // (width - 1) if width else 0))
+
+
 def _dimension(spec, spec_line, L) -> int:
     try:
         n = int(spec["DIMENSION"])
@@ -413,6 +433,8 @@ def _dimension(spec, spec_line, L) -> int:
         raise L.error(f"DIMENSION {spec['DIMENSION']!r} is not an integer", spec_line["DIMENSION"]) from None
     if n < 2:
         raise L.error(f"DIMENSION {n} is below 2", spec_line["DIMENSION"])
+    if n > L.tokens:  # every section holds at least one number per node: refuse before allocating
+        raise L.error(f"DIMENSION {n} exceeds the {L.tokens} numbers in the file", spec_line["DIMENSION"])
     return n
 
 
@@ -429,7 +451,7 @@ def read_tsplib(path) -> TSPLIBInstance:
     """
     p = Path(path)
     try:
-        text = p.read_text()
+        text = read_text(p)
     except OSError as exc:
         raise ParseError(p, None, f"cannot read: {exc.strerror}") from None
     return parse_tsplib(text, str(p))
@@ -470,7 +492,7 @@ def read_tour(path, dimension: int | None = None) -> list[int]:
     """Read a TSPLIB ``.tour`` / ``.opt.tour`` file: the 0-based node order."""
     p = Path(path)
     try:
-        text = p.read_text()
+        text = read_text(p)
     except OSError as exc:
         raise ParseError(p, None, f"cannot read: {exc.strerror}") from None
     return parse_tour(text, str(p), dimension)
