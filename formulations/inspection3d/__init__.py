@@ -1,0 +1,1 @@
+"""3D multi-goal inspection planning with covering spaces (thesis A5)."""
