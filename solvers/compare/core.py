@@ -34,6 +34,8 @@ import hashlib
 import json
 import math
 import pickle
+import threading
+import time
 from collections import Counter, defaultdict
 from dataclasses import dataclass, replace
 from typing import Any, Iterable, Mapping, Sequence
@@ -41,7 +43,7 @@ from typing import Any, Iterable, Mapping, Sequence
 from ..forms import Form
 from ..model import Model
 from ..registry import accepting_backends, split_method
-from .store import ResultStore, open_store
+from .store import LEASE_SECONDS, ResultStore, open_store
 from .tasks import DEFAULT_GRACE, SKIPPED, machine_info, make_task
 from .workers import make_executor
 
@@ -315,9 +317,54 @@ class _Progress:
                 for m, c in self.counts.items()), refresh=False)
             self.bar.update(1)
 
+    def advance(self) -> None:
+        """One run finished elsewhere (another compare() call on the same store)."""
+        if self.bar is not None:
+            self.bar.update(1)
+
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+def _run_claimed(st: ResultStore, runner: Any, pending: list[dict], bar: Any, poll: float = 0.5) -> None:
+    """Run the ``pending`` tasks that this call can claim in the store, then wait for the ones other
+    live compare() calls hold (taking over those whose claimant died or stopped renewing).
+
+    A heartbeat thread renews this call's claims every ``LEASE_SECONDS / 4``; so no run is done
+    twice by concurrent calls on one store, and none is lost when a claimant is killed.
+    """
+    stop = threading.Event()
+
+    def heartbeat() -> None:
+        while not stop.wait(LEASE_SECONDS / 4):
+            try:
+                st.renew()
+            except Exception:  # noqa: BLE001 - a closed store ends the heartbeat
+                return
+
+    beat = threading.Thread(target=heartbeat, daemon=True, name="navopt-store-lease")
+    beat.start()
+    by_key = {t["key"]: t for t in pending}
+    try:
+        remaining = dict(by_key)
+        while remaining:
+            mine = st.claim(list(remaining))
+            for k in mine:
+                remaining.pop(k)
+            if mine:
+                for row in runner.map([by_key[k] for k in mine]):
+                    st.add(row)
+                    bar.update(row)
+            done = st.done_keys()
+            for k in [k for k in remaining if k in done]:
+                remaining.pop(k)
+                bar.advance()  # stored by another compare() call on this store
+            if remaining and not mine:
+                time.sleep(poll)  # another live compare() holds them: wait for its rows
+    finally:
+        stop.set()
+        st.release()
 
 
 def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] | str | None = "all", *,
@@ -401,9 +448,7 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
                              "executor": repr(runner), "options": options})
         bar = _Progress(len(tasks), len(tasks) - len(pending), progress)
         try:
-            for row in runner.map(pending):
-                st.add(row)
-                bar.update(row)
+            _run_claimed(st, runner, pending, bar)
         finally:
             bar.close()
         df = st.rows(keys=[t["key"] for t in tasks])

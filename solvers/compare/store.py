@@ -22,12 +22,52 @@ False
 from __future__ import annotations
 
 import json
+import os
+import socket
 import sqlite3
 import threading
+import time
+import uuid
+import warnings
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-__all__ = ["ResultStore", "ROW_COLUMNS", "open_store"]
+__all__ = ["ResultStore", "ROW_COLUMNS", "open_store", "StoreError", "salvage_store", "LEASE_SECONDS"]
+
+#: a claim of a run not renewed for this long is taken over by another compare() call
+LEASE_SECONDS = 60.0
+
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+
+
+class StoreError(ValueError):
+    """A result store file that cannot be used (not SQLite, corrupted, not a store); the message
+    names the file and the way out."""
+
+    def __init__(self, path, reason: str):
+        self.path = str(path)
+        super().__init__(
+            f"{self.path} is not a usable result store: {reason}. Start a new store (--store new.sqlite, "
+            f"or store='new.sqlite'), or save its readable rows into a new one with "
+            f"solvers.compare.store.salvage_store({self.path!r}, 'recovered.sqlite') "
+            f"(navopt compare --repair {self.path} recovered.sqlite)")
+
+
+def _check_file(path: Path) -> None:
+    """Refuse a file that is not an SQLite database before sqlite3 touches it."""
+    if not path.exists():
+        return
+    if path.is_dir():
+        raise StoreError(path, "it is a directory")
+    size = path.stat().st_size
+    if size == 0:
+        warnings.warn(f"result store {path} is an empty (0-byte) file: treated as a new store, every run "
+                      f"will be done again", UserWarning, stacklevel=4)
+        return
+    with path.open("rb") as fh:
+        head = fh.read(16)
+    if head != _SQLITE_MAGIC:
+        raise StoreError(path, f"the file ({size} bytes) is not an SQLite database (header {head[:16]!r})")
 
 #: (column, SQLite type) of every stored row, in table order
 ROW_COLUMNS: tuple[tuple[str, str], ...] = (
@@ -80,18 +120,40 @@ class ResultStore:
         self.path = str(path)
         if self.path != ":memory:":
             Path(self.path).parent.mkdir(parents=True, exist_ok=True)
+            _check_file(Path(self.path))
         self._lock = threading.Lock()
-        self._db = sqlite3.connect(self.path, timeout=30.0, check_same_thread=False, isolation_level=None)
+        self.owner = f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:12]}"
+        try:
+            self._db = sqlite3.connect(self.path, timeout=30.0, check_same_thread=False, isolation_level=None)
+        except sqlite3.Error as exc:
+            raise StoreError(self.path, f"SQLite cannot open it ({exc})") from None
+        try:
+            self._open()
+        except sqlite3.DatabaseError as exc:
+            self._db.close()
+            raise StoreError(self.path, f"SQLite reports {exc}") from None
+
+    def _open(self) -> None:
+        db = self._db
         if self.path != ":memory:":
-            self._db.execute("PRAGMA journal_mode=WAL")
-            self._db.execute("PRAGMA synchronous=NORMAL")
+            tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+            if tables and "runs" not in tables:
+                raise StoreError(self.path, f"an SQLite database without a 'runs' table (tables: "
+                                            f"{', '.join(sorted(tables))})")
+            check = db.execute("PRAGMA quick_check").fetchall()
+            if [r[0] for r in check] != ["ok"]:
+                raise StoreError(self.path, "the integrity check fails (" +
+                                 "; ".join(str(r[0]) for r in check[:3]) + ")")
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=NORMAL")
         cols = ", ".join(f"{c} {t}" for c, t in ROW_COLUMNS)
-        self._db.execute(f"CREATE TABLE IF NOT EXISTS runs ({cols})")
-        have = {r[1] for r in self._db.execute("PRAGMA table_info(runs)")}
+        db.execute(f"CREATE TABLE IF NOT EXISTS runs ({cols})")
+        have = {r[1] for r in db.execute("PRAGMA table_info(runs)")}
         for c, t in ROW_COLUMNS:  # a store written before a column existed gets it (empty) on open
             if c not in have:
-                self._db.execute(f"ALTER TABLE runs ADD COLUMN {c} {t}")
-        self._db.execute("CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT)")
+                db.execute(f"ALTER TABLE runs ADD COLUMN {c} {t}")
+        db.execute("CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT)")
+        db.execute("CREATE TABLE IF NOT EXISTS claims (key TEXT PRIMARY KEY, owner TEXT, expires REAL)")
 
     # --- rows ---------------------------------------------------------------------------------
     def add(self, row: Mapping[str, Any]) -> bool:
@@ -102,7 +164,64 @@ class ResultStore:
         marks = ", ".join("?" * len(_NAMES))
         with self._lock:
             cur = self._db.execute(f"INSERT OR IGNORE INTO runs ({', '.join(_NAMES)}) VALUES ({marks})", values)
+            self._db.execute("DELETE FROM claims WHERE key = ?", (row["key"],))
         return cur.rowcount == 1
+
+    # --- claims of runs in progress (several compare() calls on one store) ----------------------
+    def claim(self, keys: Iterable[str], lease: float = LEASE_SECONDS) -> list[str]:
+        """Claim the runs ``keys`` for this store object (its :attr:`owner`): returns the keys claimed,
+        in order — those neither stored nor held by another live claimant.
+
+        A claim held by a process that is gone (same host, its pid no longer exists) or not renewed
+        within its lease (:meth:`renew`) is taken over.  One ``BEGIN IMMEDIATE`` transaction makes
+        the claim atomic between processes.
+
+        Examples
+        --------
+        >>> a, b = ResultStore(":memory:"), ResultStore(":memory:")
+        >>> a.claim(["k1", "k2"])
+        ['k1', 'k2']
+        """
+        keys = list(keys)
+        now = time.time()
+        got = []
+        with self._lock:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                done = {k for (k,) in self._db.execute("SELECT key FROM runs")}
+                held = {k: (o, e) for k, o, e in self._db.execute("SELECT key, owner, expires FROM claims")}
+                for k in keys:
+                    if k in done:
+                        continue
+                    if k in held:
+                        owner, expires = held[k]
+                        if owner != self.owner and expires > now and _owner_alive(owner):
+                            continue
+                    self._db.execute("INSERT OR REPLACE INTO claims (key, owner, expires) VALUES (?, ?, ?)",
+                                     (k, self.owner, now + lease))
+                    got.append(k)
+                self._db.execute("COMMIT")
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
+        return got
+
+    def renew(self, lease: float = LEASE_SECONDS) -> None:
+        """Extend every claim of this owner by ``lease`` seconds from now (the heartbeat)."""
+        with self._lock:
+            self._db.execute("UPDATE claims SET expires = ? WHERE owner = ?", (time.time() + lease, self.owner))
+
+    def release(self) -> None:
+        """Drop every claim of this owner (runs it did not finish become free at once)."""
+        with self._lock:
+            self._db.execute("DELETE FROM claims WHERE owner = ?", (self.owner,))
+
+    def claimed_by_others(self) -> set[str]:
+        """Keys claimed by other owners whose claims are still valid."""
+        now = time.time()
+        with self._lock:
+            rows = self._db.execute("SELECT key, owner, expires FROM claims WHERE owner != ?", (self.owner,)).fetchall()
+        return {k for k, o, e in rows if e > now and _owner_alive(o)}
 
     def done_keys(self) -> set[str]:
         """Keys of every stored row."""
@@ -172,8 +291,12 @@ class ResultStore:
             return self._db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
 
     def close(self) -> None:
-        """Close the connection (rows are already committed)."""
+        """Release this owner's claims and close the connection (rows are already committed)."""
         with self._lock:
+            try:
+                self._db.execute("DELETE FROM claims WHERE owner = ?", (self.owner,))
+            except sqlite3.Error:
+                pass
             self._db.close()
 
     def __enter__(self) -> "ResultStore":
@@ -195,6 +318,70 @@ def open_store(store: "str | Path | ResultStore | None") -> ResultStore:
     if isinstance(store, (str, Path)):
         return ResultStore(store)
     raise TypeError(f"store must be a path, a ResultStore or None, got {type(store).__name__}")
+
+
+def _owner_alive(owner: str) -> bool:
+    """False when ``owner`` (``host:pid:token``) ran on this host and its process is gone."""
+    host, _, rest = owner.partition(":")
+    pid_text = rest.partition(":")[0]
+    if host != socket.gethostname() or not pid_text.isdigit():
+        return True  # another machine: only its lease tells
+    try:
+        os.kill(int(pid_text), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def salvage_store(source: str | Path, target: str | Path) -> int:
+    """Copy every readable row of a damaged store ``source`` into a new store ``target``; returns
+    the number of rows saved.  Rows are read one ``rowid`` at a time, so a corrupted page loses only
+    the rows on it.
+
+    Raises
+    ------
+    StoreError
+        ``source`` is not an SQLite file at all or holds no readable ``runs`` table, or ``target``
+        already exists.
+    """
+    source, target = Path(source), Path(target)
+    if target.exists() and target.stat().st_size > 0:
+        raise StoreError(target, "it already exists (salvage writes into a new file)")
+    try:
+        src = sqlite3.connect(f"file:{source}?mode=ro", uri=True)
+        try:
+            cols = [r[1] for r in src.execute("PRAGMA table_info(runs)")]
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(source, f"no readable 'runs' table ({exc})") from None
+        if "key" not in cols:
+            raise StoreError(source, "no readable 'runs' table")
+        try:
+            top = int(src.execute("SELECT MAX(rowid) FROM runs").fetchone()[0] or 0)
+        except sqlite3.DatabaseError:
+            top = 1_000_000
+        out = ResultStore(target)
+        saved = misses = 0
+        for rowid in range(1, top + 1):
+            try:
+                rec = src.execute(f"SELECT {', '.join(cols)} FROM runs WHERE rowid = ?", (rowid,)).fetchone()
+            except sqlite3.DatabaseError:
+                rec = None
+            if rec is None:
+                misses += 1
+                if top == 1_000_000 and misses > 10_000:
+                    break
+                continue
+            misses = 0
+            row = dict(zip(cols, rec))
+            if row.get("key"):
+                saved += out.add(row)
+        out.close()
+        src.close()
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(source, f"SQLite cannot read it ({exc})") from None
+    return saved
 
 
 def _sql_value(v: Any) -> Any:
