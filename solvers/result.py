@@ -16,7 +16,16 @@ from .errors import SolverError
 
 
 class Status(str, enum.Enum):
-    """Why a method stopped.
+    """What came back (see :attr:`Result.termination` for why the method stopped).
+
+    A status prints as it compares: ``str(Status.OPTIMAL) == Status.OPTIMAL.value == "optimal"``, and
+    the ``status`` column of :func:`solvers.compare` holds these values, so
+    ``df.status == Status.OPTIMAL`` selects the proven optima.
+
+    Examples
+    --------
+    >>> str(Status.OPTIMAL), f"{Status.FEASIBLE}", Status.OPTIMAL == "optimal"
+    ('optimal', 'feasible', True)
 
     ``OPTIMAL``
         a solution proven optimal (to the method's tolerance) came back.
@@ -44,8 +53,12 @@ class Status(str, enum.Enum):
         """True for the statuses that come with a solution (``OPTIMAL`` and ``FEASIBLE``)."""
         return self in (Status.OPTIMAL, Status.FEASIBLE)
 
-    def __str__(self) -> str:  # pragma: no cover - trivial
-        return self.name
+    def __str__(self) -> str:
+        """The value, so a status prints as it compares (``str(Status.OPTIMAL) == "optimal"``)."""
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
 
 
 def relative_gap(objective: float | None, bound: float | None) -> float | None:
@@ -120,6 +133,11 @@ class Result:
         The native result object, for those who need it.
     verdict : Verdict or None
         The verdict of ``verify()`` on ``solution`` (models only).
+    termination : str
+        Why the method stopped, apart from what came back (the status), as in MathOptInterface:
+        ``"optimal"``, ``"infeasible"``, ``"unbounded"``, ``"time_limit"``, ``"iteration_limit"``,
+        ``"solution_limit"``, ``"no_improvement"``, ``"converged"`` (a heuristic ran to its own end),
+        ``"error"``, ``"other"``.  Set by the method, else by :func:`solvers.solve` from the status.
     metrics : dict
         Numbers a method measures beside the objective (an exploration run's steps, a search's node
         count, ...); :func:`solvers.compare` stores them with the row.
@@ -135,6 +153,7 @@ class Result:
     raw: Any = None
     verdict: Verdict | None = None
     metrics: dict[str, Any] = field(default_factory=dict)
+    termination: str = ""
 
     @property
     def gap(self) -> float | None:
@@ -146,12 +165,14 @@ class Result:
     def ensure_optimal(self) -> "Result":
         """Return self when ``status`` is ``OPTIMAL``; raise :class:`SolverError` otherwise."""
         if self.status is not Status.OPTIMAL:
-            raise SolverError(f"method {self.method!r} ended with status {self.status.name}: {self.message}")
+            raise SolverError(f"method {self.method!r} ended with status {self.status.value}: {self.message}")
         return self
 
     def __repr__(self) -> str:
-        parts = [f"status={self.status.name}", f"objective={self.objective!r}", f"bound={self.bound!r}"]
+        parts = [f"status={self.status.value}", f"objective={self.objective!r}", f"bound={self.bound!r}"]
         if self.gap is not None:
             parts.append(f"gap={self.gap:.3g}")
         parts.append(f"method={self.method!r}")
+        if self.termination:
+            parts.append(f"termination={self.termination!r}")
         return "Result(" + ", ".join(parts) + ")"

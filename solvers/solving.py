@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import difflib
+import inspect
 import math
 import time
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -14,13 +16,109 @@ from .reductions import flow_lp
 from .registry import find_backend, split_method
 from .result import Result, Status
 
-__all__ = ["solve", "SOLVE_OPTIONS"]
+__all__ = ["solve", "SOLVE_OPTIONS", "method_options", "check_options", "unknown_options_error", "Deadline"]
 
 #: keyword arguments with the same meaning for every method
-SOLVE_OPTIONS = ("time_limit", "seed", "threads")
+SOLVE_OPTIONS = ("time_limit", "seed", "threads", "verbose")
+
+#: terminations :func:`solve` fills in when a method leaves ``Result.termination`` empty
+_TERMINATION_OF = {Status.OPTIMAL: "optimal", Status.INFEASIBLE: "infeasible", Status.UNBOUNDED: "unbounded",
+                   Status.INFEASIBLE_OR_UNBOUNDED: "infeasible_or_unbounded", Status.ERROR: "error"}
 
 
-def _check_common(time_limit, seed, threads) -> None:
+def method_options(fn: Callable) -> tuple[list[str], bool]:
+    """The options a method or back-end function names (beyond :data:`SOLVE_OPTIONS` and ``inner``),
+    and whether it also takes ``**options`` (which it then passes on or checks itself).
+
+    Examples
+    --------
+    >>> def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy=True, batch=16): ...
+    >>> method_options(greedy)
+    (['lazy', 'batch'], False)
+    """
+    params = list(inspect.signature(fn).parameters.values())[1:]
+    named = [p.name for p in params if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+             and p.name not in SOLVE_OPTIONS and p.name != "inner"]
+    return named, any(p.kind is p.VAR_KEYWORD for p in params)
+
+
+def unknown_options_error(method: str, unknown, accepted, more: str = "", candidates=()) -> TypeError:
+    """The one :class:`TypeError` for misspelled or unknown options: names them, suggests the closest
+    accepted name, and lists what the method accepts (``more``: what else it takes, e.g. "any HiGHS
+    option"); ``candidates``: further names to suggest from.
+
+    Examples
+    --------
+    >>> str(unknown_options_error("highs", ["time_limt"], ["mip_rel_gap"]))
+    "unknown options for method 'highs': 'time_limt' (did you mean 'time_limit'?); it accepts time_limit, seed, threads, verbose, mip_rel_gap"
+    """
+    unknown = sorted(unknown)
+    everything = list(SOLVE_OPTIONS) + [a for a in accepted if a not in SOLVE_OPTIONS]
+    hints = [m for u in unknown for m in difflib.get_close_matches(u, everything + list(candidates), n=1,
+                                                                   cutoff=0.7)]
+    words = ", ".join(repr(u) for u in unknown)
+    text = (f"unknown options for method {method!r}: {words}"
+            + (f" (did you mean {', '.join(repr(h) for h in hints)}?)" if hints else "")
+            + f"; it accepts {', '.join(everything)}" + (f" and {more}" if more else ""))
+    return TypeError(text)
+
+
+def check_options(method: str, options: dict, accepted, more: str = "") -> None:
+    """Raise :func:`unknown_options_error` when ``options`` holds a name outside ``accepted``.
+
+    Examples
+    --------
+    >>> check_options("greedy", {"lazy": False}, ["lazy"])
+    >>> check_options("greedy", {"bogus": 1}, ["lazy"])
+    Traceback (most recent call last):
+    ...
+    TypeError: unknown options for method 'greedy': 'bogus'; it accepts time_limit, seed, threads, verbose, lazy
+    """
+    unknown = set(options) - set(accepted) - set(SOLVE_OPTIONS)
+    if unknown:
+        raise unknown_options_error(method, unknown, accepted, more)
+
+
+class Deadline:
+    """The wall-clock end of a call with ``time_limit`` seconds (``None``: no limit), started now.
+
+    Methods pass ``deadline.remaining()`` to inner solves and stop their loops on
+    ``deadline.passed()``, so the whole call (compile, solve, decode, verify) keeps the limit.
+
+    Examples
+    --------
+    >>> d = Deadline(None)
+    >>> d.remaining() is None, d.passed()
+    (True, False)
+    >>> 0 < Deadline(5.0).remaining() <= 5.0
+    True
+    """
+
+    def __init__(self, time_limit: float | None, share: float = 1.0):
+        self.time_limit = time_limit
+        self.end = None if time_limit is None else time.perf_counter() + share * float(time_limit)
+
+    def remaining(self, floor: float = 1e-3) -> float | None:
+        """Seconds left (at least ``floor``, so it stays a valid time limit), None without a limit."""
+        return None if self.end is None else max(floor, self.end - time.perf_counter())
+
+    def passed(self) -> bool:
+        return self.end is not None and time.perf_counter() >= self.end
+
+
+def _call_checked(name: str, fn: Callable, problem, common: dict, options: dict) -> Result:
+    """Call ``fn(problem, **common, **options)`` after checking ``options`` against what ``fn`` names
+    (a function with ``**options`` checks or passes on the rest itself).  ``verbose`` goes only to a
+    method that names it: a method without a solver log of its own has nothing to show."""
+    named, open_ended = method_options(fn)
+    if not open_ended:
+        check_options(name, options, named)
+    if "verbose" not in inspect.signature(fn).parameters:
+        common = {k: v for k, v in common.items() if k != "verbose"}
+    return fn(problem, **common, **options)
+
+
+def _check_common(time_limit, seed, threads, verbose) -> None:
     if time_limit is not None and (not isinstance(time_limit, (int, float)) or not time_limit > 0
                                    or math.isnan(time_limit)):
         raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
@@ -28,6 +126,8 @@ def _check_common(time_limit, seed, threads) -> None:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     if threads is not None and (not isinstance(threads, int) or threads < 1):
         raise ValueError(f"threads must be a positive integer, got {threads!r}")
+    if not isinstance(verbose, bool):
+        raise TypeError(f"verbose must be True or False, got {verbose!r}")
 
 
 #: largest constraint violation (relative to the right-hand sides) of a FEASIBLE LP point
@@ -38,7 +138,7 @@ FEASIBILITY_TOLERANCE = 1e-6
 BRIDGES: dict[type, list[tuple[type, Any]]] = {FlowNetwork: [(LinearProgram, flow_lp)]}
 
 
-def _run_backend(form: Form, method: str, time_limit, seed, threads, options) -> Result:
+def _run_backend(form: Form, method: str, time_limit, seed, threads, options, verbose: bool = False) -> Result:
     try:
         backend = find_backend(method, type(form))
     except UnsupportedForm:
@@ -48,7 +148,7 @@ def _run_backend(form: Form, method: str, time_limit, seed, threads, options) ->
             except UnsupportedForm:
                 continue
             reduced, invert = convert.apply(form)
-            res = _run_backend(reduced, method, time_limit, seed, threads, options)
+            res = _run_backend(reduced, method, time_limit, seed, threads, options, verbose)
             if res.status.has_solution and res.solution is not None:
                 res.solution = invert(res.solution)
                 res.objective = objective_of(form, res.solution)
@@ -61,7 +161,11 @@ def _run_backend(form: Form, method: str, time_limit, seed, threads, options) ->
     _, inner = split_method(method)
     t0 = time.perf_counter()
     try:
-        res = fn(form, time_limit=time_limit, seed=seed, threads=threads, inner=inner, **options)
+        named, open_ended = method_options(fn)
+        if not open_ended:
+            check_options(method, options, named)
+        log = {"verbose": verbose} if "verbose" in inspect.signature(fn).parameters else {}
+        res = fn(form, time_limit=time_limit, seed=seed, threads=threads, inner=inner, **log, **options)
     except (BackendUnavailable, UnsupportedForm, ValueError, TypeError):
         raise
     except Exception as exc:  # a solver's failure is a status, not a crash
@@ -88,7 +192,7 @@ def _is_model(obj) -> bool:
 
 
 def solve(problem, method: str, *, time_limit: float | None = None, seed: int | None = None,
-          threads: int | None = None, verify: bool = True, **options: Any) -> Result:
+          threads: int | None = None, verbose: bool = False, verify: bool = True, **options: Any) -> Result:
     """Solve a model or a form with a named method.
 
     Parameters
@@ -101,15 +205,21 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
         solver (``"cvxpy:SCIP"``), or a method the model registers (``"greedy"``, ...); see
         ``problem.methods()``.
     time_limit : float, optional
-        Seconds; a limit that is hit gives ``FEASIBLE`` with the bound so far, or ``NO_SOLUTION``.
+        Seconds of wall-clock time for the whole call (compile, solve, decode, verify): every method
+        returns within ``time_limit * 1.1 + 1`` s.  A limit that is hit gives ``FEASIBLE`` with the
+        bound so far, or ``NO_SOLUTION``, and ``Result.termination == "time_limit"``.
     seed : int, optional
         For randomised methods; the same seed gives the same answer.
     threads : int, optional
         Threads the solver may use.
+    verbose : bool
+        Show the solver's own log (HiGHS ``output_flag``, cvxpy ``verbose``, Pyomo ``tee``, OR-Tools
+        ``log_search_progress``, ...); methods without a solver log of their own ignore it.
     verify : bool
         Check the answer with the model's ``verify()`` (always on for models unless switched off).
     **options
-        Method-specific options, passed through.
+        Method-specific options (``problem.methods(details=True)`` lists them); a misspelled or
+        unknown option is a ``TypeError`` naming it and the options the method accepts.
 
     Returns
     -------
@@ -121,6 +231,8 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
     ------
     ValueError
         Unknown method or bad common option.
+    TypeError
+        An option the method does not accept.
     UnsupportedForm
         The back-end accepts none of the model's forms.
     BackendUnavailable
@@ -136,9 +248,11 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
     >>> r.status.name, r.objective
     ('OPTIMAL', 1.0)
     """
-    _check_common(time_limit, seed, threads)
+    _check_common(time_limit, seed, threads, verbose)
+    started = time.perf_counter()
     if isinstance(problem, Form):
-        return _run_backend(problem, method, time_limit, seed, threads, options)
+        return _finish(_run_backend(problem, method, time_limit, seed, threads, options, verbose), time_limit,
+                       started)
     if not _is_model(problem):
         raise TypeError(f"problem must be a navopt model or form, got {type(problem).__name__}")
 
@@ -149,7 +263,8 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
             raise UnsupportedForm(f"method {method!r} does not apply to this {type(problem).__name__} instance")
         t0 = time.perf_counter()
         try:
-            res = mm.function(problem, time_limit=time_limit, seed=seed, threads=threads, **options)
+            res = _call_checked(method, mm.function, problem, dict(time_limit=time_limit, seed=seed,
+                                                                   threads=threads, verbose=verbose), options)
         except (BackendUnavailable, UnsupportedForm, ValueError, TypeError):
             raise
         except Exception as exc:
@@ -179,10 +294,17 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
         if early is not None:
             early.method = method
             early.timings = {"compile": time.perf_counter() - t0}
-            return early
+            return _finish(early, time_limit, started)
         ir, decode = problem.compile(backend_form)
         timings["compile"] = time.perf_counter() - t0
-        res = _run_backend(ir, method, time_limit, seed, threads, options)
+        left = None if time_limit is None else time_limit - (time.perf_counter() - started)
+        if left is not None and left <= 0.0:  # compiling took the whole limit
+            res = Result(Status.NO_SOLUTION, termination="time_limit",
+                         message=f"compiling to {type(ir).__name__} took {timings['compile']:.3g} s of the "
+                                 f"{time_limit:g} s time limit")
+        else:
+            # the back-end gets what compiling left of the limit (the limit bounds the whole call)
+            res = _run_backend(ir, method, left, seed, threads, options, verbose)
         timings["solve"] = res.timings.get("solve", 0.0)
         native_objective = res.objective
         if res.status.has_solution and res.solution is not None:
@@ -209,4 +331,24 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
         res.bound = res.objective
     if res.status is Status.INFEASIBLE and res.certificate is None:
         res.certificate = problem.infeasibility_certificate()
+    return _finish(res, time_limit, started)
+
+
+def _finish(res: Result, time_limit, started: float) -> Result:
+    """Fill in ``termination`` where the method left it empty, and say so in the message when a time
+    limit degraded the answer."""
+    elapsed = time.perf_counter() - started
+    if not res.termination:
+        if res.status in _TERMINATION_OF:
+            res.termination = _TERMINATION_OF[res.status]
+        elif time_limit is not None and elapsed >= 0.9 * time_limit:
+            res.termination = "time_limit"
+        elif res.status is Status.FEASIBLE:
+            res.termination = "converged"  # a heuristic that ran to its own end before any limit
+        else:
+            res.termination = "other"
+    if res.termination == "time_limit" and "time limit" not in (res.message or ""):
+        note = f"stopped at the time limit ({time_limit:g} s)" if time_limit is not None else \
+            "stopped at a time limit"
+        res.message = f"{res.message}; {note}" if res.message else note
     return res

@@ -42,7 +42,7 @@ def test_compare_resumes_from_the_store_and_reports(compared, capsys):
         rows = st.rows()
     # the second call added the ssp rows and the highs rows under its own time limit, kept the first ones
     assert set(first.key) <= set(rows.key) and rows.key.is_unique
-    assert set(rows.method) == {"highs", "ssp"} and set(rows.status) == {"OPTIMAL"}
+    assert set(rows.method) == {"highs", "ssp"} and set(rows.status) == {"optimal"}
     kept = rows[rows.key.isin(first.key)].reset_index(drop=True)
     pd.testing.assert_frame_equal(kept, first)
     csv = pd.read_csv(d / "rows.csv")
@@ -66,11 +66,35 @@ def test_cli_errors_are_reported_not_raised(tmp_path, capsys):
 def test_report_opens_in_headless_chromium_without_console_errors(compared):
     pytest.importorskip("tornado", reason="the DevTools client uses tornado's websocket")
     d, _, _ = compared
-    console, images = open_in_chromium(d / "report.html")
+    console, page = open_in_chromium(d / "report.html")
     assert console == []
+    images = page["images"]
     ids = {img["id"] for img in images}
     assert {"profile-time", "profile-quality", "gap-bars"} <= ids
-    assert all(img["complete"] and img["width"] > 100 and img["height"] > 100 for img in images)
+    assert all(img["complete"] and img["width"] >= 800 and img["height"] > 100 for img in images)
+    assert all(img["shown"] >= 800 for img in images)  # drawn at >= 800 px in a 1280 px window
+
+
+@pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (Debian: apt-get install chromium)")
+def test_report_is_sorted_has_one_header_row_and_wraps_messages(tmp_path):
+    """Issue 14, item 9: "All runs" sorted by instance then method; one header row in the summary;
+    messages left-aligned and wrapping inside their column; figures >= 800 px wide."""
+    pytest.importorskip("tornado", reason="the DevTools client uses tornado's websocket")
+    from solvers.compare.report import write_report
+
+    long = "a long message from the solver " * 12
+    df = pd.DataFrame({"instance": ["b", "a", "b", "a"], "method": ["y", "y", "x", "x"], "seed": [0] * 4,
+                       "status": ["feasible", "optimal", "optimal", "optimal"], "objective": [6.0, 5.0, 5.0, 5.0],
+                       "bound": [None, 5.0, 5.0, 5.0], "seconds": [1.0, 1.0, 0.5, 1.0],
+                       "message": [long, "ok", "ok", "ok"], "method_kind": ["heuristic", "exact", "exact", "exact"]})
+    path = write_report(df, tmp_path / "r.html")
+    console, page = open_in_chromium(path)
+    assert console == []
+    assert page["runs"] == [["a", "x"], ["a", "y"], ["b", "x"], ["b", "y"]]
+    assert page["summary_header_rows"] == 1
+    message = page["message"]
+    assert message["align"] in ("left", "start") and message["lines"] > 1 and message["width"] < 700
+    assert all(img["width"] >= 800 and img["shown"] >= 800 for img in page["images"])
 
 
 # --- a minimal Chrome DevTools Protocol client (tornado's websocket; no webdriver needed) -------------
@@ -132,11 +156,33 @@ async def _drive(port: int, url: str, timeout: float):
     end = time.monotonic() + timeout
     while not state["loaded"] and time.monotonic() < end:
         collect(json.loads(await asyncio.wait_for(ws.read_message(), timeout)))
-    res = await call("Runtime.evaluate", returnByValue=True, expression=(
-        "JSON.stringify(Array.from(document.images).map(i => ({id: i.id, complete: i.complete,"
-        " width: i.naturalWidth, height: i.naturalHeight})))"))
+    await call("Emulation.setDeviceMetricsOverride", width=1280, height=900, deviceScaleFactor=1, mobile=False)
+    res = await call("Runtime.evaluate", returnByValue=True, expression=_PAGE_STATE)
     ws.close()
     return console, json.loads(res["result"]["value"])
+
+
+#: what the tests read from the rendered page: images (natural and shown width), the (instance, method)
+#: order of "All runs", the header rows of the summary table, and the layout of the longest message cell
+_PAGE_STATE = """JSON.stringify((() => {
+  const tables = Array.from(document.querySelectorAll('table'));
+  const h2 = Array.from(document.querySelectorAll('h2'));
+  const after = (title) => { const h = h2.find(e => e.textContent === title); let n = h && h.nextElementSibling;
+    while (n && n.tagName !== 'TABLE') n = n.nextElementSibling; return n; };
+  const runs = after('All runs'), summary = after('Summary per method');
+  const cells = runs ? Array.from(runs.querySelectorAll('td.message')) : [];
+  const longest = cells.sort((a, b) => b.textContent.length - a.textContent.length)[0];
+  const lh = longest ? parseFloat(getComputedStyle(longest).lineHeight) || 16 : 16;
+  return {
+    images: Array.from(document.images).map(i => ({id: i.id, complete: i.complete, width: i.naturalWidth,
+      height: i.naturalHeight, shown: i.getBoundingClientRect().width})),
+    runs: runs ? Array.from(runs.querySelectorAll('tbody tr')).map(r => [r.cells[0].textContent,
+      r.cells[1].textContent]) : [],
+    summary_header_rows: summary ? summary.querySelectorAll('thead tr').length : 0,
+    message: longest ? {align: getComputedStyle(longest).textAlign, width: longest.getBoundingClientRect().width,
+      lines: Math.round(longest.getBoundingClientRect().height / lh)} : null,
+  };
+})())"""
 
 
 def test_navopt_compare_killed_and_rerun_loses_and_repeats_nothing(tmp_path):

@@ -20,11 +20,13 @@ import numpy as np
 from ..errors import UnsupportedForm
 from ..forms import FlowNetwork, LinearProgram
 from ..result import Result, Status
+from ..solving import check_options, unknown_options_error
 
 __all__ = ["new_highs", "set_thread_pool", "configured_highs", "resolve_limit", "solve_without_columns",
            "nonempty_rows", "integer_scale", "IntegerFlowData", "integer_flow_data", "scaled_input",
            "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",
-           "closed_single_salesman_only", "integer_scalable_flow_only"]
+           "closed_single_salesman_only", "integer_scalable_flow_only", "set_highs_options", "highs_option_names",
+           "HIGHS_OPTIONS_NOTE", "check_options", "unknown_options_error"]
 
 
 _banner_lock = threading.Lock()
@@ -70,18 +72,48 @@ def set_thread_pool(threads) -> None:
         highspy.Highs.resetGlobalScheduler(True)
 
 
-def configured_highs(threads=None, seed=None, options=None):
-    """A silent HiGHS object with ``threads`` (the process-wide pool reset to match), ``seed`` and
-    verbatim HiGHS ``options``: the set-up the HiGHS-based back-ends share."""
+def configured_highs(threads=None, seed=None, options=None, *, verbose: bool = False, method: str = "highs"):
+    """A HiGHS object with ``threads`` (the process-wide pool reset to match), ``seed``, verbatim HiGHS
+    ``options`` (checked: :func:`set_highs_options`) and its log on when ``verbose``: the set-up the
+    HiGHS-based back-ends share."""
     h = new_highs()
     if threads is not None:
         set_thread_pool(threads)
         h.setOptionValue("threads", int(threads))
     if seed is not None:
         h.setOptionValue("random_seed", int(seed))
-    for name, val in (options or {}).items():
-        h.setOptionValue(name, val)
+    set_highs_options(h, options or {}, method, verbose=verbose)
     return h
+
+
+def highs_option_names() -> list[str]:
+    """The names of HiGHS's options (as the installed highspy lists them)."""
+    import highspy
+
+    return sorted(a for a in dir(highspy.HighsOptions()) if not a.startswith("_"))
+
+
+def set_highs_options(h, options: dict, method: str, accepted=(), *, verbose: bool = False) -> None:
+    """Set verbatim HiGHS ``options`` on ``h`` (``output_flag`` follows ``verbose``); an option HiGHS
+    refuses is a :class:`TypeError` naming it (:func:`solvers.solving.unknown_options_error`), never a
+    silent warning.  ``accepted``: the method's own options, listed in the error."""
+    h.setOptionValue("output_flag", bool(verbose))
+    if verbose:
+        h.setOptionValue("log_to_console", True)
+    for name, val in options.items():
+        try:
+            status = h.setOptionValue(name, val)
+        except Exception as exc:  # a value of the wrong type
+            raise TypeError(f"HiGHS option {name!r} of method {method!r} refuses {val!r}: {exc}") from None
+        if status != type(status).kOk:
+            if name in highs_option_names():
+                raise TypeError(f"HiGHS option {name!r} of method {method!r} refuses the value {val!r}")
+            raise unknown_options_error(method, [name], accepted, HIGHS_OPTIONS_NOTE,
+                                        candidates=highs_option_names())
+
+
+#: what the HiGHS-based methods accept beside their own options
+HIGHS_OPTIONS_NOTE = "any HiGHS option (https://ergo-code.github.io/HiGHS/stable/options/definitions/)"
 
 
 def resolve_limit(status, has_solution: bool) -> Status:
@@ -270,14 +302,11 @@ def integer_flow_data(net: FlowNetwork, max_denominator: int = MAX_DENOMINATOR) 
     return data
 
 
-def scaled_input(net: FlowNetwork, backend: str, inner, options: dict) -> IntegerFlowData:
-    """Check a flow back-end's arguments (no inner solver; only ``max_denominator``) and scale ``net``."""
+def scaled_input(net: FlowNetwork, backend: str, inner, max_denominator: int = MAX_DENOMINATOR) -> IntegerFlowData:
+    """Check a flow back-end's arguments (no inner solver) and scale ``net`` to integers."""
     if inner is not None:
         raise UnsupportedForm(f"back-end {backend!r} for FlowNetwork has no inner solvers, got {inner!r}")
-    unknown = set(options) - {"max_denominator"}
-    if unknown:
-        raise TypeError(f"{backend} back-end: unknown options {sorted(unknown)}")
-    return integer_flow_data(net, options.get("max_denominator", MAX_DENOMINATOR))
+    return integer_flow_data(net, max_denominator)
 
 
 class _Deadline(BaseException):

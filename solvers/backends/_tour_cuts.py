@@ -114,7 +114,7 @@ def blossom_rows(combs, u, v, m_cols):
 
 def configured_tour_highs(threads, seed, options):
     """A quiet HiGHS object with the run's ``threads``, ``seed`` and verbatim options."""
-    return configured_highs(threads, seed, options)
+    return configured_highs(threads, seed, options, method="highs-bc")
 
 
 def add_rows(h, A, rhs):

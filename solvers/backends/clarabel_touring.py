@@ -99,14 +99,11 @@ def socp_data(tp: TouringProblem):
 
 
 def solve_touring(tp: TouringProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
-                  tolerance: float = 1e-9, **options) -> Result:
+                  tolerance: float = 1e-9) -> Result:
     """Solve the touring SOCP with Clarabel; ``tolerance`` sets its absolute and relative gap tolerances,
     ``verbose`` prints Clarabel's log, ``time_limit`` is Clarabel's ``time_limit``."""
     import clarabel
 
-    if options:
-        raise TypeError(f"unknown option(s) for 'clarabel': {', '.join(sorted(options))}; "
-                        "accepted: time_limit, seed, threads, verbose, tolerance")
     t0 = time.perf_counter()
     P, q, A, b, cones = socp_data(tp)
     native = {"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT, "soc": clarabel.SecondOrderConeT}

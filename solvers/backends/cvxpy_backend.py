@@ -35,7 +35,7 @@ from ..errors import BackendUnavailable, UnsupportedForm
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import new_highs, nonempty_rows, resolve_limit, set_thread_pool
+from ._shared import new_highs, nonempty_rows, resolve_limit, set_thread_pool, unknown_options_error
 
 __all__ = ["solve_lp", "inner_solvers", "STATUS_TABLE", "SOLVER_OPTIONS", "DEFAULT_SOLVER"]
 
@@ -60,6 +60,12 @@ STATUS_TABLE = {
     "solver_error": Status.ERROR,
     "unknown": Status.ERROR,
 }
+
+#: cvxpy status string → :attr:`Result.termination` (``user_limit``: the time limit when one was set)
+TERMINATION_OF = {"optimal": "optimal", "optimal_inaccurate": "converged", "infeasible": "infeasible",
+                  "infeasible_inaccurate": "infeasible", "unbounded": "unbounded",
+                  "unbounded_inaccurate": "unbounded", "infeasible_or_unbounded": "infeasible_or_unbounded",
+                  "solver_error": "error", "user_limit": "other"}
 
 #: solvers whose "infeasible" may mean "infeasible or unbounded" (OR-Tools' linear-solver wrapper
 #: reports GLOP's/PDLP's presolve verdict "primal infeasible or unbounded" as MPSOLVER_INFEASIBLE;
@@ -118,7 +124,8 @@ def _native_bound(solver: str, stats) -> float | None:
     return None
 
 
-def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+             **options) -> Result:
     """Solve an LP/MILP through cvxpy with a named inner solver.
 
     Parameters
@@ -129,8 +136,11 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         gives ``FEASIBLE`` (with the MIP bound where known) or ``NO_SOLUTION``.
     inner : str, optional
         The cvxpy solver name (case-insensitive); default ``"HIGHS"``.
+    verbose : bool
+        cvxpy's and the inner solver's log (``Problem.solve(verbose=True)``).
     **options
-        Passed verbatim to ``Problem.solve`` as solver options.
+        Passed verbatim to ``Problem.solve`` as solver options; one the inner solver refuses is a
+        ``TypeError`` naming it.
 
     Returns
     -------
@@ -185,12 +195,18 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     try:
         with warnings.catch_warnings():  # "Solution may be inaccurate": carried by the status instead
             warnings.simplefilter("ignore", UserWarning)
-            problem.solve(solver=solver, verbose=False, **kwargs)
+            problem.solve(solver=solver, verbose=bool(verbose), **kwargs)
+    except (ValueError, KeyError, TypeError) as exc:  # the inner solver refused an option
+        if not options:
+            raise
+        raise TypeError(f"{unknown_options_error(f'cvxpy:{solver}', options, [], f'the options of cvxpy {solver}')}"
+                        f" ({exc})") from None
     except cp.error.SolverError as exc:
         # cvxpy's SCIP and SciPy interfaces raise "Solver failed" when a limit stops them without a
         # solution; a failure once the time limit has passed is that limit.
         if time_limit is not None and time.perf_counter() - t0 >= time_limit:
-            return Result(Status.NO_SOLUTION, message=f"cvxpy:{solver}: time limit {time_limit} s hit ({exc})")
+            return Result(Status.NO_SOLUTION, message=f"cvxpy:{solver}: time limit {time_limit} s hit ({exc})",
+                          termination="time_limit")
         return Result(Status.ERROR, message=f"cvxpy:{solver}: {exc}")
     native = problem.status
     values = None if x.value is None else np.asarray(x.value, dtype=float).ravel()
@@ -209,8 +225,11 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         status = {"infeasible": Status.INFEASIBLE, "optimal": Status.UNBOUNDED}.get(
             verdict, Status.INFEASIBLE_OR_UNBOUNDED)
         native = f"{native}; zero-objective check: {verdict}"
+    termination = TERMINATION_OF.get(str(native).split(";")[0], "other")
+    if native == "user_limit" and time_limit is not None and time.perf_counter() - t0 >= 0.9 * time_limit:
+        termination = "time_limit"
     if not status.has_solution:
-        return Result(status, message=f"cvxpy:{solver}: {native}", raw=problem)
+        return Result(status, message=f"cvxpy:{solver}: {native}", raw=problem, termination=termination)
     if lp.is_mip:
         values = np.where(lp.integrality, np.round(values), values)
     objective = lp.objective(values)
@@ -221,5 +240,5 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
             bound = native_bound + lp.c0
     elif status is Status.OPTIMAL:
         bound = objective
-    return Result(status, objective=objective, bound=bound, solution=values,
+    return Result(status, objective=objective, bound=bound, solution=values, termination=termination,
                   message=f"cvxpy:{solver}: {native}", raw=problem)

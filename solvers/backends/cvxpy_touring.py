@@ -18,6 +18,7 @@ from ..errors import BackendUnavailable
 from ..forms import TouringProblem
 from ..registry import Backend
 from ..result import Result, Status
+from ._shared import unknown_options_error
 
 BACKENDS = [
     Backend("cvxpy", TouringProblem, "solvers.backends.cvxpy_touring:solve_touring", ("cvxpy",), "cvxpy", "exact",
@@ -63,6 +64,11 @@ def solve_touring(tp: TouringProblem, *, time_limit=None, seed=None, threads=Non
     prob = cp.Problem(cp.Minimize(cp.sum(cp.norm(p[nxt] - p[cur], axis=1))), cons)
     try:
         prob.solve(solver=solver, verbose=bool(verbose), **options)
+    except (ValueError, KeyError, TypeError) as exc:  # the inner solver refused an option
+        if not options:
+            raise
+        raise TypeError(f"{unknown_options_error(f'cvxpy:{solver}', options, [], f'the options of cvxpy {solver}')}"
+                        f" ({exc})") from None
     except cp.error.SolverError as exc:
         return Result(Status.ERROR, message=f"cvxpy/{solver}: {exc}")
     status = STATUS_TABLE.get(str(prob.status), Status.ERROR)

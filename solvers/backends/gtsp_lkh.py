@@ -37,8 +37,8 @@ BACKENDS = [
 
 __all__ = ["solve_gtsp_lkh"]
 
-def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, runs: int = 5,
-                   max_trials: int | None = None, **options) -> Result:
+def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+                   runs: int = 5, max_trials: int | None = None) -> Result:
     """Solve a closed single-salesman GTSP (or TSP) with LKH after the Noon–Bean transformation.
 
     ``runs`` and ``max_trials`` are LKH's RUNS and MAX_TRIALS; ``time_limit`` is LKH's TIME_LIMIT;
@@ -46,8 +46,6 @@ def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None,
     """
     import elkai._elkai as native
 
-    if options:
-        raise TypeError(f"unknown option(s) for 'gtsp-lkh': {', '.join(sorted(options))}")
     if not tp.closed or tp.salesmen != 1:
         raise UnsupportedForm("back-end 'gtsp-lkh' solves closed single-salesman tours only")
     clusters = tp.clusters if tp.clusters is not None else tuple(np.array([v]) for v in range(tp.n))

@@ -11,7 +11,7 @@ import numpy as np
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import new_highs, set_thread_pool, solve_without_columns
+from ._shared import new_highs, set_highs_options, set_thread_pool, solve_without_columns
 
 BACKENDS = [
     Backend("highs", LinearProgram, "solvers.backends.highs:solve_lp", ("highspy",), "highs", "exact",
@@ -87,11 +87,20 @@ def write_model(lp: LinearProgram, path: str) -> None:
     h.writeModel(path)
 
 
-def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+             **options) -> Result:
     """Solve an LP/MILP with HiGHS.
 
-    Options are HiGHS option names (``mip_rel_gap``, ``presolve``, ``solver`` ...), set verbatim.
-    The returned ``bound`` is the MIP dual bound for MILPs and the objective for solved LPs.
+    Parameters
+    ----------
+    verbose : bool
+        HiGHS's own log (its ``output_flag``) on the console.
+    **options
+        HiGHS option names (``mip_rel_gap``, ``presolve``, ``solver``, ``mip_max_nodes`` ...), set
+        verbatim; a name HiGHS does not know is a ``TypeError`` naming it.
+
+    The returned ``bound`` is the MIP dual bound for MILPs and the objective for solved LPs;
+    ``termination`` follows HiGHS's model status (``time_limit``, ``iteration_limit``, ...).
     """
     if lp.num_cols == 0:  # HiGHS calls any model without columns "empty" = optimal, even 1 <= 0
 
@@ -106,8 +115,7 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         h.setOptionValue("threads", int(threads))
     if inner is not None:
         h.setOptionValue("solver", inner)
-    for k, v in options.items():
-        h.setOptionValue(k, v)
+    set_highs_options(h, options, "highs", verbose=verbose)
     h.passModel(to_highs_lp(lp))
     h.run()
     native = h.getModelStatus()
@@ -133,5 +141,15 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
                 bound = None
         elif status is Status.OPTIMAL:
             bound = objective
-    return Result(status, objective=objective, bound=bound, solution=x,
+    return Result(status, objective=objective, bound=bound, solution=x, termination=termination_of(native),
                   message=f"HiGHS: {h.modelStatusToString(native)}", raw=native)
+
+
+def termination_of(native) -> str:
+    """Why HiGHS stopped (:attr:`solvers.Result.termination`) from its model status."""
+    name = getattr(native, "name", str(native)).removeprefix("k")
+    return {"Optimal": "optimal", "Infeasible": "infeasible", "Unbounded": "unbounded",
+            "UnboundedOrInfeasible": "infeasible_or_unbounded", "TimeLimit": "time_limit",
+            "IterationLimit": "iteration_limit", "SolutionLimit": "solution_limit", "Interrupt": "interrupted",
+            "ObjectiveBound": "objective_limit", "ObjectiveTarget": "objective_limit",
+            "MemoryLimit": "memory_limit"}.get(name, "other")

@@ -75,7 +75,7 @@ _log = logging.getLogger(__name__)
 __all__ = ["solve_gtsp"]
 
 
-def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
+def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
                max_root_rounds: int = 1000, root_stall_rounds: int = 12, root_stall_tolerance: float = 1e-4,
                initial_tour=None, **options) -> Result:
     """Solve a closed single-salesman (generalised) TSP exactly by branch-and-cut on HiGHS.
@@ -101,9 +101,11 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     initial_tour : sequence of int, optional
         A node order (e.g. from ``"gtsp-lkh"``) that replaces the built-in heuristic as the first
         incumbent when it is shorter.
+    verbose : bool
+        HiGHS's log of every LP and MIP solve (``output_flag``).
     **options
         Passed to HiGHS verbatim (e.g. ``mip_rel_gap``: a positive gap gives ``FEASIBLE`` unless the
-        bound still proves the tour).
+        bound still proves the tour); a name HiGHS does not know is a ``TypeError``.
 
     Returns
     -------
@@ -140,7 +142,9 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
     step = 1.0 if np.array_equal(link_cost, np.round(link_cost)) else 0.0
     cost, A, lo, hi = model.base_lp()
-    h = configured_highs(threads, seed, options)  # resets HiGHS's process-wide pool to `threads`
+    if verbose:
+        options = {**options, "output_flag": True}
+    h = configured_highs(threads, seed, options, method="highs-gtsp")  # resets HiGHS's process-wide pool to `threads`
     ncol = model.L + model.n
     inf = highspy.kHighsInf
     M = highspy.HighsModelStatus

@@ -92,22 +92,25 @@ def _require_single(tp: TourProblem, name: str) -> None:
 # ----------------------------------------------------------------------------- MTZ
 
 
-def solve_mtz(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_mtz(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+              **options) -> Result:
     """Solve ``tp`` as the MTZ MILP (:func:`solvers.tours.tour_problem_to_mtz`) on the LP back-end
     ``inner`` (default ``"highs"``); the solution is the node order."""
     _require_single(tp, "mtz")
     lp, decode = tour_problem_to_mtz(tp)
-    res = solve(lp, inner or "highs", time_limit=time_limit, seed=seed, threads=threads, **options)
-    out = Result(res.status, bound=res.bound, message=f"MTZ on {inner or 'highs'}: {res.message}", raw=res)
+    res = solve(lp, inner or "highs", time_limit=time_limit, seed=seed, threads=threads, verbose=verbose, **options)
+    out = Result(res.status, bound=res.bound, message=f"MTZ on {inner or 'highs'}: {res.message}", raw=res,
+                 termination=res.termination)
     if res.status.has_solution:
         out.solution = decode(res.solution)
         out.objective = tp.length(out.solution)
     return out
 
 
-def solve_mtz_highs(tp: TourProblem, *, inner=None, **kw) -> Result:
+def solve_mtz_highs(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+                    **kw) -> Result:
     """``solve(tp, "highs")``: the MTZ MILP on HiGHS."""
-    return solve_mtz(tp, inner="highs", **kw)
+    return solve_mtz(tp, time_limit=time_limit, seed=seed, threads=threads, inner="highs", verbose=verbose, **kw)
 
 
 # ----------------------------------------------------------------------------- heuristic upper bound
@@ -133,7 +136,8 @@ def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, ti
 
 def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
                          upper_bound: str = "auto", max_lp_rounds: int = 1000, blossoms: bool = True,
-                         interrupt_on_subtour: bool = True, search: str = "mip", **options) -> Result:
+                         interrupt_on_subtour: bool = True, search: str = "mip", verbose: bool = False,
+                         **options) -> Result:
     """Exact branch-and-cut for a single-salesman :class:`TourProblem` on HiGHS (see the module doc).
 
     Parameters
@@ -151,8 +155,10 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         Separate blossom inequalities as well as subtour constraints.
     interrupt_on_subtour : bool
         With ``search="mip"``: stop HiGHS at the first improving integer point with subtours.
+    verbose : bool
+        HiGHS's log of the LP and MIP solves (``output_flag``).
     **options
-        HiGHS options passed verbatim to the LP/MIP solves.
+        HiGHS options passed verbatim to the LP/MIP solves (an unknown name is a ``TypeError``).
 
     Returns
     -------
@@ -238,6 +244,8 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
                       message=msg)
 
     # -- LP with degree rows
+    if verbose:
+        options = {**options, "output_flag": True}
     h = configured_tour_highs(threads, seed, options)
     deg = sp.csc_matrix((np.ones(2 * E), (np.concatenate([u, v]), np.tile(np.arange(E), 2))), shape=(N, E))
     lp = highspy.HighsLp()

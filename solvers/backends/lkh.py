@@ -41,8 +41,8 @@ BACKENDS = [
 ]
 
 
-def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, runs: int = 1,
-              max_trials: int | None = None, initial_period: int | None = None, **options) -> Result:
+def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+              runs: int = 1, max_trials: int | None = None, initial_period: int | None = None) -> Result:
     """Solve ``tp`` (one salesman, no clusters) with LKH; ``FEASIBLE`` with the node order.
 
     Examples
@@ -52,8 +52,6 @@ def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inne
     >>> r.status.name, r.objective
     ('FEASIBLE', 5.0)
     """
-    if options:
-        raise ValueError(f"unknown options for 'lkh': {', '.join(options)}")
     if not tp.is_single_tour:
         raise UnsupportedForm("'lkh' solves one salesman without clusters; use 'ortools' for mTSP / GTSP")
     red = reduce_to_closed(tp, fixed_dummy_edges=False)

@@ -30,7 +30,7 @@ import numpy as np
 from ..forms import FlowNetwork
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import IntegerFlowData, run_in_thread, scaled_input
+from ._shared import MAX_DENOMINATOR, IntegerFlowData, run_in_thread, scaled_input
 
 __all__ = ["solve_flow", "STATUS_TABLE"]
 from ._shared import integer_scalable_flow_only
@@ -68,7 +68,8 @@ def _network_simplex(data: IntegerFlowData, num_nodes: int):
     return "solved", flow, ""
 
 
-def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+               max_denominator: int = MAX_DENOMINATOR) -> Result:
     """Solve a min-cost flow with ``networkx.network_simplex`` on integer-scaled data.
 
     Parameters
@@ -80,8 +81,10 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
         Network simplex is deterministic and single-threaded; both are accepted and ignored.
     inner : None
         No inner solvers.
-    **options
-        ``max_denominator`` (int) for the integer scaling.
+    verbose : bool
+        Accepted for uniformity: network simplex has no log.
+    max_denominator : int
+        Largest denominator of the integer scaling.
 
     Returns
     -------
@@ -93,7 +96,7 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     UnsupportedForm
         Data that cannot be scaled exactly to integers.
     """
-    data = scaled_input(net, "networkx", inner, options)
+    data = scaled_input(net, "networkx", inner, max_denominator)
     finished, value, elapsed = run_in_thread(lambda: _network_simplex(data, net.num_nodes), time_limit)
     if not finished:
         return Result(STATUS_TABLE["deadline"],

@@ -45,6 +45,7 @@ from ..forms import FlowNetwork, LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
 from ._shared import (  # noqa: F401  (integer_flow_data: doctests)
+    MAX_DENOMINATOR,
     IntegerFlowData,
     integer_flow_data,
     integer_scalable_flow_only,
@@ -166,14 +167,15 @@ def _run_with_deadline(data: IntegerFlowData, num_nodes: int, time_limit: float)
     return payload
 
 
-def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+               max_denominator: int = MAX_DENOMINATOR) -> Result:
     """Solve a min-cost flow with OR-Tools ``SimpleMinCostFlow`` on integer-scaled data.
 
     Takes the arguments of :func:`solvers.backends.networkx_flow.solve_flow`; with a ``time_limit``
     the solve runs in a child process killed when the limit passes (``NO_SOLUTION``).  ``seed`` and
     ``threads`` are ignored (the algorithm is deterministic and single-threaded).
     """
-    data = scaled_input(net, "ortools", inner, options)
+    data = scaled_input(net, "ortools", inner, max_denominator)
     t0 = time.perf_counter()
     unbounded = has_negative_infinite_cycle(data, net.num_nodes)
     if time_limit is None:
@@ -256,7 +258,8 @@ def write_model(lp: LinearProgram, path: str) -> None:
         f.write(text)
 
 
-def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+             parameters: str = "") -> Result:
     """Solve an LP/MILP with OR-Tools' ``model_builder``.
 
     Parameters
@@ -269,8 +272,10 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         Passed as solver-specific parameters where the solver has them (SCIP, GLOP, CP-SAT).
     inner : str, optional
         ``"glop"`` (default for LPs), ``"scip"`` (default for MILPs), ``"sat"``, ``"pdlp"``, ...
-    **options
-        ``parameters`` (str): extra solver-specific parameter text.
+    verbose : bool
+        The solver's log (``model_builder``'s ``enable_output``).
+    parameters : str
+        Extra solver-specific parameter text.
 
     Raises
     ------
@@ -287,19 +292,17 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         raise UnsupportedForm(f"ortools:{solver_name} ignores integrality; use ortools:scip or ortools:sat")
     if solver_name == "sat" and not lp.integrality.all():
         raise UnsupportedForm("ortools:sat (CP-SAT) needs every column integer; it would round continuous ones")
-    unknown = set(options) - {"parameters"}
-    if unknown:
-        raise TypeError(f"ortools back-end: unknown options {sorted(unknown)}")
     if not mb.Solver(solver_name).solver_is_supported():
         raise BackendUnavailable(f"OR-Tools solver {solver_name!r} is not available in this OR-Tools build")
     if lp.num_cols == 0:
         return solve_without_columns(lp, f"ortools:{solver_name}")
     text = " ".join(t for t in (_PARAMETERS.get(solver_name, lambda s, n: "")(seed, threads),
-                                options.get("parameters", "")) if t)
+                                parameters) if t)
 
     def run(cost):
         model = model_builder_of(lp, cost)
         run_solver = mb.Solver(solver_name)
+        run_solver.enable_output(bool(verbose))
         if time_limit is not None:
             run_solver.set_time_limit_in_seconds(float(time_limit))
         if text:

@@ -11,8 +11,10 @@ One model covers the variants of the form:
 
 Arc costs are integers: a float matrix is scaled (:func:`solvers.tours.integer_matrix`, largest
 entry 10⁸) and lengths are recomputed from the unscaled matrix.  The search is the path-cheapest-arc
-first solution followed by guided local search until ``time_limit`` (default ``max(1, n / 100)``
-seconds), so the status is ``FEASIBLE``.  OR-Tools' routing search is deterministic: ``seed`` is
+first solution followed by guided local search, which stops at the first of: ``time_limit``
+(default :func:`default_time_limit`, ``max(1, n / 20)`` seconds), ``no_improvement`` seconds since the
+last improving solution (default :func:`default_no_improvement`, ``max(0.5, n / 100)`` s), or
+``solution_limit`` solutions; ``Result.termination`` says which.  The status is ``FEASIBLE``.  OR-Tools' routing search is deterministic: ``seed`` is
 accepted for uniformity and does not change the answer; ``threads`` is ignored (single-threaded).
 
 References
@@ -23,6 +25,8 @@ References
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -63,11 +67,46 @@ def status_table():
     }
 
 
-def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
+def default_time_limit(n: int) -> float:
+    """Seconds OR-Tools routing may search a tour of ``n`` nodes when no limit is given.
+
+    >>> default_time_limit(14), default_time_limit(400)
+    (1.0, 20.0)
+    """
+    return max(1.0, n / 20.0)
+
+
+def default_no_improvement(n: int) -> float:
+    """Seconds without an improving solution after which the search of ``n`` nodes stops.
+
+    >>> default_no_improvement(14), default_no_improvement(400)
+    (0.5, 4.0)
+    """
+    return max(0.5, n / 100.0)
+
+
+def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
                   first_solution: str = "PATH_CHEAPEST_ARC", metaheuristic: str = "GUIDED_LOCAL_SEARCH",
-                  span_cost: int = 100, **options) -> Result:
+                  span_cost: int = 100, no_improvement: float | None = None,
+                  solution_limit: int | None = None) -> Result:
     """Solve ``tp`` with OR-Tools routing; the solution is a node order (one salesman) or a list of
     routes, each starting at its depot (``salesmen > 1``).
+
+    Parameters
+    ----------
+    time_limit : float, optional
+        Seconds (default :func:`default_time_limit` of the instance).
+    verbose : bool
+        OR-Tools' search log (``log_search``, the routing form of ``log_search_progress``).
+    first_solution, metaheuristic : str
+        OR-Tools' ``FirstSolutionStrategy`` and ``LocalSearchMetaheuristic`` names.
+    span_cost : int
+        Coefficient of the global span cost of a min-max mTSP.
+    no_improvement : float, optional
+        Stop after this many seconds without an improving solution (default
+        :func:`default_no_improvement`); ``termination == "no_improvement"``.
+    solution_limit : int, optional
+        Stop after this many solutions; ``termination == "solution_limit"``.
 
     Examples
     --------
@@ -82,8 +121,6 @@ def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, 
     """
     from ortools.constraint_solver import pywrapcp, routing_enums_pb2
 
-    if options:
-        raise ValueError(f"unknown options for 'ortools': {', '.join(options)}")
     if tp.fixed_edges:
         raise UnsupportedForm("'ortools' does not take fixed_edges; use 'highs-bc', 'lkh' or '2opt'")
     n = tp.n
@@ -131,12 +168,38 @@ def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, 
     params = pywrapcp.DefaultRoutingSearchParameters()
     params.first_solution_strategy = getattr(routing_enums_pb2.FirstSolutionStrategy, first_solution)
     params.local_search_metaheuristic = getattr(routing_enums_pb2.LocalSearchMetaheuristic, metaheuristic)
-    limit = float(time_limit) if time_limit is not None else max(1.0, n / 100.0)
+    limit = float(time_limit) if time_limit is not None else default_time_limit(n)
     params.time_limit.FromMilliseconds(max(1, int(limit * 1000)))
+    params.log_search = bool(verbose)
+    if solution_limit is not None:
+        params.solution_limit = int(solution_limit)
+    stall = float(no_improvement) if no_improvement is not None else default_no_improvement(n)
+    seen = {"best": None, "at": time.perf_counter(), "solutions": 0, "stalled": False}
+
+    def on_solution():  # stop once `stall` seconds passed without an improving solution
+        value, now = routing.CostVar().Min(), time.perf_counter()
+        seen["solutions"] += 1
+        if seen["best"] is None or value < seen["best"]:
+            seen["best"], seen["at"] = value, now
+        elif now - seen["at"] >= stall:
+            seen["stalled"] = True
+            routing.solver().FinishCurrentSearch()
+
+    routing.AddAtSolutionCallback(on_solution)
+    t0 = time.perf_counter()
     sol = routing.SolveWithParameters(params)
+    elapsed = time.perf_counter() - t0
     status = status_table().get(routing.status(), Status.ERROR)
+    if seen["stalled"]:
+        termination = "no_improvement"
+    elif solution_limit is not None and seen["solutions"] >= solution_limit:
+        termination = "solution_limit"
+    elif elapsed >= 0.9 * limit or routing.status() == 4:
+        termination = "time_limit"
+    else:
+        termination = {6: "infeasible", 7: "optimal"}.get(routing.status(), "converged")
     if sol is None:
-        return Result(Status.NO_SOLUTION if status is not Status.INFEASIBLE else status,
+        return Result(Status.NO_SOLUTION if status is not Status.INFEASIBLE else status, termination=termination,
                       message=f"OR-Tools routing status {routing.status()}")
     if status is Status.OPTIMAL:  # trust no proof from a local search on scaled costs
         status = Status.FEASIBLE
@@ -152,5 +215,8 @@ def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, 
             route.append(last)
         routes.append([v for v in route if v != dummy])
     solution = routes[0] if single else routes
-    return Result(status, solution=solution, objective=tp.solution_objective(solution),
-                  message=f"OR-Tools routing ({metaheuristic}, {limit:g} s), status {routing.status()}", raw=sol)
+    why = {"no_improvement": f"no improvement for {stall:g} s", "solution_limit": f"{solution_limit} solutions",
+           "time_limit": f"time limit {limit:g} s"}.get(termination, termination)
+    return Result(status, solution=solution, objective=tp.solution_objective(solution), termination=termination,
+                  message=f"OR-Tools routing ({metaheuristic}), stopped after {elapsed:.3g} s: {why}; status "
+                          f"{routing.status()}", raw=sol)

@@ -25,6 +25,7 @@ Examples
 from __future__ import annotations
 
 import logging
+import time
 
 import numpy as np
 
@@ -32,7 +33,8 @@ from ..errors import BackendUnavailable
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import new_highs, nonempty_rows, resolve_limit, set_thread_pool
+from ._shared import (HIGHS_OPTIONS_NOTE, highs_option_names, new_highs, nonempty_rows, resolve_limit,
+                      set_thread_pool, unknown_options_error)
 
 __all__ = ["solve_lp", "build_model", "write_model", "inner_solvers", "STATUS_TABLE", "SOLVER_NAMES"]
 
@@ -105,8 +107,11 @@ def inner_solvers() -> list[str]:
     return out
 
 
-def build_model(lp: LinearProgram):
+def build_model(lp: LinearProgram, deadline: float | None = None):
     """The Pyomo ``ConcreteModel`` of ``lp``: variables ``x[j]``, constraints ``rows[i]``, objective ``cost``.
+
+    ``deadline`` (a ``time.perf_counter()`` value): raise :class:`BuildTimeout` once it passes (checked
+    every 256 rows), so building a huge model keeps a time limit.
 
     Examples
     --------
@@ -131,6 +136,8 @@ def build_model(lp: LinearProgram):
     row_upper = [None if not np.isfinite(v) else float(v) for v in lp.row_upper]
 
     def row_rule(_, i):
+        if deadline is not None and i % 256 == 0 and time.perf_counter() > deadline:
+            raise BuildTimeout(f"{i} of {lp.num_rows} rows built")
         lo, hi = row_lower[i], row_upper[i]
         a, b = indptr[i], indptr[i + 1]
         if (lo is None and hi is None) or a == b:  # free or empty rows (empty ones are checked by solve_lp)
@@ -163,13 +170,16 @@ def write_model(lp: LinearProgram, path: str) -> None:
     build_model(lp).write(str(path), io_options=options)
 
 
-def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+             **options) -> Result:
     """Solve an LP/MILP through Pyomo.
 
     Parameters
     ----------
     lp : LinearProgram
     time_limit : float, optional
+        A wall-clock bound on building the Pyomo model and solving it: building stops at the limit
+        (``NO_SOLUTION``, termination ``time_limit``), and the solver gets what building left as
         Pyomo's ``timelimit``; a limit that is hit gives ``FEASIBLE`` (with the MIP bound) or
         ``NO_SOLUTION``.
     seed : int, optional
@@ -178,8 +188,11 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         Passed as the ``threads`` option to HiGHS and CBC.
     inner : str, optional
         ``"highs"`` (default), ``"scip"``, ``"cbc"``, ``"glpk"``, or any Pyomo solver name.
+    verbose : bool
+        The solver's log (Pyomo's ``tee=True``).
     **options
-        Solver options, set verbatim.
+        Solver options, set verbatim (for HiGHS, checked against HiGHS's option names: an unknown one
+        is a ``TypeError``).
 
     Raises
     ------
@@ -213,15 +226,26 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
 
         new_highs()
         set_thread_pool(threads)
+    if key == "highs":
+        unknown = set(options) - set(highs_option_names())
+        if unknown:
+            raise unknown_options_error("pyomo", unknown, [], HIGHS_OPTIONS_NOTE, candidates=highs_option_names())
     solver_options = dict(options)
     if seed is not None and seed_option is not None:
         solver_options.setdefault(seed_option, int(seed))
     if threads is not None and key in ("highs", "cbc"):
         solver_options.setdefault("threads", int(threads))
-    model = build_model(lp)
-    kwargs = {"load_solutions": False, "tee": False}
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + float(time_limit)
+    try:
+        model = build_model(lp, deadline=deadline)
+    except BuildTimeout as exc:
+        return Result(Status.NO_SOLUTION, termination="time_limit",
+                      message=f"pyomo:{key}: building the model took the whole time limit of {time_limit:g} s "
+                              f"({exc})")
+    kwargs = {"load_solutions": False, "tee": bool(verbose)}
     if time_limit is not None:
-        kwargs["timelimit"] = float(time_limit)
+        kwargs["timelimit"] = max(0.01, float(deadline - time.perf_counter()))
     if solver_options:
         kwargs["options"] = solver_options
     results = opt.solve(model, **kwargs)
@@ -229,8 +253,10 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     has_solution = len(getattr(results, "solution", ())) > 0
     status = resolve_limit(STATUS_TABLE.get(native, Status.ERROR), has_solution)
     message = f"pyomo:{key}: {native}"
+    termination = _termination(native, time_limit is not None and time.perf_counter() >= 0.9 * deadline)
     if not status.has_solution or not has_solution:
-        return Result(status if not status.has_solution else Status.ERROR, message=message, raw=results)
+        return Result(status if not status.has_solution else Status.ERROR, message=message, raw=results,
+                      termination=termination)
     core_log = logging.getLogger("pyomo.core")  # "loading ... an 'aborted' status": the status says so
     level = core_log.level
     core_log.setLevel(logging.ERROR)
@@ -250,4 +276,22 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
             bound = float(native_bound)  # the objective carries c0
     elif status is Status.OPTIMAL:
         bound = objective
-    return Result(status, objective=objective, bound=bound, solution=x, message=message, raw=results)
+    return Result(status, objective=objective, bound=bound, solution=x, message=message, raw=results,
+                  termination=termination)
+
+
+def _termination(native, late: bool) -> str:
+    """Pyomo's termination condition → :attr:`Result.termination`."""
+    name = str(native)
+    if name in ("optimal", "globallyOptimal", "locallyOptimal"):
+        return "optimal"
+    if name in ("infeasible", "unbounded", "infeasibleOrUnbounded"):
+        return {"infeasibleOrUnbounded": "infeasible_or_unbounded"}.get(name, name)
+    if name in ("maxTimeLimit",) or (late and name in ("maxIterations", "unknown", "other", "userInterrupt")):
+        return "time_limit"
+    return {"maxIterations": "iteration_limit", "maxEvaluations": "iteration_limit",
+            "error": "error", "solverFailure": "error"}.get(name, "other")
+
+
+class BuildTimeout(Exception):
+    """Building the Pyomo model passed its deadline."""

@@ -15,6 +15,7 @@ import numpy as np
 from ..forms import QuadraticProgram
 from ..registry import Backend
 from ..result import Result, Status
+from ._shared import unknown_options_error
 
 BACKENDS = [
     Backend("qpsolvers", QuadraticProgram, "solvers.backends.qpsolvers_backend:solve_qp", ("qpsolvers", "osqp"),
@@ -60,12 +61,14 @@ def _native_status(solver: str, extras) -> str | None:
     return None if st is None else str(st).split(".")[-1]
 
 
-def solve_qp(qp: QuadraticProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+def solve_qp(qp: QuadraticProgram, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+             **options) -> Result:
     """Solve a :class:`QuadraticProgram` with qpsolvers.
 
     ``inner`` names the qpsolvers solver (``osqp`` default, ``clarabel``, ``highs``, ``scs``).
     ``time_limit`` is passed as ``time_limit`` (OSQP) / ``time_limit`` (Clarabel); a limit that is hit
-    gives FEASIBLE when the returned point is feasible to 1e-6, else NO_SOLUTION.
+    gives FEASIBLE when the returned point is feasible to 1e-6, else NO_SOLUTION.  ``verbose`` shows
+    the solver's log; other options go to the solver verbatim (one it refuses is a ``TypeError``).
     """
     import qpsolvers
 
@@ -73,7 +76,7 @@ def solve_qp(qp: QuadraticProgram, *, time_limit=None, seed=None, threads=None, 
     if solver not in qpsolvers.available_solvers:
         raise ValueError(f"qpsolvers solver {solver!r} is not installed; available: "
                          f"{', '.join(qpsolvers.available_solvers)}")
-    kw = dict(options)
+    kw = dict(options, verbose=bool(verbose))
     if solver == "osqp":
         kw.setdefault("eps_abs", 1e-7)
         kw.setdefault("eps_rel", 1e-7)
@@ -104,7 +107,13 @@ def solve_qp(qp: QuadraticProgram, *, time_limit=None, seed=None, threads=None, 
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sol = qpsolvers.solve_problem(problem, solver=solver, **kw)
+        try:
+            sol = qpsolvers.solve_problem(problem, solver=solver, **kw)
+        except (ValueError, TypeError) as exc:
+            if not options:
+                raise
+            raise TypeError(f"{unknown_options_error(f'qpsolvers:{solver}', options, [], f'the settings of {solver}')}"
+                            f" ({exc})") from None
     elapsed = time.perf_counter() - t0
     native = _native_status(solver, sol.extras)
     table = status_table()

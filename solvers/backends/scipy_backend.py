@@ -26,7 +26,7 @@ from ..errors import UnsupportedForm
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import resolve_limit, solve_without_columns
+from ._shared import check_options, resolve_limit, solve_without_columns
 
 __all__ = ["solve_lp", "STATUS_TABLE"]
 
@@ -54,7 +54,12 @@ def _status_of(res) -> Status | str:
     return status
 
 
-def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, **options) -> Result:
+#: the ``milp`` options this back-end passes on (``time_limit`` and ``disp`` come from ``time_limit``, ``verbose``)
+MILP_OPTIONS = ("mip_rel_gap", "presolve", "node_limit")
+
+
+def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
+             **options) -> Result:
     """Solve an LP/MILP with ``scipy.optimize.milp``.
 
     Parameters
@@ -68,8 +73,10 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         are accepted and recorded in the message.
     inner : None
         No inner solvers.
+    verbose : bool
+        HiGHS's log through milp's ``disp``.
     **options
-        Further ``milp`` options (``mip_rel_gap``, ``presolve``, ``node_limit``, ``disp``).
+        Further ``milp`` options (:data:`MILP_OPTIONS`: ``mip_rel_gap``, ``presolve``, ``node_limit``).
 
     Returns
     -------
@@ -81,9 +88,10 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
 
     if inner is not None:
         raise UnsupportedForm(f"back-end 'scipy' has no inner solvers, got {inner!r}")
+    check_options("scipy", options, MILP_OPTIONS)
     if lp.num_cols == 0:
         return solve_without_columns(lp, "scipy")
-    opts = {"disp": False, **options}
+    opts = {"disp": bool(verbose), **options}
     if time_limit is not None:
         opts["time_limit"] = float(time_limit)
     constraints = [LinearConstraint(lp.A, lp.row_lower, lp.row_upper)] if lp.num_rows else []

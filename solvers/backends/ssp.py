@@ -39,7 +39,7 @@ BACKENDS = [
 
 
 def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None,
-               max_augmentations: int | None = None, **options) -> Result:
+               verbose: bool = False, max_augmentations: int | None = None) -> Result:
     """Min-cost flow by successive shortest paths.
 
     Returns ``INFEASIBLE`` when the supplies cannot be routed, ``NO_SOLUTION`` when the time limit
@@ -56,8 +56,6 @@ def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, in
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    if options:
-        raise TypeError(f"ssp takes no options {sorted(options)}")
     if (net.weight < 0).any():
         raise UnsupportedForm("ssp needs non-negative arc costs; use 'highs', 'ortools' or 'networkx'")
     t0 = time.perf_counter()

@@ -63,7 +63,7 @@ def _run(tp: TourProblem, use_oropt: bool, time_limit, seed, initial, name) -> R
 
 
 def solve_two_opt(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, initial=None,
-                  **options) -> Result:
+                  verbose: bool = False) -> Result:
     """Nearest neighbour (or ``initial``) then 2-opt.
 
     Examples
@@ -75,13 +75,11 @@ def solve_two_opt(tp: TourProblem, *, time_limit=None, seed=None, threads=None, 
     >>> r.status.name, r.objective <= tp.length(range(30))
     ('FEASIBLE', True)
     """
-    if options:
-        raise ValueError(f"unknown options for '2opt': {', '.join(options)}")
     return _run(tp, False, time_limit, seed, initial, "2opt")
 
 
 def solve_or_opt(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, initial=None,
-                 **options) -> Result:
+                 verbose: bool = False) -> Result:
     """Nearest neighbour (or ``initial``) then 2-opt and Or-opt alternately.
 
     Examples
@@ -92,6 +90,4 @@ def solve_or_opt(tp: TourProblem, *, time_limit=None, seed=None, threads=None, i
     >>> solve(tp, "oropt", seed=1).objective <= solve(tp, "2opt", seed=1).objective
     True
     """
-    if options:
-        raise ValueError(f"unknown options for 'oropt': {', '.join(options)}")
     return _run(tp, True, time_limit, seed, initial, "oropt")

@@ -38,11 +38,16 @@ import numpy as np
 
 from .core import add_gaps
 
+
+def _status(df):
+    """The status column as :class:`~solvers.Status` values (rows of older stores held the names)."""
+    return df.status.astype(str).str.lower()
+
 __all__ = ["performance_costs", "performance_ratios", "performance_profile", "plot_performance_profile",
            "plot_profiles_by_family", "plot_gap_bars", "SOLVED_STATUSES"]
 
 #: statuses that count as "the method answered the problem"
-SOLVED_STATUSES = ("OPTIMAL", "FEASIBLE", "INFEASIBLE", "UNBOUNDED")
+SOLVED_STATUSES = ("optimal", "feasible", "infeasible", "unbounded")
 
 _MEASURES = ("seconds", "quality")
 
@@ -50,11 +55,11 @@ _MEASURES = ("seconds", "quality")
 def _reference(df):
     """Per instance: the reference objective for quality (known optimum, else best proven, else best found)."""
     ref = {}
-    ok = df[df.status.isin(["OPTIMAL", "FEASIBLE"]) & df.objective.notna()]
+    ok = df[_status(df).isin(["optimal", "feasible"]) & df.objective.notna()]
     for name, g in ok.groupby("instance"):
         maximise = "sense" in g and (g.sense == "max").any()
         known = g.known_optimum.dropna() if "known_optimum" in g else ()
-        proven = g[g.status == "OPTIMAL"].objective
+        proven = g[_status(g) == "optimal"].objective
         pool = known if len(known) else proven if len(proven) else g.objective
         ref[name] = float(pool.max() if maximise else pool.min())
     return ref
@@ -73,7 +78,7 @@ def performance_costs(df, measure: str = "seconds"):
     if measure not in _MEASURES:
         raise ValueError(f"measure must be one of {_MEASURES}, got {measure!r}")
     d = df.copy()
-    solved = d.status.isin(SOLVED_STATUSES)
+    solved = _status(d).isin(SOLVED_STATUSES)
     if measure == "seconds":
         cost = d.seconds.astype(float).clip(lower=1e-6)
     else:
@@ -81,7 +86,7 @@ def performance_costs(df, measure: str = "seconds"):
         refs = d.instance.map(ref).astype(float)
         obj = d.objective.astype(float)
         cost = 1.0 + (obj - refs).abs() / refs.abs().clip(lower=1e-9)
-        solved &= d.status.isin(["OPTIMAL", "FEASIBLE"]) & obj.notna() & refs.notna()
+        solved &= _status(d).isin(["optimal", "feasible"]) & obj.notna() & refs.notna()
     d["_cost"] = np.where(solved, cost, np.inf)
     d["_cost"] = d["_cost"].fillna(np.inf)
     table = d.groupby(["instance", "method"], sort=False)["_cost"].median().unstack("method")
@@ -127,6 +132,13 @@ def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str |
     >>> ax = plot_performance_profile(df, "seconds")
     >>> [line.get_label() for line in ax.get_lines()]
     ['x', 'y']
+
+    Curves that coincide are drawn once per method with distinct markers and dashes, and named
+    together in the legend (``"a = b"``), so no method hides behind another:
+
+    >>> df2 = df.assign(seconds=[1.0, 1.0])
+    >>> [line.get_label() for line in plot_performance_profile(df2, "seconds").get_lines()]
+    ['x = y', '_y']
     """
     import matplotlib.pyplot as plt
 
@@ -143,9 +155,18 @@ def plot_performance_profile(df, measure: str = "seconds", ax=None, title: str |
     prof = performance_profile(df, measure, taus)
     colours = plt.get_cmap("tab20" if prof.shape[1] > 10 else "tab10").colors
     styles = ("-", "--", ":", "-.")
+    markers = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "*")
+    twins: dict[str, list[str]] = {}  # first method of each group of coinciding curves -> the group
+    for s in prof.columns:
+        first = next((f for f in twins if np.allclose(prof[f].values, prof[s].values)), s)
+        twins.setdefault(first, []).append(s)
+    lead = {s: f for f, group in twins.items() for s in group}
     for i, s in enumerate(prof.columns):
-        ax.step(prof.index, prof[s], where="post", label=s, linewidth=1.8, color=colours[i % len(colours)],
-                linestyle=styles[(i // len(colours)) % len(styles)] if prof.shape[1] <= 20 else styles[i % 4])
+        label = " = ".join(twins[s]) if s in twins else "_" + s  # "_" keeps a twin out of the legend
+        ax.step(prof.index, prof[s], where="post", label=label, linewidth=2.4 if lead[s] == s else 1.4,
+                color=colours[i % len(colours)], linestyle=styles[i % len(styles)],
+                marker=markers[i % len(markers)], markevery=max(1, len(prof) // 8), markersize=5,
+                alpha=0.9)
     if log_axis:
         from matplotlib.ticker import FuncFormatter, NullFormatter
 

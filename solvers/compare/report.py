@@ -29,6 +29,7 @@ from .core import tidy
 from .profiles import plot_gap_bars, plot_performance_profile, plot_profiles_by_family
 from .store import ResultStore
 from .tasks import machine_info
+from ..result import Status
 
 __all__ = ["write_report", "summary_table", "report_html"]
 
@@ -41,7 +42,8 @@ h1{font-size:1.6em} h2{font-size:1.25em;margin-top:1.6em;border-bottom:1px solid
 table{border-collapse:collapse;font-size:.85em;margin:.5em 0}
 th,td{border:1px solid #ccc;padding:.25em .5em;text-align:right} th{background:#f3f3f3}
 td:first-child,td:nth-child(2){text-align:left}
-.figs{display:flex;flex-wrap:wrap;gap:1em} .figs img{max-width:100%;border:1px solid #eee}
+td.message,th.message{text-align:left;white-space:normal;overflow-wrap:anywhere;min-width:18em;max-width:36em}
+.figs{display:flex;flex-wrap:wrap;gap:1em} .figs figure{margin:0} .figs img{max-width:100%;border:1px solid #eee}
 .ERROR{color:#b00020} .note{color:#555;font-size:.9em}
 """
 
@@ -72,16 +74,19 @@ def summary_table(df):
     >>> df = pd.DataFrame({"instance": ["a", "a"], "method": ["x", "y"], "status": ["OPTIMAL", "FEASIBLE"],
     ...                    "seconds": [1.0, 0.5], "objective": [5.0, 6.0], "gap_to_best": [0.0, 1 / 6]})
     >>> row = summary_table(df).loc["y"]
-    >>> int(row.runs), int(row.FEASIBLE), float(row["median seconds"])
+    >>> int(row.runs), int(row.feasible), float(row["median seconds"])
     (1, 1, 0.5)
     """
     import pandas as pd
 
-    g = df.groupby("method", sort=False)
+    df = df.assign(status=df.status.astype(str).str.lower())  # rows of older stores held the names
+    g = df.groupby("method", sort=True)
     out = pd.DataFrame({"runs": g.size()})
     counts = df.pivot_table(index="method", columns="status", values="instance", aggfunc="count", fill_value=0)
-    for s in ("OPTIMAL", "FEASIBLE", "INFEASIBLE", "NO_SOLUTION", "ERROR"):
-        out[s] = counts[s].reindex(out.index).fillna(0).astype(int) if s in counts else 0
+    for s in Status:
+        if s in (Status.OPTIMAL, Status.FEASIBLE, Status.INFEASIBLE, Status.NO_SOLUTION, Status.ERROR) \
+                or s.value in counts:
+            out[s.value] = counts[s.value].reindex(out.index).fillna(0).astype(int) if s.value in counts else 0
     out["median seconds"] = g.seconds.median()
     out["median gap to best"] = g.gap_to_best.median()
     out["worst gap to best"] = g.gap_to_best.max()
@@ -92,7 +97,7 @@ def _png(fig) -> str:
     import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
     plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
@@ -106,10 +111,10 @@ def _figures(df) -> list[tuple[str, str, str]]:
 
     figs = []
     for measure, fid in (("seconds", "profile-time"), ("quality", "profile-quality")):
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = plt.subplots(figsize=(10.5, 5))
         plot_performance_profile(df, measure, ax=ax)
         figs.append((fid, ax.get_title(), _png(fig)))
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * df.instance.nunique() + 3), 4))
+    fig, ax = plt.subplots(figsize=(max(10.5, 0.45 * df.instance.nunique() + 3), 5))
     plot_gap_bars(df, ax=ax)
     figs.append(("gap-bars", "Heuristics against the exact optimum", _png(fig)))
     if "problem_type" in df and df.problem_type.nunique() > 1:  # one family at a time: which method for it?
@@ -135,7 +140,9 @@ def report_html(df, meta: dict | None = None, title: str = "navopt solver compar
                  + ". Every answer was checked by the model's own <code>verify()</code>; an answer that"
                  " failed it is an ERROR row.</p>")
     parts.append("<h2>Summary per method</h2>")
-    parts.append(summary_table(df).to_html(float_format=lambda v: f"{v:.4g}", na_rep="–", border=0))
+    summary = summary_table(df)  # the methods as a column: one header row, not a second one for the index
+    parts.append(summary.rename_axis(None).reset_index(names="method").to_html(
+        index=False, float_format=lambda v: f"{v:.4g}", na_rep="–", border=0))
     parts.append("<h2>Performance profiles and gaps</h2><div class='figs'>")
     for fid, caption, data in _figures(df):
         parts.append(f"<figure><img id='{fid}' alt='{esc(caption)}' src='data:image/png;base64,{data}'>"
@@ -143,12 +150,16 @@ def report_html(df, meta: dict | None = None, title: str = "navopt solver compar
     parts.append("</div><p class='note'>Profiles after Dolan &amp; Moré (2002): ρ(τ) is the share of instances on"
                  " which a method is within a factor τ of the best; a failed run never counts. Quality is"
                  " 1 + gap to the known optimum, else to the best proven optimum, else to the best objective"
-                 " found.</p>")
-    parts.append("<h2>All runs</h2>")
+                 " found. Curves that coincide are named together in the legend (\"a = b\") and drawn with"
+                 " distinct markers and dashes.</p>")
+    parts.append("<h2>All runs</h2><p class='note'>Sorted by instance, then method.</p>")
     cols = [c for c in _TABLE_COLUMNS if c in df.columns]
-    table = df[cols].copy()
-    parts.append(table.to_html(index=False, float_format=lambda v: f"{v:.6g}", na_rep="–", border=0,
-                               escape=True))
+    table = df[cols].sort_values([c for c in ("instance", "method", "seed") if c in cols], kind="stable")
+    text = table.to_html(index=False, float_format=lambda v: f"{v:.6g}", na_rep="–", border=0, escape=True)
+    if "message" in cols:  # the last column: left-aligned and wrapping (see _CSS)
+        text = text.replace("<th>message</th>", "<th class='message'>message</th>")
+        text = "</tr>".join(_mark_last_cell(chunk) for chunk in text.split("</tr>"))
+    parts.append(text)
     parts.append("<h2>Machine and versions</h2>")
     machine = dict(meta.get("machine") or {})
     if machine:
@@ -159,6 +170,12 @@ def report_html(df, meta: dict | None = None, title: str = "navopt solver compar
                      + "</p>")
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def _mark_last_cell(row_html: str) -> str:
+    """Give the last ``<td>`` of one table row the class ``message``."""
+    at = row_html.rfind("<td>")
+    return row_html if at < 0 else row_html[:at] + "<td class='message'>" + row_html[at + 4:]
 
 
 def write_report(source: Any, path: str | Path = "report.html", title: str = "navopt solver comparison") -> Path:

@@ -13,7 +13,7 @@ Examples
 >>> task = make_task("k", "tiny", pickle.dumps(lp), "highs")
 >>> row = run_task(task)
 >>> row["status"], row["objective"]
-('OPTIMAL', 2.0)
+('optimal', 2.0)
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from ..errors import UnsupportedForm, VerificationError
 from ..forms import FlowNetwork, Form, LinearProgram, TourProblem, objective_of
 from ..model import Model
 from ..registry import all_backends, split_method
+from ..result import Status
 from ..solving import solve
 
 __all__ = ["SKIPPED", "make_task", "run_task", "error_row", "package_versions", "machine_info",
@@ -42,7 +43,7 @@ DEFAULT_GRACE = 5.0
 
 #: status of a stored row whose method refused the instance (e.g. a single-salesman back-end given an
 #: mTSP): kept in the store so a resumed run skips it, left out of tables like a method that does not apply
-SKIPPED = "SKIPPED"
+SKIPPED = "skipped"
 
 #: seconds a fresh worker may take to import its packages and unpickle a problem
 STARTUP_TIMEOUT = 120.0
@@ -75,7 +76,7 @@ def _base_row(task: dict) -> dict:
 def error_row(task: dict, message: str, seconds: float | None = None, worker: str | None = None) -> dict:
     """The ``ERROR`` row of a task that produced no answer (killed, crashed, unpicklable...)."""
     row = _base_row(task)
-    row.update(status="ERROR", message=message, seconds=seconds, finished_at=_now())
+    row.update(status=Status.ERROR.value, message=message, seconds=seconds, finished_at=_now())
     if worker:
         row["worker"] = worker
     return row
@@ -150,7 +151,7 @@ def run_task(task: dict, problem: Any = None) -> dict:
         row["problem_type"] = type(problem).__name__
         res = solve(problem, task.get("method_name") or task["method"], time_limit=task["time_limit"],
                     seed=task["seed"], **task["options"])
-        row.update(status=res.status.name, objective=res.objective, bound=res.bound, gap=res.gap,
+        row.update(status=res.status.value, objective=res.objective, bound=res.bound, gap=res.gap,
                    message=res.message or "", metrics=dict(res.metrics) or None)
         verify_s = res.timings.get("verify")
         if isinstance(problem, Form) and res.status.has_solution:
@@ -158,27 +159,27 @@ def run_task(task: dict, problem: Any = None) -> dict:
             ok, why = _verify_form(problem, res.solution)
             verify_s = time.perf_counter() - tv
             if not ok:
-                row.update(status="ERROR", message=f"answer fails the check of the form: {why}")
+                row.update(status=Status.ERROR.value, message=f"answer fails the check of the form: {why}")
             else:
                 row["objective"] = objective_of(problem, res.solution)
                 if why:
                     row["message"] = (row["message"] + " " + why).strip()
-        if (isinstance(problem, Model) and res.status.name == "INFEASIBLE" and res.certificate is not None
+        if (isinstance(problem, Model) and res.status is Status.INFEASIBLE and res.certificate is not None
                 and type(problem).verify_certificate is not Model.verify_certificate):
             cert = problem.verify_certificate(res.certificate)
             if not cert.feasible:
-                row.update(status="ERROR", message="infeasibility certificate rejected: "
+                row.update(status=Status.ERROR.value, message="infeasibility certificate rejected: "
                            + "; ".join(cert.violations[:3]))
         row.update(compile_seconds=res.timings.get("compile"), solve_seconds=res.timings.get("solve"),
                    verify_seconds=verify_s)
     except UnsupportedForm as exc:  # the back-end refuses this instance of its form: not a failure
         row.update(status=SKIPPED, message=f"does not apply: {exc}")
     except VerificationError as exc:
-        row.update(status="ERROR", message=f"verify() rejected the answer: {exc}")
+        row.update(status=Status.ERROR.value, message=f"verify() rejected the answer: {exc}")
     except MemoryError:
-        row.update(status="ERROR", message=f"out of memory (memory limit {task.get('memory_limit_mb')} MB)")
+        row.update(status=Status.ERROR.value, message=f"out of memory (memory limit {task.get('memory_limit_mb')} MB)")
     except Exception as exc:  # misuse (unsupported form, missing back-end) is this run's error
-        row.update(status="ERROR", message=f"{type(exc).__name__}: {exc}")
+        row.update(status=Status.ERROR.value, message=f"{type(exc).__name__}: {exc}")
     finally:
         _restore_memory_limit(limit)
     row["seconds"] = time.perf_counter() - t0

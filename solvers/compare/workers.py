@@ -341,7 +341,7 @@ class LocalExecutor:
     >>> with LocalExecutor(1, keep_alive=True) as ex:
     ...     rows = list(ex.map([make_task("a", "tiny", lp, "highs"), make_task("b", "tiny", lp, "highs")]))
     >>> [r["status"] for r in rows], rows[0]["worker"] == rows[1]["worker"]  # one process ran both
-    (['OPTIMAL', 'OPTIMAL'], True)
+    (['optimal', 'optimal'], True)
     """
 
     def __init__(self, workers: int | None = None, keep_alive: bool = False):
