@@ -12,9 +12,16 @@ from .map_paths import MapPaths, border_segments
 from .mesh import ConvexCoverSet, TriangleMesh, convex_cover_set, covered_region, triangulate, visibility_polygon
 from .partition import REFINEMENTS, ApproximatePaths, ConvexPartition, EuclideanPaths, sensing_locations
 from .polygon_map import PolygonMap
+from .polygon_spt import ShortestPathTree, shortest_path_tree
 from .structures import MapStructures, border_samples, map_structures, snap_into_free_space
 from .visibility_graph import PointPaths, VisibilityGraph, geodesic_distance_matrix, shortest_path
 from .windows import path_arclength, path_points, random_scene, sampled_visibility, validate_scene, window_intervals
 
-__all__ = ["MapPaths", "border_segments", "MapStructures", "border_samples", "map_structures", "snap_into_free_space",
-           "ApproximatePaths", "ConvexCoverSet", "ConvexPartition", "EuclideanPaths", "PointPaths", "PolygonMap", "REFINEMENTS", "TriangleMesh", "VisibilityGraph", "convex_cover_set", "covered_region", "geodesic_distance_matrix", "path_arclength", "path_points", "random_scene", "sampled_visibility", "sensing_locations", "shortest_path", "triangulate", "validate_scene", "visibility_polygon", "window_intervals"]
+__all__ = [
+    "ShortestPathTree", "shortest_path_tree", "MapPaths", "border_segments", "MapStructures",
+    "border_samples", "map_structures", "snap_into_free_space", "ApproximatePaths", "ConvexCoverSet",
+    "ConvexPartition", "EuclideanPaths", "PointPaths", "PolygonMap", "REFINEMENTS", "TriangleMesh",
+    "VisibilityGraph", "convex_cover_set", "covered_region", "geodesic_distance_matrix", "path_arclength",
+    "path_points", "random_scene", "sampled_visibility", "sensing_locations", "shortest_path",
+    "triangulate", "validate_scene", "visibility_polygon", "window_intervals",
+]

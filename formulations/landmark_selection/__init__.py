@@ -3,7 +3,8 @@
 * :mod:`.model` — the model (windows of landmark visibility along a path, ``k`` landmarks in view);
 * :mod:`.formulation` — the §6 flow network; :mod:`.sweep` — the §4 weighted sweeps;
 * :mod:`.combination` — the §5 combination shortest path; :mod:`.undesirability` — bearing DOP;
-* :mod:`.solution` — schedules and coverage gaps; :mod:`.examples` — the §7 example.
+* :mod:`.solution` — schedules and coverage gaps; :mod:`.examples` — the §7 example;
+* :mod:`.polygon_vertices` — Appendix B: polygon vertices as landmarks along SP(s, t) in O(n log n).
 """
 
 from .combination import CombinationResult, combination_shortest_path
@@ -15,9 +16,14 @@ from .examples import (
            suite_examples,  # noqa: F401
 )
 from .model import LandmarkSelection
+from .polygon_vertices import PolygonVertexWindows, polygon_vertex_greedy, random_star_polygon, vertex_window_intervals
 from .solution import CoverageGap, LandmarkSchedule
 from .sweep import sweep_schedule
 from .undesirability import bearing_dilution_of_precision
 
-__all__ = ["suite_examples", "LandmarkSelection", "LandmarkSchedule", "CoverageGap", "bearing_dilution_of_precision", "paper_example", "FIG6_LANDMARKS", "FIG1_PATH", "FIG1_OBSTACLES",
-           "sweep_schedule", "combination_shortest_path", "CombinationResult"]
+__all__ = [
+    "PolygonVertexWindows", "polygon_vertex_greedy", "random_star_polygon", "vertex_window_intervals",
+    "suite_examples", "LandmarkSelection", "LandmarkSchedule", "CoverageGap",
+    "bearing_dilution_of_precision", "paper_example", "FIG6_LANDMARKS", "FIG1_PATH", "FIG1_OBSTACLES",
+    "sweep_schedule", "combination_shortest_path", "CombinationResult",
+]

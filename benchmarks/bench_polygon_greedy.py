@@ -1,0 +1,93 @@
+"""Seed 000 Appendix B: the O(n log n) uniform landmark selection in a simple polygon, timed to n = 10^5.
+
+For random star-shaped simple polygons (``random_star_polygon``, about half the vertices reflex),
+``s = 0`` and ``t = n/2``: the seconds of Appendix B's algorithm (two shortest-path trees by the funnel
+algorithm, the windows of the useful vertices by binary search, GREEDY) against the anchor measured in the
+same run, the general route of §3 (exact window intervals of every vertex along SP(s, t) from the scene's
+geometry, ``formulations.geometry.windows.window_intervals`` with the polygon's complement as the
+obstacle, then GREEDY) where that finishes within its budget; whether the two optima agree; and the
+number of windows where both exist.
+
+Usage: ``python benchmarks/bench_polygon_greedy.py [--quick]``; writes ``benchmarks/results/polygon_greedy.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from shapely.geometry import Polygon, box
+
+from formulations import KDisjointPaths
+from formulations.geometry.polygon_spt import shortest_path_tree
+from formulations.geometry.windows import window_intervals
+from formulations.landmark_selection.polygon_vertices import random_star_polygon, vertex_window_intervals
+
+OUT = Path(__file__).resolve().parent / "results" / "polygon_greedy.md"
+
+
+def general_route(P, w, k):
+    """§3's route: exact windows from the geometry, then GREEDY (the anchor)."""
+    outer = box(-2, -2, 2, 2).difference(Polygon(P))
+    windows = window_intervals(w.path, P, [outer], names=list(range(len(P))))
+    return windows, KDisjointPaths.from_windows(windows, k).solve("greedy")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--general-budget", type=float, default=120.0, help="largest n-step time for the anchor (s)")
+    args = ap.parse_args(argv)
+    sizes = [100, 1000] if args.quick else [100, 1000, 3000, 10000, 30000, 100000]
+    k = 3
+    rows = []
+    general_ok = True
+    for n in sizes:
+        P = random_star_polygon(n, seed=n)
+        t0 = time.perf_counter()
+        shortest_path_tree(P, 0)
+        t_tree = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        w = vertex_window_intervals(P, 0, n // 2)
+        r = KDisjointPaths.from_windows(w.windows(), k).solve("greedy")
+        t_b = time.perf_counter() - t0
+        cells = [f"{n:,}", f"{len(w.path_vertices)}", f"{len(w.landmarks):,}", f"{t_tree:.2f}", f"{t_b:.2f}",
+                 f"{r.status.value} {r.objective:g}"]
+        if general_ok:
+            t0 = time.perf_counter()
+            windows, g = general_route(P, w, k)
+            t_g = time.perf_counter() - t0
+            agree = (g.status == r.status and g.objective == r.objective)
+            cells += [f"{t_g:.2f}", f"{g.status.value} {g.objective if g.objective is None else f'{g.objective:g}'}",
+                      f"{windows.m:,}", "yes" if agree else "**no**", f"{t_b / max(t_g, 1e-9):.2f}"]
+            general_ok = t_g < args.general_budget / 3  # the next size would exceed the budget
+        else:
+            cells += ["–", "not run (budget)", "–", "–", "–"]
+        rows.append("| " + " | ".join(cells) + " |")
+        print(rows[-1], flush=True)
+    load = Path("/proc/loadavg").read_text().split()[:3] if Path("/proc/loadavg").exists() else ["?"] * 3
+    text = ["# Seed 000 Appendix B: uniform landmark selection with polygon vertices as landmarks", "",
+            f"Random star-shaped simple polygons (seed = n), s = 0, t = n/2, k = {k}; seconds on a shared 2-core "
+            f"machine (load average at the end {', '.join(load)}: other work ran beside it). Appendix B = two "
+            "shortest-path trees (funnel) + windows of the useful vertices + GREEDY; the anchor is §3's route "
+            "(exact window intervals from the geometry, then GREEDY), run while it stays within its budget. "
+            "'ratio' = Appendix B seconds / anchor seconds.", "",
+            "| n | SP(s,t) vertices | useful vertices (windows) | one tree s | Appendix B s | Appendix B optimum | "
+            "anchor s | anchor optimum | anchor windows | same optimum | ratio |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"] + rows + ["",
+            "Where the optima differ, the anchor's windows are the wrong ones: `tests/formulations/"
+            "test_polygon_vertices.py` checks Appendix B's windows against visibility sampled with shapely and "
+            "refined by bisection (30 polygons, every vertex), while the general exact-window code mis-handles a "
+            "path that touches the obstacle at a reflex vertex (it reports a second window, or cuts a window at "
+            "the touching vertex).", "",
+            "The funnel algorithm copies the chains when a funnel splits, so its time grows faster than "
+            "n log n on these polygons (from a vertex near the centre most of the boundary is visible and the "
+            "chains are long); the linear-time versions share the chains in finger trees."]
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text("\n".join(text) + "\n")
+    print("\n".join(text))
+
+
+if __name__ == "__main__":
+    main()
