@@ -153,16 +153,20 @@ class TetMesh:
         lam = np.linalg.solve(m, (points - c[:, 0])[..., None])[..., 0]
         return np.concatenate([1 - lam.sum(1, keepdims=True), lam], axis=1)
 
+    def centroid_tree(self) -> cKDTree:
+        """The kd-tree over the centroids (built once)."""
+        if not self._tree:
+            self._tree.append(cKDTree(self.centroids))
+        return self._tree[0]
+
     def locate(self, points, max_steps: int = 200, tol: float = 1e-9) -> np.ndarray:
         """The tetrahedron containing each point (−1 outside the mesh): the kd-tree over the
         centroids gives a start, then a walk moves across the face with the most negative barycentric
         coordinate until all are ≥ −tol (A5's "kd-tree plus local search"), vectorised over the
         points.  A walk blocked by the boundary tries the 8 nearest centroids before giving up."""
         pts = np.atleast_2d(np.asarray(points, float))
-        if not self._tree:
-            self._tree.append(cKDTree(self.centroids))
         k = min(8, self.n_tets)
-        _, near = self._tree[0].query(pts, k=k)
+        _, near = self.centroid_tree().query(pts, k=k)
         near = near.reshape(len(pts), k)
         found = np.full(len(pts), -1, np.int64)
         for start in range(k):
