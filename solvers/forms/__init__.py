@@ -3,7 +3,7 @@
 Every form is a frozen dataclass of numpy / scipy.sparse data, validated at construction.  A form is
 solvable directly (``solve(form, "highs")``); its solution is then the raw one: the ``x`` vector of a
 :class:`LinearProgram`, the arc-flow array of a :class:`FlowNetwork`, the node order of a
-:class:`TourProblem`, the ``x`` vector of a :class:`QuadraticProgram`, the visiting points of a
+:class:`TourProblem` or a :class:`CoveringTourProblem`, the ``x`` vector of a :class:`QuadraticProgram`, the visiting points of a
 :class:`TouringProblem`.
 
 The bridges between forms (flow → LP, tour → MTZ MILP, open → closed tour, GTSP → TSP) live in
@@ -11,6 +11,7 @@ The bridges between forms (flow → LP, tour → MTZ MILP, open → closed tour,
 """
 
 from .base import Form, float_vector, objective_of
+from .covering import CoveringTourProblem
 from .flow import FlowNetwork
 from .linear import LinearProgram
 from .quadratic import QuadraticProgram
@@ -18,5 +19,6 @@ from .tour import TourProblem
 from .touring import Stop, TouringProblem
 
 __all__ = ["Form", "LinearProgram", "FlowNetwork", "TourProblem", "QuadraticProgram", "TouringProblem", "Stop",
+           "CoveringTourProblem",
            "objective_of",
            "float_vector"]

@@ -9,12 +9,14 @@ module                        bridge                                     used by
 :mod:`.closed_tour`           open / fixed-end TourProblem → closed one  ``highs-bc``, ``lkh``, 2-opt
 :mod:`.mtz`                   TourProblem → MTZ MILP (LinearProgram)     ``mtz``, ``mtz:<LP back-end>``
 :mod:`.noon_bean`             GTSP TourProblem → asymmetric TSP          ``gtsp-lkh``
+:mod:`.covering_gtsp`         CoveringTourProblem (partition) → GTSP     tests, benchmarks (anchor)
 ============================  =========================================  ===============================
 
-Each has a golden-text test in ``tests/solvers/test_reductions.py``.
+Each has a golden-text test in ``tests/solvers/test_reductions.py`` (``covering_gtsp``'s is in
+``tests/solvers/test_covering_tour.py``).
 """
 
-from . import closed_tour, flow_lp, mtz, noon_bean
+from . import closed_tour, covering_gtsp, flow_lp, mtz, noon_bean
 from .closed_tour import ClosedReduction, reduce_to_closed, to_reduced_order
 from .flow_lp import flow_to_lp
 from .mtz import tour_problem_to_mtz
@@ -26,7 +28,9 @@ REDUCTIONS = (
     ("closed_tour", "TourProblem (open, fixed ends)", "TourProblem (closed)", closed_tour),
     ("mtz", "TourProblem", "LinearProgram (MILP)", mtz),
     ("noon_bean", "TourProblem (GTSP)", "TourProblem (ATSP)", noon_bean),
+    ("covering_gtsp", "CoveringTourProblem (groups partition the nodes)", "TourProblem (GTSP)", covering_gtsp),
 )
 
 __all__ = ["ClosedReduction", "reduce_to_closed", "to_reduced_order", "flow_to_lp", "tour_problem_to_mtz",
-           "noon_bean_matrix", "REDUCTIONS", "closed_tour", "flow_lp", "mtz", "noon_bean"]
+           "noon_bean_matrix", "REDUCTIONS", "closed_tour", "covering_gtsp", "flow_lp", "mtz",
+           "noon_bean"]

@@ -3,7 +3,8 @@
 Every case is worked out by hand (the arithmetic is in its comment), in the spirit of cvxpy's shared
 solver test problems and MathOptInterface's conformance suite.  :mod:`tests.solvers.test_battery` runs
 each case against every installed back-end that accepts its form; the flow cases also run through
-the LP back-ends via :func:`solvers.flow_to_lp`.
+the LP back-ends via :func:`solvers.flow_to_lp`; the covering tour cases run on every back-end of
+:class:`~solvers.forms.CoveringTourProblem`.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Status
+from solvers.forms import CoveringTourProblem
 
 INF = np.inf
 
@@ -135,6 +137,40 @@ FLOW_CASES = [
           supply=[0, 0, 0]),
 ]
 
+
+def _cover(name, objective, distances, groups, depot=None) -> Case:
+    return Case(name, CoveringTourProblem(np.asarray(distances, dtype=float), groups, depot), Status.OPTIMAL,
+                objective)
+
+
+_RECT = np.array([[0, 0], [4, 0], [4, 3], [0, 3], [2, 1.5]], float)  # a 4 x 3 rectangle and its centre
+_LINE = np.abs(np.subtract.outer(np.arange(6.0), np.arange(6.0)))  # nodes 0..5 on a line
+
+COVERING_CASES = [
+    # depot 0 at a corner; groups {1,2}, {2,3}, {1,3} need two of the other corners: every such
+    # triangle is 3 + 4 + 5 = 12 (the centre, in no group, cannot help: it lies inside).
+    _cover("cover_rectangle_depot", 12.0, np.hypot(*(_RECT[:, None] - _RECT[None]).transpose(2, 0, 1)),
+           [[1, 2], [2, 3], [1, 3]], depot=0),
+    # node 2 is in both groups: the tour [2] has length 0.
+    _cover("cover_one_node", 0.0, _LINE[:4, :4], [[1, 2], [2, 3]]),
+    # depot 0 and a group {3, 5}: out to 3 and back, 2 * 3 = 6 (a tour of two nodes).
+    _cover("cover_two_nodes_depot", 6.0, _LINE, [[3, 5]], depot=0),
+    # on a line every tour from 0 through 3 costs at least 2 * 3; 0-1-2-3 covers {1,5}, {2,4}, {3}: 6.
+    _cover("cover_line_overlapping", 6.0, _LINE, [[1, 5], [2, 4], [3]], depot=0),
+    # groups that partition the nodes (the GTSP): 1 -> 3 -> 2 -> 1 = 2 + 5 + 3 = 10; with the depot 0
+    # the best is 0 -> 3 -> 4 -> 0 = 3 + 5 + 3 = 11 (0-1-3-4 also gives 1 + 2 + 5 + 3 = 11).
+    _cover("cover_partition", 10.0, [[0, 1, 4, 3, 3], [1, 0, 3, 2, 4], [4, 3, 0, 5, 2], [3, 2, 5, 0, 5],
+                                     [3, 4, 2, 5, 0]], [[0, 1], [2, 4], [3]]),
+    _cover("cover_partition_depot", 11.0, [[0, 1, 4, 3, 3], [1, 0, 3, 2, 4], [4, 3, 0, 5, 2], [3, 2, 5, 0, 5],
+                                           [3, 4, 2, 5, 0]], [[0, 1], [2, 4], [3]], depot=0),
+    # no triangle inequality: 0-1 costs 10 but 0 -> 2 -> 1 -> 3 -> 0 costs 1 + 1 + 1 + 1 = 4 through
+    # nodes of no group (0 -> 1 -> 0 costs 20, 0 -> 2 -> 1 -> 0 costs 12).
+    _cover("cover_non_metric_shortcut", 4.0, [[0, 10, 1, 1], [10, 0, 1, 1], [1, 1, 0, 10], [1, 1, 10, 0]],
+           [[1]], depot=0),
+    # asymmetric: 0 -> 1 -> 2 -> 0 costs 1 + 1 + 1 = 3, the other direction 5 + 5 + 2 = 12
+    # (the exact back-end refuses asymmetric matrices; the heuristics take it).
+    _cover("cover_asymmetric", 3.0, [[0, 1, 5], [2, 0, 1], [1, 5, 0]], [[1], [2]], depot=0),
+]
 
 #: networkx's NETGEN instance (installed with networkx) and its optimum from networkx's own test
 NETGEN_OPTIMUM = 6749969302

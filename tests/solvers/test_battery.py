@@ -15,7 +15,9 @@ from solvers import FlowNetwork, LinearProgram, Status, UnsupportedForm, flow_to
 from solvers.registry import backends_for
 from tests.conftest import QUICK, installed
 
-from .reference_problems import FLOW_CASES, LP_CASES, NETGEN_OPTIMUM, market_split, netgen_network
+from solvers.forms import CoveringTourProblem
+
+from .reference_problems import COVERING_CASES, FLOW_CASES, LP_CASES, NETGEN_OPTIMUM, market_split, netgen_network
 
 #: cvxpy inner solvers that are exact enough for the battery (first-order SCS/OSQP/PDLP are not)
 CVXPY_ACCURATE = ("HIGHS", "SCIP", "SCIPY", "GLOP", "CLARABEL")
@@ -54,6 +56,7 @@ def method_names(form_cls, mip: bool = False) -> list[tuple[str, str]]:
 LP_METHODS = method_names(LinearProgram, mip=False)
 MILP_METHODS = method_names(LinearProgram, mip=True)
 FLOW_METHODS = method_names(FlowNetwork)
+COVERING_METHODS = method_names(CoveringTourProblem)
 
 
 def solve_or_skip(form, method, **kw):
@@ -107,6 +110,20 @@ def test_flow_battery_through_lp(case, method, kind):
     res = solve_or_skip(lp, method)
     check(lp, case.status, case.objective, res, kind, residual_of=case.form.residual)
 
+
+@pytest.mark.parametrize("case, method, kind", [pytest.param(c, m, k, id=f"{c.name}-{m}")
+                                                for c in COVERING_CASES for m, k in COVERING_METHODS])
+def test_covering_tour_battery(case, method, kind):
+    res = solve_or_skip(case.form, method, seed=0)
+    assert res.status.has_solution, (res, res.message)
+    assert case.form.violations(res.solution) == [], res.message
+    assert res.objective == pytest.approx(case.form.length(res.solution))
+    if kind == "exact":
+        assert res.status is Status.OPTIMAL, res.message
+        assert res.objective == pytest.approx(case.objective, abs=1e-9)
+        assert res.bound == pytest.approx(case.objective, abs=1e-9)
+    else:
+        assert res.objective >= case.objective - 1e-9
 
 # --- agreement on random instances -------------------------------------------------------------------
 

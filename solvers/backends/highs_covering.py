@@ -1,0 +1,373 @@
+r"""``"highs-cover"``: exact covering tours by branch-and-cut on HiGHS.
+
+The model (:class:`~solvers.backends._covering_cuts.CoveringCutModel`) is the node–edge formulation of
+the generalised TSP (Fischetti, Salazar & Toth 1997) with *covering* group rows: ``y_v`` = node ``v`` is
+visited, ``x_e`` = edge ``e`` is used,
+
+.. math::
+
+    \min \sum_e d_e x_e \quad\text{s.t.}\quad
+    \sum_{v \in G_k} y_v \ge 1 \;(\text{every group}),\qquad
+    x(\delta(v)) = 2 y_v \;(\text{every node}),\qquad y_r = 1 \;(\text{the depot}),
+
+    x(\delta(S)) \ge 2\,(y_i + y_j - 1) \;(i \in S,\ j \notin S),\qquad x, y \in \{0, 1\},
+
+where the last family (the generalised subtour cuts, strengthened to :math:`2 y_i` or 2 when a group
+or the depot lies on one side) is separated exactly by the Gomory–Hu tree of the support graph.  With
+``x_e <= 1`` every integer point visits at least 3 nodes, so the tours of 1 and 2 nodes are enumerated
+first (vectorised over all nodes and pairs) and the MILP searches the longer ones.
+
+Steps:
+
+1. the best tour of at most 2 nodes (length 0 ends the search: distances are non-negative);
+2. an incumbent from the covering heuristic of ``"cover-local"`` (greedy covering, then node drops,
+   node swaps, 2-opt and Or-opt);
+3. the root: the LP relaxation with cuts added in rounds until none is violated (or the bound stalls),
+   giving the bound of the tours of 3 or more nodes;
+4. the integer phase: HiGHS's MIP on the model with the root cuts and the cutoff ``objective_bound``
+   (a tour must beat the incumbent), re-solved with the cuts of every integer point made of several
+   cycles until its optimum is one tour or nothing beats the incumbent (HiGHS 1.16 has no
+   lazy-constraint callback, so the loop re-solves).  A point with subtours is also repaired into a
+   tour (its cycles joined, then the local search) that may improve the incumbent.
+
+A time limit gives ``FEASIBLE`` with the best tour and the proven bound (the minimum of the small
+tours' optimum and the MIP dual bound), or ``NO_SOLUTION``; the call returns within
+``time_limit * 1.1 + 1`` s.  Symmetric matrices only: an asymmetric one is refused (``accepts``).
+
+References
+----------
+M. Fischetti, J. J. Salazar González, P. Toth, "A branch-and-cut algorithm for the symmetric
+generalized traveling salesman problem", Oper. Res. 45(3):378–394, 1997.  M. Gendreau, G. Laporte,
+F. Semet, "The covering tour problem", Oper. Res. 45(4):568–576, 1997.  G. Dudek, K. Romanik,
+S. Whitesides, "Localizing a robot with minimum travel", SIAM J. Comput. 27(2), 1998, Def. 2.1.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import UnsupportedForm
+from ..forms import CoveringTourProblem
+from ..registry import Backend
+from ..result import Result, Status
+from ._covering_cuts import CoveringCutModel, greedy_covering_tour, improve_covering_tour
+from ._shared import configured_highs
+
+__all__ = ["solve_covering_tour", "best_small_tour", "symmetric_only", "STATUS_TABLE", "OPTIONS"]
+
+
+def symmetric_only(cp) -> str | None:
+    """The refusal of ``"highs-cover"``: ``None`` for a symmetric distance matrix."""
+    return None if cp.is_symmetric else "takes symmetric distance matrices only (the model has one column per edge)"
+
+
+BACKENDS = [
+    Backend("highs-cover", CoveringTourProblem, "solvers.backends.highs_covering:solve_covering_tour",
+            ("highspy",), "highs", "exact",
+            "covering tour (a node of every group) by branch-and-cut on HiGHS with Gomory-Hu cut separation",
+            accepts=symmetric_only),
+]
+
+#: HiGHS's MIP status (``HighsModelStatus`` member name) → what the integer loop concludes:
+#: a Status, ``"incumbent"`` (nothing beats the incumbent: it is optimal) or ``"limit"`` (FEASIBLE
+#: with the bound so far when a tour is known, else NO_SOLUTION)
+STATUS_TABLE = {
+    "kOptimal": Status.OPTIMAL,
+    "kInfeasible": "incumbent",
+    "kObjectiveBound": "incumbent",
+    "kTimeLimit": "limit",
+    "kIterationLimit": "limit",
+    "kSolutionLimit": "limit",
+    "kInterrupt": "limit",
+    "kHighsInterrupt": "limit",
+    "kMemoryLimit": "limit",
+    "kObjectiveTarget": "limit",
+    "kUnbounded": Status.ERROR,
+    "kUnboundedOrInfeasible": "incumbent",
+    "kNotset": Status.ERROR,
+    "kLoadError": Status.ERROR,
+    "kModelError": Status.ERROR,
+    "kPresolveError": Status.ERROR,
+    "kSolveError": Status.ERROR,
+    "kPostsolveError": Status.ERROR,
+    "kModelEmpty": Status.ERROR,
+    "kUnknown": Status.ERROR,
+}
+
+#: the options ``"highs-cover"`` accepts besides time_limit, seed and threads (checked by solve())
+OPTIONS = ("verbose", "max_root_rounds", "root_stall_rounds", "initial_tour", "highs_options")
+
+
+def best_small_tour(cp: CoveringTourProblem, M: np.ndarray | None = None) -> tuple[float, list[int]] | None:
+    """The shortest feasible tour of 1 or 2 nodes, ``(length, order)``, or ``None`` when every
+    feasible tour needs 3 nodes or more (every node pair is checked, in blocks of rows).
+
+    Examples
+    --------
+    >>> cp = CoveringTourProblem([[0, 2, 5], [2, 0, 1], [5, 1, 0]], groups=[[1], [2]])
+    >>> best_small_tour(cp)
+    (2.0, [1, 2])
+    """
+    M = cp.membership() if M is None else M
+    m = M.shape[1]
+    count = M.sum(axis=1)
+    d = cp.distances
+    if cp.depot is not None:
+        r = cp.depot
+        if count[r] == m:
+            return 0.0, [r]
+        ok = (M | M[r]).all(axis=1)
+        ok[r] = False
+        if not ok.any():
+            return None
+        loop = d[r] + d[:, r]
+        v = int(np.flatnonzero(ok)[np.argmin(loop[ok])])
+        return float(loop[v]), [r, v]
+    full = np.flatnonzero(count == m)
+    if full.size:
+        return 0.0, [int(full[0])]
+    Mf = M.astype(np.float32)
+    best = None
+    block = max(1, 2_000_000 // max(1, cp.n))
+    for a in range(0, cp.n, block):
+        rows = np.arange(a, min(cp.n, a + block))
+        cover = count[rows, None] + count[None, :] - (Mf[rows] @ Mf.T) >= m - 0.5
+        cover[np.arange(rows.size), rows] = False
+        if not cover.any():
+            continue
+        loop = np.where(cover, d[rows] + d[:, rows].T, np.inf)
+        k = int(np.argmin(loop))
+        i, j = divmod(k, cp.n)
+        if best is None or loop.flat[k] < best[0]:
+            best = (float(loop.flat[k]), [int(rows[i]), int(j)])
+    return best
+
+
+def solve_covering_tour(cp: CoveringTourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
+                        verbose: bool = False, max_root_rounds: int = 200, root_stall_rounds: int = 10,
+                        initial_tour=None, highs_options: dict | None = None) -> Result:
+    """Solve a symmetric covering tour problem exactly by branch-and-cut on HiGHS.
+
+    Parameters
+    ----------
+    cp : CoveringTourProblem
+        A problem with a symmetric distance matrix.
+    time_limit, seed, threads
+        Seconds for the whole call (a limit that is hit gives ``FEASIBLE`` with the best tour and
+        the proven bound), the seed of the heuristic and of HiGHS, HiGHS's thread count.
+    verbose : bool
+        Show HiGHS's log.
+    max_root_rounds, root_stall_rounds : int
+        The root cut loop stops after ``max_root_rounds`` LP solves, or when the bound has not risen
+        (relatively, by 1e-6) over the last ``root_stall_rounds``.
+    initial_tour : sequence of int, optional
+        A feasible node order that becomes the first incumbent when it beats the heuristic's.
+    highs_options : dict, optional
+        HiGHS options set verbatim (``{"mip_heuristic_effort": 0.2}``, ...); one HiGHS does not know
+        is a TypeError naming it.
+
+    Returns
+    -------
+    Result
+        ``OPTIMAL`` with ``bound == objective`` when proved; the raw solution is the node order.
+
+    Raises
+    ------
+    TypeError
+        An unknown option (raised by :func:`solvers.solve`, which checks the options against this
+        signature and lists the accepted ones), or a HiGHS option HiGHS does not know.
+    UnsupportedForm
+        An asymmetric distance matrix, or an inner solver named.
+
+    Examples
+    --------
+    >>> from solvers import solve
+    >>> p = np.array([[0, 0], [4, 0], [4, 3], [0, 3], [2, 1.5]])
+    >>> d = np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1))
+    >>> cp = CoveringTourProblem(d, groups=[[1, 2], [2, 3], [1, 3]], depot=0)
+    >>> r = solve(cp, "highs-cover")
+    >>> r.status.name, round(r.objective, 6), len(r.solution)      # e.g. 0 -> 1 -> 2 -> 0: 4 + 3 + 5
+    ('OPTIMAL', 12.0, 3)
+    """
+    if inner is not None:
+        raise UnsupportedForm(f"back-end 'highs-cover' has no inner solvers, got {inner!r}")
+    reason = symmetric_only(cp)
+    if reason is not None:
+        raise UnsupportedForm(f"back-end 'highs-cover' {reason}")
+    t_start = time.perf_counter()
+    deadline = None if time_limit is None else t_start + float(time_limit)
+    M = cp.membership()
+    small = best_small_tour(cp, M)
+    if small is not None and small[0] <= 0.0:
+        return Result(Status.OPTIMAL, objective=0.0, bound=0.0, solution=small[1], termination="optimal",
+                      message="highs-cover: a tour of length 0 covers every group")
+    if cp.n < 3:
+        return Result(Status.OPTIMAL, objective=small[0], bound=small[0], solution=small[1], termination="optimal",
+                      message="highs-cover: enumerated (n <= 2)")
+    search = _CoverSearch(cp, M, deadline, seed, threads, verbose, highs_options)
+    search.offer(greedy_covering_tour(cp.distances, M, cp.depot))
+    if small is not None:
+        search.offer(small[1])
+    if initial_tour is not None:
+        problems = cp.violations(initial_tour)
+        if problems:
+            raise ValueError("initial_tour: " + "; ".join(problems))
+        search.offer(list(initial_tour))
+    return search.run(small[0] if small is not None else np.inf, max_root_rounds, root_stall_rounds)
+
+
+class _CoverSearch:
+    """The state of one branch-and-cut run: the HiGHS object, the incumbent, the cut counts."""
+
+    def __init__(self, cp, M, deadline, seed, threads, verbose, highs_options):
+        import highspy
+
+        self.cp, self.M, self.deadline = cp, M, deadline
+        self.model = CoveringCutModel(cp)
+        self.d = cp.distances
+        self.best_tour: list[int] | None = None
+        self.ub = np.inf
+        data = self.model.d[self.model.i, self.model.j]
+        # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
+        self.step = 1.0 if np.array_equal(data, np.round(data)) else 0.0
+        self.cuts = 0
+        self.h = configured_highs(threads, seed, highs_options, verbose=verbose, method="highs-cover")
+        cost, A, lo, hi, clo, chi = self.model.base_lp()
+        h = self.h
+        ncol = cost.size
+        h.addVars(ncol, clo, chi)
+        h.changeColsCost(ncol, np.arange(ncol, dtype=np.int32), cost)
+        h.addRows(A.shape[0], np.where(np.isinf(lo), -highspy.kHighsInf, lo),
+                  np.where(np.isinf(hi), highspy.kHighsInf, hi), A.nnz, A.indptr[:-1].astype(np.int32),
+                  A.indices.astype(np.int32), A.data)
+        self.ncol = ncol
+
+    # -- helpers ------------------------------------------------------------------------------------
+
+    def remaining(self):
+        return None if self.deadline is None else self.deadline - time.perf_counter()
+
+    def out_of_time(self) -> bool:
+        return self.deadline is not None and time.perf_counter() >= self.deadline
+
+    def offer(self, order) -> None:
+        """Polish a feasible order by the local search and keep it when it beats the incumbent."""
+        order = improve_covering_tour(self.d, self.M, self.cp.depot, order, self.deadline)
+        if not self.cp.violations(order):
+            length = self.cp.length(order)
+            if length < self.ub - 1e-12:
+                self.ub, self.best_tour = length, [int(v) for v in order]
+
+    def proves(self, lb: float) -> bool:
+        tol = 1e-6 * max(1.0, abs(self.ub))
+        return lb > self.ub - self.step + tol if self.step else lb >= self.ub - tol
+
+    def add_cuts(self, cuts) -> None:
+        import highspy
+
+        rows = [self.model.cut_row(c) for c in cuts]
+        if not rows:
+            return
+        starts = np.cumsum([0] + [r[0].size for r in rows])[:-1].astype(np.int32)
+        cols = np.concatenate([r[0] for r in rows]).astype(np.int32)
+        vals = np.concatenate([r[1] for r in rows]).astype(float)
+        up = np.array([r[2] for r in rows], dtype=float)
+        self.h.addRows(len(rows), np.full(len(rows), -highspy.kHighsInf), up, cols.size, starts, cols, vals)
+        self.cuts += len(rows)
+
+    def run_highs(self) -> None:
+        if self.deadline is not None:
+            self.h.setOptionValue("time_limit", float(self.h.getRunTime() + max(self.remaining(), 1e-3)))
+        self.h.run()
+
+    def result(self, status, bound, message, termination) -> Result:
+        if self.best_tour is None:
+            return Result(Status.NO_SOLUTION, bound=bound, message=message, termination=termination)
+        if status is Status.OPTIMAL:
+            bound = self.ub
+        return Result(status, objective=self.ub, bound=bound, solution=list(self.best_tour), message=message,
+                      termination=termination)
+
+    # -- the search -----------------------------------------------------------------------------------
+
+    def run(self, small_length: float, max_root_rounds: int, root_stall_rounds: int) -> Result:
+        import highspy
+
+        h, model = self.h, self.model
+        M = highspy.HighsModelStatus
+
+        def bound_of(lb3):  # a bound on every tour: the small tours' optimum or the >= 3-node bound
+            return min(small_length, lb3, self.ub)
+
+        history: list[float] = []
+        lb3 = 0.0
+        h.setOptionValue("presolve", "off")
+        for _ in range(max_root_rounds):
+            if self.out_of_time():
+                return self.result(Status.FEASIBLE, bound_of(lb3), f"highs-cover: time limit in the root "
+                                   f"({len(history)} LP rounds, {self.cuts} cuts)", "time_limit")
+            self.run_highs()
+            if h.getModelStatus() != M.kOptimal:
+                break
+            x = np.asarray(h.getSolution().col_value)
+            lb = float(h.getInfo().objective_function_value)
+            history.append(lb)
+            lb3 = max(lb3, lb)
+            if self.proves(bound_of(lb3)):
+                return self.result(Status.OPTIMAL, self.ub, f"highs-cover: the root bound proves the tour optimal "
+                                   f"({len(history)} LP rounds, {self.cuts} cuts)", "optimal")
+            if len(history) > root_stall_rounds and \
+                    history[-1] - history[-1 - root_stall_rounds] <= 1e-6 * max(1.0, abs(history[-1])):
+                break
+            cuts = model.separate(x)
+            if not cuts:
+                break
+            self.add_cuts(cuts)
+        root_rounds = len(history)
+        # integer phase
+        h.setOptionValue("presolve", "choose")
+        h.setOptionValue("mip_rel_gap", 0.0)
+        h.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if self.step else 1e-9 * max(1.0, abs(self.ub)))
+        h.changeColsIntegrality(self.ncol, np.arange(self.ncol, dtype=np.int32),
+                                np.full(self.ncol, highspy.HighsVarType.kInteger))
+        rounds = 0
+        while True:
+            if self.out_of_time():
+                return self.result(Status.FEASIBLE, bound_of(lb3), f"highs-cover: time limit before MILP round "
+                                   f"{rounds + 1} ({self.cuts} cuts)", "time_limit")
+            rounds += 1
+            cutoff = self.ub - (0.5 if self.step else 1e-9 * max(1.0, abs(self.ub)))
+            h.setOptionValue("objective_bound", float(cutoff) if np.isfinite(cutoff) else highspy.kHighsInf)
+            self.run_highs()
+            native = h.getModelStatus()
+            info = h.getInfo()
+            outcome = STATUS_TABLE.get(native.name, Status.ERROR)
+            msg = (f"highs-cover: {root_rounds} root LP rounds, {rounds} MILP rounds, {self.cuts} cuts; "
+                   f"HiGHS {h.modelStatusToString(native)}")
+            if outcome == "incumbent":
+                # nothing of 3 or more nodes beats the incumbent (the cutoff removed every point)
+                return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
+            if outcome is Status.ERROR:
+                if self.best_tour is not None:
+                    return self.result(Status.FEASIBLE, bound_of(lb3), msg, "error")
+                return Result(Status.ERROR, message=msg, termination="error")
+            db = float(info.mip_dual_bound)
+            if np.isfinite(db):
+                lb3 = max(lb3, db)
+            cycles = []
+            if info.primal_solution_status == 2:
+                values = np.round(np.asarray(h.getSolution().col_value))
+                cycles = model.cycles(values)
+                joined = [v for c in cycles for v in c]
+                self.offer(joined)
+            if outcome == "limit" or not cycles:
+                if self.proves(bound_of(lb3)):
+                    return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
+                return self.result(Status.FEASIBLE, bound_of(lb3), msg,
+                                   "time_limit" if native == M.kTimeLimit else "limit")
+            if len(cycles) == 1:
+                # the MILP's optimum is one tour: the optimum of the tours of 3 or more nodes
+                return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
+            self.add_cuts(model.integer_cycle_cuts(cycles, values[model.L:]))
