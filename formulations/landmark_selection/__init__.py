@@ -19,11 +19,17 @@ from .model import LandmarkSelection
 from .polygon_vertices import PolygonVertexWindows, polygon_vertex_greedy, random_star_polygon, vertex_window_intervals
 from .solution import CoverageGap, LandmarkSchedule
 from .sweep import sweep_schedule
-from .undesirability import bearing_dilution_of_precision
+from .undesirability import (
+           bearing_dilution_of_precision,
+           relative_angle_error_area,
+           relative_angle_error_region,
+           threshold_crossings,
+)
 
 __all__ = [
     "PolygonVertexWindows", "polygon_vertex_greedy", "random_star_polygon", "vertex_window_intervals",
     "suite_examples", "LandmarkSelection", "LandmarkSchedule", "CoverageGap",
-    "bearing_dilution_of_precision", "paper_example", "FIG6_LANDMARKS", "FIG1_PATH", "FIG1_OBSTACLES",
+    "bearing_dilution_of_precision", "relative_angle_error_area", "relative_angle_error_region",
+    "threshold_crossings", "paper_example", "FIG6_LANDMARKS", "FIG1_PATH", "FIG1_OBSTACLES",
     "sweep_schedule", "combination_shortest_path", "CombinationResult",
 ]
