@@ -31,6 +31,7 @@ from solvers.forms import TourProblem
 from solvers.reductions.mtz import tour_problem_to_mtz
 from solvers.tours import polish as polish_order
 
+from .common.validation import as_indices, check_memory, point_violations
 from .geometry.polygon_map import PolygonMap
 from .geometry.visibility_graph import PointPaths, VisibilityGraph
 from .som import coadaptive_net, inspection_som, sme
@@ -193,6 +194,8 @@ class MultiGoalTour(Model):
     def paths(self) -> PointPaths:
         """Exact shortest paths between all goals (computed once)."""
         if "paths" not in self._cache:
+            # the (n, n) geodesic matrix and the (n, n, 2) coordinate differences behind it
+            check_memory("MultiGoalTour (all-pairs goal distances)", self.n, 3 * 8.0 * self.n ** 2)
             self._cache["paths"] = self.visibility_graph.point_paths(self.goals)
         return self._cache["paths"]
 
@@ -290,9 +293,15 @@ class MultiGoalTour(Model):
         (shapely's exact predicates).  The objective is the polyline's Euclidean length.
         """
         violations = []
-        order = list(getattr(solution, "order", []))
-        poly = np.asarray(getattr(solution, "polyline", np.empty((0, 2))), dtype=float).reshape(-1, 2)
         n = self.n
+        try:
+            order = as_indices("order", getattr(solution, "order", []), size=n).tolist()
+            poly = np.asarray(getattr(solution, "polyline", np.empty((0, 2))), dtype=float).reshape(-1, 2)
+        except (TypeError, ValueError) as exc:
+            return Verdict(False, None, (str(exc),))
+        bad = point_violations("polyline", poly)
+        if bad:
+            return Verdict(False, None, tuple(bad))
         if sorted(order) != list(range(n)):
             missing = sorted(set(range(n)) - set(order))
             violations.append(f"order is not a permutation of the {n} goals (missing {missing[:5]}, "
@@ -311,7 +320,7 @@ class MultiGoalTour(Model):
                     violations.append(f"polyline does not pass goal {gi} in the tour order")
                     break
                 k += int(hits[0])
-            if self.map is not None and not self.map.polyline_free(poly):
+            if self.map is not None and not _polyline_free(self.map, poly, violations):
                 violations.append("polyline leaves the free space (crosses an obstacle or the border)")
         objective = float(np.linalg.norm(np.diff(poly, axis=0), axis=1).sum()) if len(poly) else None
         return Verdict(not violations, objective, tuple(violations))
@@ -377,3 +386,12 @@ def suite_examples(quick: bool) -> list[tuple[str, object]]:
         out.append((f"multigoal-s{s}", MultiGoalTour(m, [(float(x), float(y)) for x, y in
                                                          zip(xs, rng.uniform(0.5, 9.5, 6))])))
     return out
+
+
+def _polyline_free(map: PolygonMap, poly: np.ndarray, violations: list) -> bool:
+    """``map.polyline_free(poly)``; a geometry-library error becomes a violation, not an exception."""
+    try:
+        return bool(map.polyline_free(poly))
+    except (shapely.errors.GEOSException, ValueError) as exc:
+        violations.append(f"the free-space test failed on the polyline: {type(exc).__name__}: {exc}")
+        return True

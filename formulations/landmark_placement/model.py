@@ -42,6 +42,7 @@ import numpy as np
 
 from solvers import Model, Result, Status, Verdict, method
 
+from ..common.validation import as_float_array, as_indices, check_int, check_number
 from ..uncertainty import (
     DifferentialDrive,
     HolonomicDrive,
@@ -126,14 +127,14 @@ class RobustLandmarkPlacement(Model):
         if not isinstance(self.trajectory, Trajectory):
             raise TypeError(f"trajectory must be a Trajectory, got {type(self.trajectory).__name__}")
         T = self.trajectory.num_steps
-        V = np.asarray(self.candidates, dtype=float)
+        V = as_float_array("candidates", self.candidates)
         if V.ndim != 2 or V.shape[1] != 2 or V.shape[0] == 0:
             raise ValueError(f"candidates must have shape (n >= 1, 2), got {V.shape}")
         if not np.isfinite(V).all():
             raise ValueError("candidates has a non-finite coordinate")
         V.setflags(write=False)
         object.__setattr__(self, "candidates", V)
-        eps = np.asarray(self.epsilon, dtype=float)
+        eps = as_float_array("epsilon", self.epsilon, finite=False)
         eps = np.full(T, float(eps)) if eps.ndim == 0 else eps
         if eps.shape != (T,):
             raise ValueError(f"epsilon must be a scalar or have shape ({T},), got {eps.shape}")
@@ -142,14 +143,13 @@ class RobustLandmarkPlacement(Model):
             raise ValueError(f"epsilon[{t}] = {eps[t]} must be a positive finite bound on the trace")
         eps.setflags(write=False)
         object.__setattr__(self, "epsilon", eps)
-        if isinstance(self.k, bool) or not isinstance(self.k, (int, np.integer)):
-            raise TypeError(f"k must be an integer, got {self.k!r}")
+        check_int("k", self.k)
         if not 0 <= self.k < V.shape[0]:
             raise ValueError(f"k = {self.k} must satisfy 0 <= k < |V| = {V.shape[0]}")
         object.__setattr__(self, "k", int(self.k))
         if self.mounting not in ("wall", "ceiling"):
             raise ValueError(f"mounting must be 'wall' or 'ceiling', got {self.mounting!r}")
-        if not 0 < self.delta < 1:
+        if not 0 < check_number("delta", self.delta) < 1:
             raise ValueError(f"delta must be in (0, 1), got {self.delta!r}")
         if not isinstance(self.sensor, RangeBearingSensor):
             raise TypeError(f"sensor must be a RangeBearingSensor, got {type(self.sensor).__name__}")
@@ -224,10 +224,11 @@ class RobustLandmarkPlacement(Model):
     def verify(self, solution) -> Verdict:
         """Recompute the worst trace over every subset of at most ``k`` missing landmarks (eq. 4);
         objective = number of landmarks (eq. 3)."""
-        chosen = tuple(getattr(solution, "chosen", solution))
         n = self.num_candidates
-        if any(not (0 <= int(j) < n) for j in chosen):
-            return Verdict(False, None, (f"chosen names a candidate outside 0..{n - 1}",))
+        try:
+            chosen = tuple(int(j) for j in as_indices("chosen", getattr(solution, "chosen", solution), size=n))
+        except (TypeError, ValueError) as exc:
+            return Verdict(False, None, (str(exc),))
         if len(set(chosen)) != len(chosen):
             return Verdict(False, float(len(set(chosen))), ("a candidate is chosen twice",))
         viol, missing, t = self.worst_case(chosen)

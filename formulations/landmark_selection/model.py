@@ -63,13 +63,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Hashable, Sequence
+from typing import Any, Hashable, Mapping, Sequence
 
 import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
-from ..common.validation import check_int
+from ..common.validation import as_float_array, check_int, check_keys
 from ..common.windows import WindowIntervals
 from ..geometry.windows import as_polygons, validate_scene, window_intervals
 from . import formulation, methods
@@ -163,6 +163,9 @@ class LandmarkSelection(Model):
             raise ValueError(f"tracking must be one of {TRACKING_MODES}, got {self.tracking!r}")
         if not isinstance(self.switch_back, (bool, np.bool_)):
             raise TypeError(f"switch_back must be a bool, got {self.switch_back!r}")
+        for nm in ("detection_cost", "tracking_cost"):
+            if isinstance(getattr(self, nm), Mapping):
+                check_keys(nm, getattr(self, nm), labels)
         object.__setattr__(self, "detection_cost", cost_vector("detection_cost", self.detection_cost, labels))
         object.__setattr__(self, "tracking_cost", cost_vector("tracking_cost", self.tracking_cost, labels))
         if self.landmark_positions is not None:
@@ -171,7 +174,7 @@ class LandmarkSelection(Model):
                 raise ValueError(f"landmark_positions must be finite with shape ({len(labels)}, 2 or 3), got {Q.shape}")
             object.__setattr__(self, "landmark_positions", Q)
         if self.path is not None:
-            object.__setattr__(self, "path", np.asarray(self.path, dtype=float))
+            object.__setattr__(self, "path", as_float_array("path", self.path))
         object.__setattr__(self, "obstacles", tuple(self.obstacles or ()))
 
     # ------------------------------------------------------------------ constructors

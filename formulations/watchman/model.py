@@ -76,6 +76,15 @@ from .solution import WatchmanTour
 __all__ = ["WatchmanRoute"]
 
 
+#: a range beyond this many map diameters is stored as ``math.inf`` (equal visibility; 1e155 would
+#: overflow the range polygons into empty ones)
+RANGE_AS_INFINITE = 1e6
+#: triangles of the free-space mesh per ``area / d²`` (measured on the generated maps: ≈ 11)
+MESH_TRIANGLES_PER_CELL = 12.0
+#: the methods build a mesh of diameter-``d`` triangles; beyond this many they would not finish
+MAX_MESH_TRIANGLES = 50_000
+
+
 @dataclass(frozen=True, eq=False)
 class WatchmanRoute(Model):
     r"""The d-watchman route problem: the shortest closed path from which all of ``W`` is d-visible.
@@ -140,7 +149,18 @@ class WatchmanRoute(Model):
             raise TypeError(f"visibility_range must be a number (metres) or math.inf, got {d!r}")
         if math.isnan(d) or not d > 0:
             raise ValueError(f"visibility_range must be a positive number of metres or math.inf, got {d!r}")
-        object.__setattr__(self, "visibility_range", float(d))
+        d = float(d)
+        diameter = float(np.hypot(*np.ptp(self.map.vertices, axis=0)))
+        if math.isfinite(d) and d > RANGE_AS_INFINITE * diameter:
+            d = math.inf  # sees the whole map from anywhere it sees: the same model, without overflow
+        if math.isfinite(d):
+            triangles = MESH_TRIANGLES_PER_CELL * self.map.area / d ** 2
+            if triangles > MAX_MESH_TRIANGLES:
+                raise ValueError(f"visibility_range = {d:g} m is too small for this map (free area "
+                                 f"{self.map.area:.4g} m²): too large for these methods: n ≈ {triangles:.3g} mesh "
+                                 f"triangles of diameter <= d, limit {MAX_MESH_TRIANGLES:,} (needs d >= "
+                                 f"{math.sqrt(MESH_TRIANGLES_PER_CELL * self.map.area / MAX_MESH_TRIANGLES):.3g} m)")
+        object.__setattr__(self, "visibility_range", d)
         if self.map.n_components != 1:
             raise ValueError(f"map: the free space has {self.map.n_components} components; one closed "
                              f"route cannot cover them all")
