@@ -79,15 +79,14 @@ def segments_hit_mesh(p, q, triangle_points, tree=None, radius=None) -> np.ndarr
     mid = 0.5 * (p + q)
     half = 0.5 * np.linalg.norm(q - p, axis=1)
     hit = np.zeros(len(p), bool)
-    step = 50000
+    step = 200000
     for lo in range(0, len(p), step):
         sl = slice(lo, lo + step)
-        cand = tree.query_ball_point(mid[sl], half[sl] + radius + 1e-9)
-        lens = np.fromiter((len(c) for c in cand), int, len(cand))
-        if lens.sum() == 0:
-            continue
-        seg = np.repeat(np.arange(lo, lo + len(lens)), lens)
-        tri_idx = np.concatenate([np.asarray(c, int) for c in cand if len(c)])
+        reach = float(half[sl].max()) + radius + 1e-9
+        pairs = tree.sparse_distance_matrix(cKDTree(mid[sl]), reach, output_type="ndarray")
+        tri_idx, seg = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64) + lo
+        near = pairs["v"] <= half[seg] + radius + 1e-9
+        tri_idx, seg = tri_idx[near], seg[near]
         for a in range(0, len(seg), _CHUNK):
             s_, t_ = seg[a:a + _CHUNK], tri_idx[a:a + _CHUNK]
             h = segment_triangle_pairs_hit(p[s_], q[s_], triangle_points[t_])
