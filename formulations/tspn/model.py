@@ -55,11 +55,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
 from solvers import Model, Verdict, method
 from solvers.forms.touring import Stop
 
 from ..common.regions import Disk, is_convex
+from ..common.validation import as_indices, point_violations
 from ..geometry.polygon_map import PolygonMap
 from . import methods, reference
 from .solution import TSPNTour
@@ -192,6 +194,16 @@ class TSPN(Model):
                 out.append(Stop.polygon(np.asarray(r.exterior.coords)))
         return out
 
+    def point_offsets(self, points: np.ndarray) -> np.ndarray:
+        """Distance of ``points[i]`` from region ``i`` (0 inside it)."""
+        out = np.zeros(self.n)
+        for i, r in enumerate(self.regions):
+            if isinstance(r, Disk):
+                out[i] = max(0.0, float(np.hypot(*(np.asarray(points[i]) - r.centroid))) - r.radius)
+            else:
+                out[i] = float(r.distance(shapely.Point(points[i])))
+        return out
+
     def distance_to_path(self, path: np.ndarray) -> np.ndarray:
         """Distance of every region to a polyline (0 when the polyline touches it), exactly:
         point–segment distances for disks, shapely distances for polygons."""
@@ -221,13 +233,20 @@ class TSPN(Model):
         """Check the order is a permutation, every region is touched by the closed path (against the
         exact geometry, tolerance 1e-6 of the instance's scale) and recompute the length."""
         viol = []
-        order = list(solution.order)
+        try:
+            order = as_indices("order", getattr(solution, "order", ()), size=self.n).tolist()
+            pts = np.asarray(solution.points, dtype=float)
+        except (TypeError, ValueError) as exc:
+            return Verdict(False, None, (str(exc),))
         if sorted(order) != list(range(self.n)):
             viol.append(f"order {order} is not a permutation of the {self.n} regions")
             return Verdict(False, None, tuple(viol))
-        pts = np.asarray(solution.points, dtype=float)
         if pts.shape != (self.n, 2) or not np.isfinite(pts).all():
             return Verdict(False, None, (f"points must be a finite array of shape ({self.n}, 2)",))
+        bad = point_violations("points", pts) + (point_violations("polyline", solution.polyline)
+                                                 if solution.polyline is not None else [])
+        if bad:
+            return Verdict(False, None, tuple(bad))
         start = self.start_point
         if (start is None) != (solution.start is None) or (start is not None and
                                                             not np.allclose(start, solution.start)):
@@ -241,9 +260,19 @@ class TSPN(Model):
                 viol.append("the polyline is not closed")
             if start is not None and not np.allclose(path[0], start):
                 viol.append(f"the polyline must start at {self.start}")
-            if not self.map.polyline_free(path):
-                viol.append("the polyline leaves the free space")
+            try:
+                if not self.map.polyline_free(path):
+                    viol.append("the polyline leaves the free space")
+            except (shapely.errors.GEOSException, ValueError) as exc:
+                viol.append(f"the free-space test failed on the polyline: {type(exc).__name__}: {exc}")
         scale = max(1.0, float(np.ptp(np.vstack([path, self.centroids()]), axis=0).max()))
+        off = self.point_offsets(pts)
+        for i in np.flatnonzero(off > 1e-6 * scale)[:5]:
+            viol.append(f"points[{i}] = {pts[i].tolist()} lies {off[i]:.3g} outside region {i}")
+        if self.map is not None:
+            inside = self.map.free_space.buffer(1e-6 * scale).covers(shapely.points(pts))
+            for i in np.flatnonzero(~np.asarray(inside, dtype=bool))[:5]:
+                viol.append(f"points[{i}] = {pts[i].tolist()} is outside the map's free space")
         dist = self.distance_to_path(path)
         for i in np.flatnonzero(dist > 1e-6 * scale):
             viol.append(f"region {i} is not touched by the path (distance {dist[i]:.3g})")
