@@ -19,5 +19,8 @@ from .objective import RobustObjective
 from .solution import LandmarkSet, robust_subsets
 from .submodularity import SubmodularityReport, submodularity_violations
 
-__all__ = ["SubmodularityReport", "submodularity_violations", "suite_examples", "RobustLandmarkPlacement", "LandmarkSet", "sweeping_scene", "surveillance_scene", "surveillance_obstacles",
-           "random_trajectory_scene", "robust_subsets", "RobustObjective"]
+__all__ = [
+    "SubmodularityReport", "submodularity_violations", "suite_examples", "RobustLandmarkPlacement",
+    "LandmarkSet", "sweeping_scene", "surveillance_scene", "surveillance_obstacles",
+    "random_trajectory_scene", "robust_subsets", "RobustObjective",
+]
