@@ -41,7 +41,7 @@ GTSP = TourProblem(np.array([[0, 1, 4, 6], [1, 0, 3, 2], [4, 3, 0, 5], [6, 2, 5,
 
 
 def test_every_reduction_is_listed_and_has_apply():
-    assert {name for name, *_ in REDUCTIONS} == {"flow_lp", "closed_tour", "mtz", "noon_bean"}
+    assert {name for name, *_ in REDUCTIONS} == {"flow_lp", "closed_tour", "mtz", "noon_bean", "covering_gtsp"}
     for _, _, _, module in REDUCTIONS:
         assert callable(module.apply)
 
