@@ -35,7 +35,7 @@ import numpy as np
 from instances.grid_maps import GridMap
 from solvers import Model, Result, Status, Verdict, method
 
-from ..common.validation import check_int
+from ..common.validation import check_int, check_number
 from .frontiers import REPRESENTATIVE_RULES
 from .grid import SQRT2
 from .simulator import ExplorationRun, explore
@@ -88,12 +88,11 @@ class ExplorationMission(Model):
             if not (0 <= r < self.grid.shape[0] and 0 <= c < self.grid.shape[1]) or not self.grid.free[r, c]:
                 raise ValueError(f"starts[{i}] = {(r, c)} is not a free cell of the map")
         object.__setattr__(self, "starts", tuple((int(r), int(c)) for r, c in starts.tolist()))
-        if not (np.isfinite(self.sensor_range) and self.sensor_range >= 1):
+        sensor_range = check_number("sensor_range", self.sensor_range)
+        if not sensor_range >= 1:
             raise ValueError(f"sensor_range must be at least 1 cell, got {self.sensor_range!r}")
-        check_int("replanning_period", self.replanning_period, minimum=1)
-        check_int("cells_per_step", self.cells_per_step, minimum=1)
-        if self.max_steps is not None:
-            check_int("max_steps", self.max_steps, minimum=1)
+        for nm in ("replanning_period", "cells_per_step") + (("max_steps",) if self.max_steps is not None else ()):
+            object.__setattr__(self, nm, check_int(nm, getattr(self, nm), minimum=1))
         if self.representatives not in REPRESENTATIVE_RULES:
             raise ValueError(f"representatives must be one of {sorted(REPRESENTATIVE_RULES)}, "
                              f"got {self.representatives!r}")
