@@ -1,0 +1,173 @@
+"""Visibility cells of a simple polygon and visibility skeletons (§4.1, Def. 4.1).
+
+A *visibility edge* starts at a reflex vertex ``u``, runs away from a vertex ``v`` that ``u`` sees
+(or is adjacent to) along the line ``v u``, and ends at the first boundary point of ``P``; only the
+rays that enter the interior of ``P`` at ``u`` count.  The ``O(nr)`` visibility edges cut ``P`` into
+*visibility cells*: maximal connected sets of points that see the same vertices of ``P``.
+
+References
+----------
+Dudek, Romanik, Whitesides 1998, §4.1 (visibility cell decomposition, Def. 4.1); P. Bose, A. Lubiw,
+J. I. Munro, "Efficient visibility queries in simple polygons", CCCG 1992.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point
+
+from ..geometry.polygon_map import PolygonMap
+from .views import map_scale
+
+__all__ = ["visibility_edges", "visibility_cells", "VisibilityCells", "visible_vertices", "visibility_skeleton",
+           "ray_hits", "polygon_faces", "point_in"]
+
+
+def visibility_edges(map: PolygonMap) -> np.ndarray:
+    """The visibility edges of ``P``: an array of segments, shape (E, 2, 2).
+
+    Examples
+    --------
+    >>> L = PolygonMap([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)])   # an L, one reflex vertex
+    >>> visibility_edges(L).round(6).tolist()      # two edge extensions, two rays away from (2, 0) and (0, 2)
+    [[[1.0, 1.0], [0.0, 2.0]], [[1.0, 1.0], [0.0, 1.0]], [[1.0, 1.0], [1.0, 0.0]], [[1.0, 1.0], [2.0, 0.0]]]
+    """
+    verts = map.vertices
+    n = len(verts)
+    reflex = map.reflex_vertices()
+    if len(reflex) == 0:
+        return np.empty((0, 2, 2))
+    scale = map_scale(map)
+    uu = np.repeat(reflex, n)
+    vv = np.tile(np.arange(n), len(reflex))
+    keep = uu != vv
+    uu, vv = uu[keep], vv[keep]
+    adjacent = (vv == (uu + 1) % n) | (vv == (uu - 1) % n)
+    sees = map.segment_free(verts[uu], verts[vv]) | adjacent
+    uu, vv = uu[sees], vv[sees]
+    d = verts[uu] - verts[vv]
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    step = verts[uu] + 1e-7 * scale * d
+    enters = shapely.contains_xy(map.free_space, step[:, 0], step[:, 1])
+    uu, d = uu[enters], d[enters]
+    if len(uu) == 0:
+        return np.empty((0, 2, 2))
+    origin = verts[uu]
+    t = ray_hits(map, origin, d, exclude=uu)
+    seg = np.stack([origin, origin + t[:, None] * d], axis=1)
+    # drop duplicates (several v on one line through u)
+    key = np.round(np.concatenate([seg[:, 0], d], axis=1) / (1e-9 * scale)).astype(np.int64)
+    _, first = np.unique(key, axis=0, return_index=True)
+    return seg[np.sort(first)]
+
+
+def ray_hits(map: PolygonMap, origin: np.ndarray, direction: np.ndarray, exclude=None) -> np.ndarray:
+    """Distance along each ray ``origin + t·direction`` to its first boundary crossing (t > 0).
+
+    ``exclude[i]`` is a vertex index whose two incident edges ray ``i`` ignores (the ray starts there).
+    """
+    edges = map.edges
+    n = len(edges)
+    a, e = edges[:, 0], edges[:, 1] - edges[:, 0]
+    w = a[None, :, :] - origin[:, None, :]
+    den = direction[:, None, 0] * (-e[None, :, 1]) + direction[:, None, 1] * e[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (w[..., 0] * (-e[None, :, 1]) + w[..., 1] * e[None, :, 0]) / den
+        s = (direction[:, None, 0] * w[..., 1] - direction[:, None, 1] * w[..., 0]) / den
+    scale = map_scale(map)
+    ok = np.isfinite(t) & (t > 1e-9 * scale) & (s >= -1e-12) & (s <= 1 + 1e-12)
+    if exclude is not None:
+        ex = np.asarray(exclude)
+        cols = np.arange(n)
+        ok &= (cols[None, :] != ex[:, None]) & (cols[None, :] != ((ex - 1) % n)[:, None])
+    return np.where(ok, t, np.inf).min(axis=1)
+
+
+@dataclass(frozen=True)
+class VisibilityCells:
+    """The visibility cell decomposition of ``P`` (§4.1).
+
+    Attributes
+    ----------
+    cells : tuple of shapely.Polygon
+    edges : ndarray, shape (E, 2, 2)
+        The visibility edges.
+    """
+    cells: tuple
+    edges: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.cells)
+
+
+def polygon_faces(segments, region) -> list:
+    """The faces of the arrangement of ``segments`` that lie in ``region`` (shapely polygonize)."""
+    lines = shapely.union_all([LineString(s) for s in segments])
+    faces = list(shapely.polygonize([lines]).geoms)
+    if not faces:
+        return []
+    rep = shapely.point_on_surface(faces)
+    inside = shapely.covers(region, rep)
+    return [f for f, ok in zip(faces, inside) if ok and f.area > 0]
+
+
+def visibility_cells(map: PolygonMap) -> VisibilityCells:
+    """Cut ``P`` by its visibility edges into visibility cells.
+
+    Examples
+    --------
+    >>> L = PolygonMap([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)])
+    >>> sorted(round(c.area, 6) for c in visibility_cells(L).cells)
+    [0.5, 0.5, 0.5, 0.5, 1.0]
+    """
+    edges = visibility_edges(map)
+    segs = list(map.edges) + list(edges)
+    return VisibilityCells(tuple(polygon_faces(segs, map.free_space)), edges)
+
+
+def visible_vertices(map: PolygonMap, point) -> np.ndarray:
+    """Boolean mask of the vertices of ``P`` that ``point`` sees (closed segments in ``P``)."""
+    p = np.asarray(point, dtype=float).reshape(1, 2)
+    v = map.vertices
+    return map.segment_free(np.repeat(p, len(v), axis=0), v)
+
+
+def visibility_skeleton(map: PolygonMap, point, tol: float = 1e-9):
+    """The visibility skeleton ``V*(p)`` (Def. 4.1): the visible vertices of ``P`` in angular order,
+    and for each skeleton edge whether it is a real edge of ``P`` (True) or artificial (False).
+
+    Returns
+    -------
+    (vertices, real) : ndarray (m, 2), ndarray of bool (m,)
+        ``real[i]`` labels the edge from ``vertices[i]`` to ``vertices[i + 1]`` (cyclically).
+
+    Examples
+    --------
+    >>> L = PolygonMap([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)])
+    >>> v, real = visibility_skeleton(L, (0.5, 0.5))
+    >>> len(v), int(real.sum())
+    (6, 6)
+    >>> v, real = visibility_skeleton(L, (1.8, 0.5))     # (1, 1) hides the upper arm
+    >>> v.tolist(), real.tolist()
+    ([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0]], [True, True, True, False])
+    """
+    p = np.asarray(point, dtype=float).reshape(2)
+    n = map.n_vertices
+    vis = visible_vertices(map, p)
+    idx = np.flatnonzero(vis)
+    ang = np.arctan2(map.vertices[idx, 1] - p[1], map.vertices[idx, 0] - p[0])
+    dist = np.linalg.norm(map.vertices[idx] - p, axis=1)
+    order = np.lexsort((dist, ang))
+    idx = idx[order]
+    nxt = np.roll(idx, -1)
+    real = (nxt == (idx + 1) % n) | (idx == (nxt + 1) % n)
+    return map.vertices[idx].copy(), real
+
+
+def point_in(map: PolygonMap, point) -> bool:
+    """True when ``point`` lies in ``P`` (boundary included)."""
+    return bool(map.free_space.covers(Point(np.asarray(point, dtype=float))))
+
