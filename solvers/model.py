@@ -15,9 +15,9 @@ from typing import Any, Callable, ClassVar
 from .forms import Form
 from .registry import accepting_backends
 from .result import Result, Verdict
-from .solving import solve
+from .solving import SOLVE_OPTIONS, method_options, solve
 
-__all__ = ["Model", "method", "ModelMethod"]
+__all__ = ["Model", "method", "ModelMethod", "method_details"]
 
 
 @dataclass(frozen=True)
@@ -96,10 +96,15 @@ class Model:
         return Verdict(False, None, ("this model does not check certificates",))
 
     # --- provided -------------------------------------------------------------------------
-    def methods(self) -> dict[str, str]:
+    def methods(self, details: bool = False) -> dict:
         """``{name: kind}`` of every method that applies to this instance and is installed: the model's
         own methods whose ``applies`` holds, and the back-ends of every form it compiles to that accept
-        the compiled instance (:meth:`solvers.Backend.refusal`)."""
+        the compiled instance (:meth:`solvers.Backend.refusal`).
+
+        With ``details=True``: ``{name: {"kind", "options", "description"}}`` (:func:`method_details`),
+        the options each method accepts beside ``time_limit``, ``seed``, ``threads`` and ``verbose``."""
+        if details:
+            return method_details(self)
         out: dict[str, str] = {}
         for form in self.forms():
             for b in accepting_backends(form, lambda form=form: self.compile(form)[0]):
@@ -112,3 +117,36 @@ class Model:
     def solve(self, method: str, **kwargs) -> Result:
         """Shorthand for ``solvers.solve(self, method, **kwargs)``."""
         return solve(self, method, **kwargs)
+
+
+def method_details(model: "Model") -> dict[str, dict]:
+    """``{name: {"kind", "options", "description"}}`` of the methods that apply to ``model``.
+
+    ``options`` lists what the method accepts: the common :data:`solvers.solving.SOLVE_OPTIONS`, then
+    its own keyword options (a trailing ``"..."`` when it also passes further options on, e.g. to HiGHS
+    or to its inner tour method).
+
+    Examples
+    --------
+    >>> from solvers.model import method_details
+    >>> import formulations as F
+    >>> p = F.SetCoverPlacement.from_sets([1.0, 2.0, 1.5], [[0, 1], [1, 2], [0, 2]])
+    >>> method_details(p)["local-search"]["options"]
+    ['time_limit', 'seed', 'threads', 'verbose', 'iterations', 'noise']
+    """
+    out = {}
+    backends = {}
+    for form in model.forms():
+        for b in accepting_backends(form, lambda form=form: model.compile(form)[0]):
+            backends.setdefault(b.name, b)
+    for name, kind in model.methods().items():
+        mm = model.model_methods.get(name)
+        if mm is not None:
+            fn, description = mm.function, mm.description
+        else:
+            b = backends[name]
+            fn, description = b.load(), b.description
+        named, open_ended = method_options(fn)
+        out[name] = {"kind": kind, "options": list(SOLVE_OPTIONS) + named + (["..."] if open_ended else []),
+                     "description": description}
+    return out

@@ -13,7 +13,7 @@ import numpy as np
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
 from .forms import FlowNetwork, Form, LinearProgram, objective_of
 from .reductions import flow_lp
-from .registry import find_backend, split_method
+from .registry import all_backends, find_backend, split_method
 from .result import Result, Status
 
 __all__ = ["solve", "SOLVE_OPTIONS", "method_options", "check_options", "unknown_options_error", "Deadline"]
@@ -249,6 +249,7 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
     ('OPTIMAL', 1.0)
     """
     _check_common(time_limit, seed, threads, verbose)
+    all_backends()  # the registry's one-off imports are not part of any call's time limit
     started = time.perf_counter()
     if isinstance(problem, Form):
         return _finish(_run_backend(problem, method, time_limit, seed, threads, options, verbose), time_limit,
@@ -274,16 +275,19 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
     else:
         base, _ = split_method(method)
         forms = problem.forms()
-        backend_form = None
+        candidates: list = []
         last_error: Exception | None = None
         for form in forms:
             try:
-                find_backend(method, form)
-                backend_form = form
-                break
+                candidates.append((form, find_backend(method, form)))
             except UnsupportedForm as exc:
                 last_error = exc
-        if backend_form is None:
+            except ValueError:  # not a back-end name either: say what this model does take
+                own = sorted(problem.model_methods)
+                raise ValueError(f"unknown method {method!r} for {type(problem).__name__}; its own methods: "
+                                 f"{', '.join(own) or 'none'}; methods that apply to this instance: "
+                                 f"{', '.join(sorted(problem.methods()))}") from None
+        if not candidates:
             names = ", ".join(sorted(problem.methods()))
             if last_error is None:
                 find_backend(method, Form)  # raises ValueError for an unknown name
@@ -295,7 +299,10 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
             early.method = method
             early.timings = {"compile": time.perf_counter() - t0}
             return _finish(early, time_limit, started)
-        ir, decode = problem.compile(backend_form)
+        for i, (form, backend) in enumerate(candidates):  # the first form whose back-end takes the instance
+            ir, decode = problem.compile(form)
+            if i == len(candidates) - 1 or backend.refusal(ir) is None:
+                break
         timings["compile"] = time.perf_counter() - t0
         left = None if time_limit is None else time_limit - (time.perf_counter() - started)
         if left is not None and left <= 0.0:  # compiling took the whole limit

@@ -1,16 +1,19 @@
 """``navopt demo`` — the main job that ``make demo`` runs.
 
 Generates instances here (seeded), runs every installed method of each model on them through
-:func:`solvers.compare`, verifies every answer, and prints one table per model family.
+:func:`solvers.compare`, verifies every answer, and prints one table per model family.  Progress is
+shown as it runs (a bar per comparison on stderr, a line per section on stdout); the full run stays
+within about 1 GB of memory and 90 s on 2 cores (the largest window instance has 10⁵ windows).
 """
 
 from __future__ import annotations
 
+import sys
 import time
 
 import pandas as pd
 
-from solvers import compare
+from solvers import Status, compare
 
 from ..common.windows import random_windows
 from ..disjoint_paths import KDisjointPaths
@@ -26,7 +29,7 @@ def _print_table(title: str, df: pd.DataFrame) -> None:
         print(df[cols].to_string(index=False))
 
 
-def section_disjoint_paths(quick: bool) -> pd.DataFrame:
+def section_disjoint_paths(quick: bool, progress: bool = True) -> pd.DataFrame:
     """Uniform landmark selection (Deng et al. §3): window instances and a grid graph."""
     import networkx as nx
     import numpy as np
@@ -39,7 +42,7 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
         for k in (1, 2, 3):
             problems[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
     large = {}
-    for m in ([30000] if quick else [100000, 1000000]):
+    for m in ([30000] if quick else [100000]):
         w = random_windows(m, seed=m)
         for k in (1, 2, 3):
             large[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
@@ -49,14 +52,14 @@ def section_disjoint_paths(quick: bool) -> pd.DataFrame:
     problems["grid 8x12 k=2"] = KDisjointPaths(g, (0, 0), (7, 11), 2)
     problems["grid 8x12 k=3 (corner has 2 neighbours: infeasible)"] = KDisjointPaths(g, (0, 0), (7, 11), 3)
     fast = ["greedy", "ssp", "highs", "ortools", "scipy"]
-    small = compare(problems, fast, time_limit=60, progress=False)
-    big = compare(large, ["greedy", "ssp"], time_limit=60, progress=False)
+    small = compare(problems, fast, time_limit=60, progress=progress)
+    big = compare(large, ["greedy", "ssp"], time_limit=60, progress=progress)
     return pd.concat([small, big], ignore_index=True)
 
 
-def section_all_families(quick: bool) -> pd.DataFrame:
+def section_all_families(quick: bool, progress: bool = True) -> pd.DataFrame:
     """Every model family on the small instances of the ``models`` suite, every method that applies."""
-    return compare(load_suite("models", quick=True), "all", time_limit=20, progress=False)
+    return compare(load_suite("models", quick=True), "all", time_limit=20, progress=progress)
 
 
 SECTIONS = [
@@ -65,13 +68,18 @@ SECTIONS = [
 ]
 
 
-def main(quick: bool = False) -> int:
-    """Run every section and print its table; returns 0 when every answer verified."""
+def main(quick: bool = False, progress: bool = True) -> int:
+    """Run every section and print its table; returns 0 when every answer verified.
+
+    ``progress``: a progress bar per comparison (on stderr) beside the section lines (stdout)."""
     t0 = time.perf_counter()
     bad = 0
-    for title, fn in SECTIONS:
-        df = fn(quick)
+    print(f"navopt demo ({'quick' if quick else 'full'}): {len(SECTIONS)} sections", flush=True)
+    for i, (title, fn) in enumerate(SECTIONS, 1):
+        print(f"[{i}/{len(SECTIONS)}] {title} ... ({time.perf_counter() - t0:.0f} s)", flush=True)
+        df = fn(quick, progress)
         _print_table(title, df)
-        bad += int((df["status"] == "ERROR").sum())
+        sys.stdout.flush()
+        bad += int((df["status"] == Status.ERROR).sum())
     print(f"\nall answers verified by each model's verify(); {bad} errors; {time.perf_counter() - t0:.1f} s")
     return 1 if bad else 0

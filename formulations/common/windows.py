@@ -388,17 +388,26 @@ def random_windows(m: int, length: float = 1000.0, coverage: float = 8.0, min_co
     200
     >>> w.coverage_gap(3) is None
     True
+    >>> random_windows(30000, seed=30000).coverage_gap(3) is None  # the demo's instance
+    True
     """
     rng = np.random.default_rng(seed)
     mean = coverage * length / m
     tile = min(2.0 * mean, length)
     per_tiling = int(np.ceil(length / (0.8 * tile)))
     back_s, back_e = [], []
+    interior = np.ones(per_tiling, bool)
+    interior[[0, -1]] = False  # the first tile starts at 0 and the last ends at `length`, exactly
     for c in range(min_coverage):
         offsets = np.arange(per_tiling) * (length - tile) / max(per_tiling - 1, 1)
-        jitter = rng.uniform(0, 0.1 * tile, per_tiling) * (offsets > 0) * (offsets < length - tile)
-        back_s.append(offsets - jitter)
-        back_e.append(offsets - jitter + tile)
+        # consecutive tiles overlap by >= 0.1 tile: offsets are <= 0.8 tile apart, jitter < 0.1 tile
+        # (an index mask, not `offsets < length - tile`: rounding made the last tile end short of
+        # `length`, a gap that made random_windows(30000, seed=30000) infeasible for k = 1)
+        jitter = rng.uniform(0, 0.1 * tile, per_tiling) * interior
+        starts_c = offsets - jitter
+        starts_c[-1] = length - tile
+        back_s.append(starts_c)
+        back_e.append(np.minimum(starts_c + tile, length) if per_tiling > 1 else starts_c + tile)
     bs, be = np.concatenate(back_s), np.concatenate(back_e)
     rest = m - bs.size
     if rest < 0:

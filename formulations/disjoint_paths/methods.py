@@ -12,7 +12,7 @@ def solution_from_chains(problem, chains) -> DisjointPathsSolution:
     return DisjointPathsSolution(paths, problem.windows.schedule(chains))
 
 
-def greedy(problem, *, time_limit=None, seed=None, threads=None, **options) -> Result:
+def greedy(problem, *, time_limit=None, seed=None, threads=None) -> Result:
     """The paper's GREEDY (§3), optimal for the uniform LSP on window intervals (Theorem 3.1)."""
     chains = problem.windows.greedy(problem.k)
     if chains is None:

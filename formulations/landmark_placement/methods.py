@@ -15,8 +15,7 @@ from solvers import Result, Status
 from .solution import TOLERANCE, robust_subsets
 
 
-def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = True, batch: int = 16,
-            **options) -> Result:
+def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = True, batch: int = 16) -> Result:
     """Algorithm 1 with lazy evaluations on F(k, ε, A) of eqs. 7-12; bound from Wolsey (eq. 14)."""
     bad = problem._infeasible()
     if bad is not None:
@@ -89,7 +88,7 @@ def wolsey_bound(problem, size: int, gains: list[float]) -> float:
     return float(max(base, math.ceil(size / ratio - 1e-9)))
 
 
-def exact(problem, *, time_limit=None, seed=None, threads=None, chunk: int = 512, **options) -> Result:
+def exact(problem, *, time_limit=None, seed=None, threads=None, chunk: int = 512) -> Result:
     """Search by increasing cardinality with pruning; optimal (ground truth) for small V."""
     bad = problem._infeasible()
     if bad is not None:
@@ -133,7 +132,7 @@ def baseline_result(problem, chosen, name):
     return Result(Status.FEASIBLE, solution=sol, message=f"{name}: {len(chosen)} landmarks meet the bound")
 
 
-def random(problem, *, time_limit=None, seed=None, threads=None, size: int | None = None, **options) -> Result:
+def random(problem, *, time_limit=None, seed=None, threads=None, size: int | None = None) -> Result:
     """Baseline: ``size`` landmarks sampled uniformly from the candidates the robot can observe (§VI-B).
     Status NO_SOLUTION (with the set attached) when they violate the bound."""
     pool = problem._observed_candidates()
@@ -143,7 +142,7 @@ def random(problem, *, time_limit=None, seed=None, threads=None, size: int | Non
     return problem._baseline_result(chosen, "random")
 
 
-def grid(problem, *, time_limit=None, seed=None, threads=None, size: int | None = None, **options) -> Result:
+def grid(problem, *, time_limit=None, seed=None, threads=None, size: int | None = None) -> Result:
     """Baseline: ``size`` landmarks in a regular grid over the observed area, each snapped to the nearest
     unused observable candidate (§VI-B)."""
     pool = problem._observed_candidates()

@@ -9,10 +9,8 @@ from .sweep import sweep_schedule
 
 
 def sweep(problem, *, time_limit=None, seed=None, threads=None, switch_cost_type1=None,
-           switch_cost_type2=None, **options) -> Result:
+           switch_cost_type2=None) -> Result:
     """The k = 1 sweep of §4 (type-1/type-2 switches, backtracking trick), O(m²); Theorem 4.1."""
-    if options:
-        raise TypeError(f"sweep takes no options {sorted(options)}")
     bad = problem._infeasible("sweep")
     if bad is not None:
         return bad
@@ -26,10 +24,8 @@ def sweep(problem, *, time_limit=None, seed=None, threads=None, switch_cost_type
 
 def combination(problem, *, time_limit=None, seed=None, threads=None, undesirability=None,
                  undesirability_weight: float = 1.0, threshold: float | None = None, max_changes: int = 1,
-                 samples: int = 5, **options) -> Result:
+                 samples: int = 5) -> Result:
     """Shortest path over selections of k visible landmarks (§5), optional undesirability U."""
-    if options:
-        raise TypeError(f"combination takes no options {sorted(options)}")
     bad = problem._infeasible("combination")
     if bad is not None:
         return bad

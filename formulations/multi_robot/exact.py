@@ -9,7 +9,7 @@ from solvers import Result, Status
 from ..exploration.strategies import held_karp_path, held_karp_table
 
 
-def subset_dp(problem, *, time_limit=None, seed=None, threads=None, **options):
+def subset_dp(problem, *, time_limit=None, seed=None, threads=None):
     """Exact dynamic programme: Held–Karp per robot, then the best split of the goal set.
 
     ``f_r(S)`` is robot ``r``'s shortest route through the goal set ``S`` (Held–Karp);

@@ -31,23 +31,23 @@ def rounds(problem, assign, rng=None):
     return routes
 
 
-def greedy(problem, *, time_limit=None, seed=None, threads=None, **options):
+def greedy(problem, *, time_limit=None, seed=None, threads=None):
     """Yamauchi's greedy assignment (robots in random order), repeated round after round."""
     rng = np.random.default_rng(seed)
     return problem._result(problem._rounds(greedy_assignment, rng), "greedy rounds")
 
 
-def iterative(problem, *, time_limit=None, seed=None, threads=None, **options):
+def iterative(problem, *, time_limit=None, seed=None, threads=None):
     """BLE's iterative assignment (pairs by increasing cost), repeated round after round."""
     return problem._result(problem._rounds(iterative_assignment), "iterative rounds")
 
 
-def hungarian(problem, *, time_limit=None, seed=None, threads=None, **options):
+def hungarian(problem, *, time_limit=None, seed=None, threads=None):
     """The Hungarian method (min-sum assignment), repeated round after round."""
     return problem._result(problem._rounds(hungarian_assignment), "hungarian rounds")
 
 
-def mtsp(problem, *, time_limit=None, seed=None, threads=None, tour_method: str = "auto", **options):
+def mtsp(problem, *, time_limit=None, seed=None, threads=None, tour_method: str = "auto"):
     """A10's cluster-first route-second MTSP assignment (open routes)."""
     RG, GG, _ = problem._blocks()
     R = np.asarray(problem.robots)

@@ -11,7 +11,7 @@ from solvers.tours.routes import RouteSearch
 
 def local_search(problem, *, time_limit=None, seed=None, threads=None, start: str | None = None,
                   start_share: float = 0.5, perturbations: int | None = None, stall: int | None = None,
-                  threshold: float = 0.03, **options):
+                  threshold: float = 0.03):
     """Iterated inter-route local search from the routes of ``start`` (default ``"ortools"`` when
     installed, else ``"iterative"``).
 

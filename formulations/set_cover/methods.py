@@ -58,7 +58,7 @@ def remove_redundant(problem, chosen) -> np.ndarray:
     return chosen[keep]
 
 
-def greedy(problem, *, time_limit=None, seed=None, threads=None, **options) -> Result:
+def greedy(problem, *, time_limit=None, seed=None, threads=None) -> Result:
     """Chvátal's cost-effectiveness greedy; bound = cost / H(max set size)."""
     bad = problem._infeasible_result()
     if bad is not None:
@@ -72,7 +72,7 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, **options) -> R
 
 
 def local_search(problem, *, time_limit=None, seed=None, threads=None, iterations: int = 50,
-                  noise: float = 0.3, **options) -> Result:
+                  noise: float = 0.3) -> Result:
     """Greedy + redundancy removal, then re-greedy on randomly perturbed costs (seeded), keeping
     the cheapest cover found (``iterations`` restarts or until ``time_limit``)."""
     bad = problem._infeasible_result()
@@ -98,8 +98,7 @@ def local_search(problem, *, time_limit=None, seed=None, threads=None, iteration
                   message=f"greedy + redundancy removal, {done} perturbed restarts")
 
 
-def lp_rounding(problem, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs",
-                 **options) -> Result:
+def lp_rounding(problem, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs") -> Result:
     """LP relaxation (bound) on an LP back-end; its support, redundancy-pruned, is a feasible cover."""
     bad = problem._infeasible_result()
     if bad is not None:

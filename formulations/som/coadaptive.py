@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from solvers.solving import method_options
+
 from .ring import BestTour, Ring, oracle_for, order_by_winners, ring_distance, small_circle, start_run
 
 __all__ = ["coadaptive_net", "COADAPTIVE_PARAMETERS"]
@@ -81,7 +83,8 @@ def coadaptive_net(problem, *, variant: str = "modified", time_limit=None, seed=
     Faigl 2013, A1 §4.2 and Tables 7–10 (digest §2); Cochrane & Beasley, Neural Networks 2003;
     Murakoshi & Sato (MSNF).
     """
-    bad, rng, clock = start_run(problem, "co-adaptive net", unused, time_limit, seed, variant=variant)
+    bad, rng, clock = start_run(problem, "co-adaptive net", unused, time_limit, seed, variant=variant,
+                                accepted=method_options(coadaptive_net)[0])
     if bad is not None:
         return bad
     P = COADAPTIVE_PARAMETERS

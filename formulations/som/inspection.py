@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from solvers.solving import method_options
+
 from .ring import BestTour, Ring, adaptation_gains, hull_ring, oracle_for, order_by_winners, start_run
 
 __all__ = ["inspection_som", "INSPECTION_PARAMETERS"]
@@ -94,7 +96,8 @@ def inspection_som(problem, *, time_limit=None, seed=None, refinement: str = "pa
     ----------
     Faigl & Přeučil 2011 (thesis paper A2), Algorithm 1, §3.3–3.4 and §4.4 (digest §3, §1.4).
     """
-    bad, rng, clock = start_run(problem, "inspection SOM", unused, time_limit, seed)
+    bad, rng, clock = start_run(problem, "inspection SOM", unused, time_limit, seed,
+                                accepted=method_options(inspection_som)[0])
     if bad is not None:
         return bad
     P = INSPECTION_PARAMETERS

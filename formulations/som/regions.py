@@ -53,6 +53,7 @@ from __future__ import annotations
 import numpy as np
 
 from solvers import Result, Status
+from solvers.solving import check_options, method_options
 
 from ..common.regions import Disk
 from ..geometry.map_paths import MapPaths, border_segments
@@ -167,8 +168,7 @@ def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None,
     ``refinement`` is the node–goal path refinement in a map (``"va-0"``, ``"va-1"`` — A4's
     baseline SOM, the thesis's best trade-off — or ``"pa"``); ``time_limit`` is checked after
     every epoch in a map."""
-    if options:
-        raise TypeError(f"unknown option(s) for som-{rule}: {', '.join(sorted(options))}")
+    check_options(f"som-{rule}", options, [n for n in method_options(som_regions)[0] if n != "rule"])
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     rng = np.random.default_rng(seed)

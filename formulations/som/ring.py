@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from solvers import Result, Status
+from solvers.solving import unknown_options_error
 
 from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
 
@@ -264,12 +265,12 @@ class BestTour:
         return Result(Status.FEASIBLE, solution=sol, objective=self.length, message=message)
 
 
-def start_run(problem, what: str, unused: dict, time_limit, seed, variant: str | None = None):
+def start_run(problem, what: str, unused: dict, time_limit, seed, variant: str | None = None, accepted=()):
     """Shared prologue of every SOM: check options, report unreachable goals, seed the generator.
 
     Returns ``(infeasible_result_or_None, rng, clock)``."""
     if variant is not None and variant not in ("original", "modified"):
         raise ValueError(f"variant must be 'original' or 'modified', got {variant!r}")
     if unused:
-        raise TypeError(f"unknown option(s) for the {what}: {', '.join(sorted(unused))}")
+        raise unknown_options_error(f"the {what}", unused, [a for a in accepted if a not in ("variant", "problem")])
     return problem.infeasible_result(), np.random.default_rng(seed), EpochClock(time_limit)

@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from solvers.solving import method_options
+
 from .ring import BestTour, Ring, adaptation_gains, hull_ring, oracle_for, order_by_winners, small_circle, start_run
 
 __all__ = ["sme"]
@@ -82,7 +84,8 @@ def sme(problem, *, variant: str = "modified", time_limit=None, seed=None, refin
     """
     if learning_rate_root not in (3, 4):
         raise ValueError(f"learning_rate_root must be 3 (A1) or 4 (A2/A3), got {learning_rate_root!r}")
-    bad, rng, clock = start_run(problem, "SME", unused, time_limit, seed, variant=variant)
+    bad, rng, clock = start_run(problem, "SME", unused, time_limit, seed, variant=variant,
+                                accepted=method_options(sme)[0])
     if bad is not None:
         return bad
     P = SME_PARAMETERS

@@ -81,7 +81,7 @@ def method_gtsp_lkh(problem, *, time_limit=None, seed=None, threads=None, resolu
 
 
 def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=None, tour_method: str = "gtsp",
-                   touring_method: str = "clarabel", **options):
+                   touring_method: str = "clarabel"):
     """Centroid TSP order (exact by ``tour_method``) then the optimal visiting points of that order (the
     touring SOCP by ``touring_method``)."""
     if order is None:
@@ -104,7 +104,7 @@ def method_touring(problem, *, time_limit=None, seed=None, threads=None, order=N
     return Result(Status.FEASIBLE, solution=tour, message=f"centroid TSP ({tour_method}) + touring SOCP ({touring_method})")
 
 
-def method_bnb(problem, *, time_limit=None, seed=None, threads=None, upper_bound_tour=None, **options):
+def method_bnb(problem, *, time_limit=None, seed=None, threads=None, upper_bound_tour=None):
     """Exact branch-and-bound over visiting orders with the touring SOCP as node bound."""
     return branch_and_bound(problem, time_limit, upper_bound_tour)
 

@@ -27,7 +27,7 @@ def anchors(problem) -> np.ndarray:
 
 
 def method_reference(problem, *, time_limit=None, seed=None, threads=None, spacing=None, order=None,
-                      epsilon=0.0, max_rounds=10_000, tour_method: str = "highs-bc", **options):
+                      epsilon=0.0, max_rounds=10_000, tour_method: str = "highs-bc"):
     """A4's deterministic reference (TSP + TPP): the optimal geodesic TSP of the region
     centroids gives the order; each region's border is sampled every ``spacing`` and the
     refinement loop picks one sample per region.
@@ -44,8 +44,6 @@ def method_reference(problem, *, time_limit=None, seed=None, threads=None, spaci
     interior point when the centroid is outside a non-convex region); the start, when given, is
     a fixed point of the sequence.
     """
-    if options:
-        raise TypeError(f"unknown option(s) for reference: {', '.join(sorted(options))}")
     t0 = time.perf_counter()
     graph = map_structures(problem.map)["graph"] if problem.map is not None else None
     reps = problem.anchors()

@@ -77,11 +77,9 @@ def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_
 
 def method_som_wrp(problem, *, time_limit=None, seed=None, threads=None, max_edge=None, max_epochs=None,
                     patch: bool = True, simplify: bool = True, coverage: str = "reach",
-                    probe_edge: float | None = None, **options):
+                    probe_edge: float | None = None):
     """A2's d-WRP SOM: visible-area initialisation, three-phase adaptation; ring coverage by the
     sound probe-mesh rule (``coverage="reach"``, default) or A2's cover set (``"cover-set"``)."""
-    if options:
-        raise TypeError(f"unknown option(s) for som-wrp: {', '.join(sorted(options))}")
     if coverage not in ("cover-set", "visibility", "reach"):
         raise ValueError(f"coverage must be 'cover-set', 'visibility' or 'reach', got {coverage!r}")
     return wrp_som(problem, time_limit=time_limit, seed=seed, max_edge=max_edge, max_epochs=max_epochs,
