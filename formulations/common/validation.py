@@ -27,7 +27,7 @@ from typing import Iterable, Mapping
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["check_int", "check_index", "as_indices", "check_bool", "check_number", "as_float_array",
+__all__ = ["check_int", "check_index", "as_indices", "as_sequence", "check_name", "check_bool", "check_number", "as_float_array",
            "as_binary_matrix", "check_keys", "check_choice", "check_memory", "memory_limit_bytes",
            "point_violations"]
 
@@ -61,7 +61,7 @@ def check_int(name: str, value, minimum: int | None = None, maximum: int | None 
         raise TypeError(f"{name} must be an integer, got {value!r}")
     if not isinstance(value, numbers.Integral):
         v = float(value)
-        if not np.isfinite(v) or v != np.floor(v):
+        if not np.isfinite(v) or v != np.floor(v) or abs(v) > 2.0 ** 53:
             raise TypeError(f"{name} must be an integer, got {value!r}")
     v = int(value)
     if minimum is not None and v < minimum:
@@ -106,6 +106,8 @@ def as_indices(name: str, values, size: int | None = None, *, distinct: bool = F
     if isinstance(values, (str, bytes)):
         raise TypeError(f"{name} must be a sequence of integers, got {values!r}")
     if isinstance(values, np.ndarray):
+        if values.ndim > 1:
+            raise ValueError(f"{name} must be a flat sequence of integers, got shape {values.shape}")
         seq = values.ravel()
     else:
         try:
@@ -120,14 +122,18 @@ def as_indices(name: str, values, size: int | None = None, *, distinct: bool = F
             raise TypeError(f"{name}[0] = {bool(arr[0])} is a boolean, not an index")
         out = np.empty(len(arr), dtype=np.int64)
         for i, v in enumerate(arr):
+            if isinstance(v, np.generic):
+                v = v.item()
             if _is_bool(v):
                 raise TypeError(f"{name}[{i}] = {v!r} is a boolean, not an index")
             if isinstance(v, numbers.Integral):
+                if not -2 ** 62 <= int(v) <= 2 ** 62:
+                    raise ValueError(f"{name}[{i}] = {v!r} is outside any index range")
                 out[i] = int(v)
                 continue
             if isinstance(v, numbers.Real) and not isinstance(v, complex):
                 f = float(v)
-                if np.isfinite(f) and f == np.floor(f):
+                if np.isfinite(f) and f == np.floor(f) and abs(f) <= 2.0 ** 53:
                     out[i] = int(f)
                     continue
                 raise ValueError(f"{name}[{i}] = {v!r} is not an integer")
@@ -141,6 +147,34 @@ def as_indices(name: str, values, size: int | None = None, *, distinct: bool = F
         vals, counts = np.unique(out, return_counts=True)
         raise ValueError(f"{name} must be distinct, {int(vals[counts > 1][0])} appears twice")
     return out
+
+
+def as_sequence(name: str, value, *, allow_none: bool = False) -> tuple | None:
+    """``tuple(value)`` of an iterable that is not a string; anything else is a ``TypeError`` naming
+    the field (``'float' object is not iterable`` names nothing).
+
+    Examples
+    --------
+    >>> as_sequence("regions", 1.7)
+    Traceback (most recent call last):
+    ...
+    TypeError: regions must be a sequence, got 1.7
+    """
+    if value is None and allow_none:
+        return None
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+        raise TypeError(f"{name} must be a sequence, got {value!r}")
+    try:
+        return tuple(value)
+    except TypeError as exc:
+        raise TypeError(f"{name} must be a sequence ({exc})") from None
+
+
+def check_name(value, field: str = "name") -> str:
+    """A label must be a string."""
+    if not isinstance(value, str):
+        raise TypeError(f"{field} must be a string, got {value!r}")
+    return value
 
 
 def check_bool(name: str, value) -> bool:
@@ -209,8 +243,10 @@ def as_float_array(name: str, value, *, ndim: int | None = None, shape: tuple | 
     ...
     ValueError: points must have shape (n, 2), got (1, 3)
     """
-    if isinstance(value, (str, bytes)):
+    if isinstance(value, (str, bytes)) or _is_bool(value):
         raise TypeError(f"{name} must be numbers, got {value!r}")
+    if isinstance(value, np.ndarray) and value.dtype == bool:
+        raise TypeError(f"{name} must be numbers, got a boolean array")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -31,7 +31,7 @@ import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Verdict, flow_to_lp, method
 
-from ..common.validation import check_int
+from ..common.validation import as_float_array, check_int
 from ..common.windows import WindowIntervals
 from . import checks, formulation, methods
 from .solution import GOAL, ORIGIN, DisjointPathsSolution, check_weights, from_json_value, to_json_value
@@ -99,7 +99,7 @@ class KDisjointPaths(Model):
         if self.windows is not None:
             if not isinstance(self.windows, WindowIntervals):
                 raise TypeError("windows must be a WindowIntervals (use KDisjointPaths.from_windows)")
-            ww = np.ones(self.windows.m) if self.window_weights is None else np.asarray(self.window_weights, float)
+            ww = np.ones(self.windows.m) if self.window_weights is None else as_float_array("window_weights", self.window_weights)
             if ww.shape != (self.windows.m,):
                 raise ValueError(f"window_weights must have {self.windows.m} entries, got shape {ww.shape}")
             check_weights(ww, "window_weights")

@@ -35,7 +35,7 @@ import numpy as np
 from instances.grid_maps import GridMap
 from solvers import Model, Result, Status, Verdict, method
 
-from ..common.validation import check_int, check_number
+from ..common.validation import check_int, check_name, check_number
 from .frontiers import REPRESENTATIVE_RULES
 from .grid import SQRT2
 from .simulator import ExplorationRun, explore
@@ -88,6 +88,7 @@ class ExplorationMission(Model):
             if not (0 <= r < self.grid.shape[0] and 0 <= c < self.grid.shape[1]) or not self.grid.free[r, c]:
                 raise ValueError(f"starts[{i}] = {(r, c)} is not a free cell of the map")
         object.__setattr__(self, "starts", tuple((int(r), int(c)) for r, c in starts.tolist()))
+        check_name(self.name)
         sensor_range = check_number("sensor_range", self.sensor_range)
         if not sensor_range >= 1:
             raise ValueError(f"sensor_range must be at least 1 cell, got {self.sensor_range!r}")

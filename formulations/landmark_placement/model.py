@@ -42,7 +42,7 @@ import numpy as np
 
 from solvers import Model, Result, Status, Verdict, method
 
-from ..common.validation import as_float_array, as_indices, check_int, check_number
+from ..common.validation import as_float_array, as_indices, as_sequence, check_int, check_name, check_number
 from ..uncertainty import (
     DifferentialDrive,
     HolonomicDrive,
@@ -147,6 +147,7 @@ class RobustLandmarkPlacement(Model):
         if not 0 <= self.k < V.shape[0]:
             raise ValueError(f"k = {self.k} must satisfy 0 <= k < |V| = {V.shape[0]}")
         object.__setattr__(self, "k", int(self.k))
+        check_name(self.name)
         if self.mounting not in ("wall", "ceiling"):
             raise ValueError(f"mounting must be 'wall' or 'ceiling', got {self.mounting!r}")
         if not 0 < check_number("delta", self.delta) < 1:
@@ -156,9 +157,12 @@ class RobustLandmarkPlacement(Model):
         for nm in ("state_weight", "input_weight", "initial_covariance"):
             v = getattr(self, nm)
             if v is not None:
-                object.__setattr__(self, nm, check_spd(nm, v))
-        obstacles = tuple(self.obstacles or ())
-        union, _ = obstacle_union(obstacles, erosion=0.0)
+                object.__setattr__(self, nm, check_spd(nm, as_float_array(nm, v)))
+        obstacles = as_sequence("obstacles", self.obstacles or ())
+        try:
+            union, _ = obstacle_union(obstacles, erosion=0.0)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"obstacles must be polygons (shapely or vertex lists): {exc}") from None
         object.__setattr__(self, "obstacles", tuple(getattr(union, "geoms", [union])) if union is not None else ())
         if union is not None and self.mounting == "wall":
             import shapely
@@ -170,8 +174,13 @@ class RobustLandmarkPlacement(Model):
                 raise ValueError(f"candidates[{j}] = {V[j].tolist()} lies inside an obstacle")
         obs = conservative_observability(self.trajectory, V, self.sensor, eps, self.delta, obstacles,
                                          occlusion=(self.mounting == "wall"))
-        system = LinearizedNavigation(self.trajectory, V, self.sensor, obs, self.state_weight, self.input_weight,
-                                      self.initial_covariance)
+        try:
+            system = LinearizedNavigation(self.trajectory, V, self.sensor, obs, self.state_weight, self.input_weight,
+                                          self.initial_covariance)
+        except ValueError as exc:
+            raise ValueError(f"state_weight, input_weight or initial_covariance does not fit the navigation "
+                             f"system (shapes {np.shape(self.state_weight)}, {np.shape(self.input_weight)}, "
+                             f"{np.shape(self.initial_covariance)}): {exc}") from None
         object.__setattr__(self, "_system", system)
 
     # --------------------------------------------------------------------------- evaluation

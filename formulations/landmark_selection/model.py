@@ -69,7 +69,7 @@ import numpy as np
 
 from solvers import FlowNetwork, LinearProgram, Model, Result, Status, Verdict, flow_to_lp, method
 
-from ..common.validation import as_float_array, check_int, check_keys
+from ..common.validation import as_float_array, as_sequence, check_int, check_keys
 from ..common.windows import WindowIntervals
 from ..geometry.windows import as_polygons, validate_scene, window_intervals
 from . import formulation, methods
@@ -147,12 +147,20 @@ class LandmarkSelection(Model):
         object.__setattr__(self, "k", check_int("k", self.k, minimum=1))
         W = self.windows
         if not isinstance(W, WindowIntervals):
-            W = WindowIntervals.from_tuples(W, landmarks=self.landmarks)
+            try:
+                W = WindowIntervals.from_tuples(as_sequence("windows", W),
+                                                landmarks=as_sequence("landmarks", self.landmarks, allow_none=True))
+            except TypeError as exc:
+                raise TypeError(f"windows must be (landmark, start, end) triples: {exc}") from None
             object.__setattr__(self, "windows", W)
         if self.landmarks is None:
             labels = tuple(dict.fromkeys(W.landmark.tolist()))
         else:
-            labels = tuple(self.landmarks)
+            labels = as_sequence("landmarks", self.landmarks)
+            try:
+                hash(labels)
+            except TypeError:
+                raise TypeError(f"landmarks must be hashable labels, got {self.landmarks!r}") from None
             if len(set(labels)) != len(labels):
                 raise ValueError("landmarks must be distinct labels")
             unknown = set(W.landmark.tolist()) - set(labels)
@@ -164,18 +172,20 @@ class LandmarkSelection(Model):
         if not isinstance(self.switch_back, (bool, np.bool_)):
             raise TypeError(f"switch_back must be a bool, got {self.switch_back!r}")
         for nm in ("detection_cost", "tracking_cost"):
+            if isinstance(getattr(self, nm), (bool, np.bool_)):
+                raise TypeError(f"{nm} must be a number, a sequence or a dict of numbers, got {getattr(self, nm)!r}")
             if isinstance(getattr(self, nm), Mapping):
                 check_keys(nm, getattr(self, nm), labels)
         object.__setattr__(self, "detection_cost", cost_vector("detection_cost", self.detection_cost, labels))
         object.__setattr__(self, "tracking_cost", cost_vector("tracking_cost", self.tracking_cost, labels))
         if self.landmark_positions is not None:
-            Q = np.asarray(self.landmark_positions, dtype=float)
+            Q = as_float_array("landmark_positions", self.landmark_positions)
             if Q.ndim != 2 or Q.shape[0] != len(labels) or not np.isfinite(Q).all():
                 raise ValueError(f"landmark_positions must be finite with shape ({len(labels)}, 2 or 3), got {Q.shape}")
             object.__setattr__(self, "landmark_positions", Q)
         if self.path is not None:
             object.__setattr__(self, "path", as_float_array("path", self.path))
-        object.__setattr__(self, "obstacles", tuple(self.obstacles or ()))
+        object.__setattr__(self, "obstacles", as_sequence("obstacles", self.obstacles or ()))
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -38,7 +38,7 @@ from instances.tsplib import read_tsplib_coordinates
 from solvers import LinearProgram, Model, Result, Status, TourProblem, Verdict, method
 from solvers.result import relative_gap
 
-from ..common.validation import as_float_array, as_indices, check_bool
+from ..common.validation import as_float_array, as_indices, check_bool, check_name
 from . import exact, formulation, heuristics, search
 from .solution import OBJECTIVES, SUBSET_DP_LIMIT, TeamRoutes
 
@@ -86,7 +86,7 @@ class MultiRobotAssignment(Model):
     name: str = ""
 
     def __post_init__(self) -> None:
-        d = np.array(self.distances, dtype=float)
+        d = as_float_array("distances", self.distances, finite=False)
         if d.ndim != 2 or d.shape[0] != d.shape[1]:
             raise ValueError(f"distances must be a square matrix, got shape {d.shape}")
         N = d.shape[0]
@@ -111,6 +111,7 @@ class MultiRobotAssignment(Model):
         clash = set(goals) & set(robots)
         if clash:
             raise ValueError(f"goals: node {min(clash)} is also a robot's start")
+        check_name(self.name)
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.coordinates is not None:

@@ -86,7 +86,9 @@ class SetCoverPlacement(Model):
         c = as_float_array("costs", self.costs, ndim=None, nonnegative=True).ravel()
         if c.size == 0:
             raise ValueError("costs is empty: a set cover needs at least one candidate")
-        A = as_binary_matrix("coverage", self.coverage, columns=c.size)
+        A = as_binary_matrix("coverage", self.coverage)
+        if A.shape[1] != c.size:
+            raise ValueError(f"coverage has {A.shape[1]} columns but costs has {c.size} entries")
         if A.shape[0] == 0:
             raise ValueError("coverage has no rows: there is no demand point to cover")
         sizes = np.diff(A.indptr)

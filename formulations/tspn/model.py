@@ -61,7 +61,7 @@ from solvers import Model, Verdict, method
 from solvers.forms.touring import Stop
 
 from ..common.regions import Disk, is_convex
-from ..common.validation import as_indices, point_violations
+from ..common.validation import as_float_array, as_indices, as_sequence, point_violations
 from ..geometry.polygon_map import PolygonMap
 from . import methods, reference
 from .solution import TSPNTour
@@ -115,7 +115,7 @@ class TSPN(Model):
 
             if not isinstance(self.map, PolygonMap):
                 raise ValueError(f"map must be a PolygonMap or None, got {type(self.map).__name__}")
-        regs = tuple(self.regions)
+        regs = as_sequence("regions", self.regions)
         if len(regs) < 1:
             raise ValueError("regions: at least one region is required")
         for i, r in enumerate(regs):
@@ -136,7 +136,7 @@ class TSPN(Model):
                 raise TypeError(f"regions[{i}] must be a shapely Polygon or a Disk, got {type(r).__name__}")
         object.__setattr__(self, "regions", regs)
         if self.start is not None:
-            s = np.asarray(self.start, dtype=float)
+            s = as_float_array("start", self.start)
             if s.shape != (2,) or not np.isfinite(s).all():
                 raise ValueError(f"start = {self.start!r} is not a finite (x, y) point")
             object.__setattr__(self, "start", (float(s[0]), float(s[1])))
