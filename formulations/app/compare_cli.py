@@ -22,10 +22,12 @@ Examples
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
+from solvers import Status
 from solvers.compare import compare
 from solvers.compare.report import write_report
-from solvers.compare.store import ResultStore
+from solvers.compare.store import ResultStore, salvage_store
 
 from .suites import load_suite, suite_names
 
@@ -40,7 +42,7 @@ def _print_table(df) -> None:
     cols = [c for c in _SHOWN if c in df.columns and not (c == "seed" and df.seed.nunique() <= 1)]
     with pd.option_context("display.max_rows", 500, "display.width", 160):
         print(df[cols].to_string(index=False, float_format=lambda v: f"{v:.6g}", na_rep="-"))
-    errors = df[df.status == "ERROR"]
+    errors = df[df.status == Status.ERROR]
     for r in errors.itertuples():
         print(f"ERROR {r.instance} {r.method}: {r.message[:200]}", file=sys.stderr)
 
@@ -55,11 +57,28 @@ def _exports(args, store) -> None:
             raise ValueError(str(exc)) from None
 
 
+def split_methods(values) -> list[str] | str:
+    """Method names from ``--methods``: space- or comma-separated, or both (``highs,ssp greedy``).
+
+    Examples
+    --------
+    >>> split_methods(["highs,ssp", "greedy"]), split_methods(None), split_methods(["all"])
+    (['highs', 'ssp', 'greedy'], 'all', 'all')
+    """
+    if values is None:
+        return "all"
+    names = [n.strip() for v in values for n in v.split(",") if n.strip()]
+    return "all" if names in ([], ["all"]) else list(dict.fromkeys(names))
+
+
 def _cmd_compare(args) -> int:
     import os
 
-
-
+    if args.repair:
+        source, target = args.repair
+        saved = salvage_store(source, target)
+        print(f"repaired  {saved} readable rows of {source} saved in {Path(target).resolve()}")
+        return 0
     if args.list_suites:
         for name, desc in suite_names(available_only=False).items():
             mark = "" if name in suite_names() else "  (not available here)"
@@ -71,12 +90,12 @@ def _cmd_compare(args) -> int:
     instances = load_suite(args.suite, quick=quick)
     if not instances:
         raise ValueError(f"suite {args.suite!r} has no instances here")
-    methods = "all" if args.methods in (None, ["all"]) else args.methods
+    methods = split_methods(args.methods)
     store = ResultStore(args.store or ":memory:")
     try:
         df = compare(instances, methods, repeats=args.repeats, time_limit=args.time_limit, store=store,
                      executor=args.executor, workers=args.workers, memory_limit_mb=args.memory_limit,
-                     progress=not args.no_progress)
+                     progress=not args.no_progress, **({"verbose": True} if args.verbose else {}))
         _print_table(df)
         notes = df.attrs.get("notes", [])
         for note in notes[:5]:
@@ -85,9 +104,9 @@ def _cmd_compare(args) -> int:
             print(f"note: ... and {len(notes) - 5} more (method, instance) pairs where the method does not apply",
                   file=sys.stderr)
         if args.store:
-            print(f"store     {args.store} ({len(store)} rows)")
+            print(f"store     {Path(args.store).resolve()} ({len(store)} rows)")
         if args.report:
-            print(f"report    {write_report(df if not args.store else store, args.report)}")
+            print(f"report    {write_report(df if not args.store else store, args.report).resolve()}")
         _exports(args, store)
     finally:
         store.close()
@@ -95,13 +114,10 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_report(args) -> int:
-    from pathlib import Path
-
-
     if not Path(args.store).is_file():
         raise FileNotFoundError(f"no result store at {args.store}")
     with ResultStore(args.store) as store:
-        print(f"report    {write_report(store, args.out)}  ({len(store)} rows)")
+        print(f"report    {write_report(store, args.out).resolve()}  ({len(store)} rows)")
         _exports(args, store)
     return 0
 
@@ -111,7 +127,8 @@ def add_parsers(sub) -> None:
     c = sub.add_parser("compare", help="run methods over a suite of instances; resumable with --store")
     c.add_argument("--suite", help="a suite name (see --list-suites) or a folder of *.json model files")
     c.add_argument("--methods", "-m", nargs="+", default=None,
-                   help="method names (default: every method that applies to each instance)")
+                   help="method names, space- or comma-separated (default: every method that applies to each "
+                        "instance)")
     c.add_argument("--time-limit", type=float, default=None, help="seconds per run")
     c.add_argument("--repeats", type=int, default=1, help="runs per instance and method, seeds 0..R-1")
     c.add_argument("--store", default=None, help="SQLite file: rows are kept as they finish; rerun to resume")
@@ -125,6 +142,9 @@ def add_parsers(sub) -> None:
     c.add_argument("--quick", action="store_true", help="the small version of the suite")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
     c.add_argument("--list-suites", action="store_true", help="list the suites and exit")
+    c.add_argument("--verbose", "-v", action="store_true", help="show each solver's own log")
+    c.add_argument("--repair", nargs=2, metavar=("DAMAGED", "NEW"), default=None,
+                   help="save the readable rows of a damaged store into a new store and exit")
     c.set_defaults(func=_cmd_compare)
     r = sub.add_parser("report", help="redraw the HTML report of a comparison from its store")
     r.add_argument("store", help="the SQLite file written by navopt compare --store")

@@ -334,6 +334,7 @@ def _folder_suite(path: Path) -> list[Instance]:
     out = []
     for f in files:
         text = f.read_text()
+        model = model_from_json(text, source=str(f))  # a malformed file is a ValueError naming it
         known = json.loads(text).get("known_optimum")
-        out.append(Instance(f.stem, model_from_json(text), None if known is None else float(known), source=str(f)))
+        out.append(Instance(f.stem, model, None if known is None else float(known), source=str(f)))
     return out
