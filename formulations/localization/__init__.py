@@ -11,7 +11,7 @@
 
 from .arrangement import OverlayArrangement, ReferencePoints
 from .cells import visibility_cells, visibility_edges, visibility_skeleton
-from .examples import (comb_staircase, four_rooms, hallway_map, hallway_polygon, office_polygon, suite_examples,
+from .examples import (adt_height, adt_staircase, comb_staircase, four_rooms, hallway_map, hallway_polygon, office_polygon, suite_examples,
                        two_rooms)
 from .hypotheses import HypothesisSet, generate_hypotheses
 from .model import RobotLocalization
@@ -19,5 +19,5 @@ from .solution import LocalizingDecisionTree, TreeNode, VerificationTour
 
 __all__ = ["RobotLocalization", "LocalizingDecisionTree", "TreeNode", "VerificationTour", "HypothesisSet",
            "OverlayArrangement", "ReferencePoints", "generate_hypotheses", "visibility_cells", "visibility_edges",
-           "visibility_skeleton", "comb_staircase", "four_rooms", "hallway_map", "hallway_polygon", "office_polygon",
+           "visibility_skeleton", "adt_height", "adt_staircase", "comb_staircase", "four_rooms", "hallway_map", "hallway_polygon", "office_polygon",
            "two_rooms", "suite_examples"]

@@ -22,6 +22,7 @@ from ..geometry.polygon_map import PolygonMap
 from .model import RobotLocalization
 
 __all__ = ["hallway_map", "two_rooms", "four_rooms", "hallway_polygon", "office_polygon", "comb_staircase",
+           "adt_staircase", "adt_height",
            "suite_examples"]
 
 
@@ -67,7 +68,7 @@ def two_rooms() -> RobotLocalization:
     Examples
     --------
     >>> p = two_rooms()
-    >>> p.k, p.hypotheses.tolist()
+    >>> p.k, p.hypotheses.round(9).tolist()
     (2, [[3.0, 3.8], [7.0, 3.8]])
     """
     m = hallway_map(10.0, 1.0, top=[dict(c=3.0, **_ROOM), dict(c=7.0, **_ROOM)], name="two rooms")
@@ -140,29 +141,35 @@ def office_polygon(n_rooms: int = 8, templates: int = 2, seed: int = 0) -> Robot
     return RobotLocalization(m, (float(centres[i] + kd.get("shift", 0.0)), y))
 
 
-def comb_staircase(k: int, d: float = 1.0, arm: float = 0.15, extra: float = 0.15, rise: float | None = None,
-                   gap: float = 0.5, width: float = 0.1) -> RobotLocalization:
-    """Fig. 5.2's staircase in orthogonal form (the lower bound ``(k-1) d`` for every strategy).
+def adt_staircase(tests, d: float = 1.0, arm: float = 0.15, extra: float = 0.15, rise: float | None = None,
+                  gap: float = 0.5, width: float = 0.1) -> RobotLocalization:
+    """Theorem 3.1's staircase from an ABSTRACT DECISION TREE instance, in orthogonal form.
 
-    ``k + 2`` stairsteps; each is a room with ``k`` protrusions on its top: a shaft of height ``d``
-    ending in an arm to the right of length ``arm`` (seen only from the arm's own row, so a probe
-    must travel about ``d`` up the shaft); on step ``s = 1..k`` protrusion ``s - 1`` has its arm
-    ``extra`` longer.  Consecutive steps are joined by vertical corridors of length ``rise > 2(k-1)d``,
-    so leaving the step never pays.  The end steps have one corridor only, so ``H`` is the centres
-    of steps ``1..k``.  An analogue of Fig. 5.2: the paper places the protrusions on a circle (all
-    ends at distance ``d``); here they stand in a row, so their distances differ by the row offsets.
+    ``tests[i, j]`` is True when test ``T_j`` is positive on object ``x_i``.  One stairstep per object
+    (plus an end step below and above, which differ by having one corridor); each is a room with one
+    protrusion per test: a shaft of height ``d`` ending in an arm to the right of length ``arm``,
+    seen only from near the arm's own row, so probing a test costs about ``d`` up and ``d`` back.
+    A positive test has its arm ``extra`` longer (the paper's hook).  Steps are joined by vertical
+    corridors of length ``rise`` (default ``2 (2d + row) n + 2``, longer than any tree worth
+    building), so only trees that stay on the step can be optimal.  The robot starts at the centre
+    of the first object's step; ``H`` is the centres of the ``k`` object steps.
 
     Examples
     --------
-    >>> p = comb_staircase(2)
+    >>> p = adt_staircase([[True, False], [False, True]])
     >>> p.k, p.map.n_vertices
-    (2, 52)
+    (2, 64)
     """
-    if k < 2:
-        raise ValueError(f"k must be >= 2, got {k}")
-    rise = 2 * (k - 1) * d + 2.0 if rise is None else rise
+    T = np.asarray(tests, dtype=bool)
+    if T.ndim != 2 or T.shape[0] < 2 or T.shape[1] < 1:
+        raise ValueError(f"tests must be a (k >= 2, n >= 1) boolean matrix, got shape {T.shape}")
+    if len({row.tobytes() for row in T}) < len(T):
+        raise ValueError("tests: two objects have the same outcomes, no decision tree can tell them apart")
+    k, n = T.shape
+    row = (n - 1) * gap
+    rise = 2 * (2 * d + row) * n + 2.0 if rise is None else rise
     cw, hr = 0.4, 0.5
-    span = 2 * cw + 0.5 + k * gap
+    span = 2 * cw + 0.5 + n * gap
     S = k + 2
     xs = [s * (span - cw) for s in range(S)]
     ys = [s * rise for s in range(S)]
@@ -174,14 +181,59 @@ def comb_staircase(k: int, d: float = 1.0, arm: float = 0.15, extra: float = 0.1
     for s in range(S - 1, -1, -1):
         top = ys[s] + hr
         ring.append((xs[s] + span if s == S - 1 else xs[s + 1], top))
-        for j in range(k - 1, -1, -1):
+        for j in range(n - 1, -1, -1):
             cx = xs[s] + cw + 0.25 + j * gap + gap / 2
-            a = arm + (extra if s - 1 == j else 0.0)
+            a = arm + (extra if 1 <= s <= k and T[s - 1, j] else 0.0)
             ring += [(cx + width / 2, top), (cx + width / 2, top + d - width), (cx + width / 2 + a, top + d - width),
                      (cx + width / 2 + a, top + d), (cx - width / 2, top + d), (cx - width / 2, top)]
         ring.append((xs[s], top))
-    m = PolygonMap(np.array(ring, dtype=float), name=f"comb staircase k={k}")
+    m = PolygonMap(np.array(ring, dtype=float), name=f"ADT staircase {k}x{n}")
     return RobotLocalization(m, (xs[1] + span / 2, ys[1] + hr / 2))
+
+
+def adt_height(tests) -> int:
+    """The optimal ABSTRACT DECISION TREE height ``h'`` by exhaustive search (tiny instances).
+
+    Examples
+    --------
+    >>> adt_height([[1, 0], [0, 1], [0, 0]]), adt_height([[1, 1], [1, 0], [0, 1], [0, 0]])
+    (2, 2)
+    """
+    T = np.asarray(tests, dtype=bool)
+    memo: dict = {}
+
+    def h(objs: frozenset) -> int:
+        if len(objs) <= 1:
+            return 0
+        if objs not in memo:
+            best = len(objs)
+            for j in range(T.shape[1]):
+                pos = frozenset(i for i in objs if T[i, j])
+                if 0 < len(pos) < len(objs):
+                    best = min(best, 1 + max(h(pos), h(objs - pos)))
+            memo[objs] = best
+        return memo[objs]
+
+    return h(frozenset(range(len(T))))
+
+
+def comb_staircase(k: int, d: float = 1.0, **kw) -> RobotLocalization:
+    """Fig. 5.2's staircase (every strategy needs ``(k-1)`` verification tours in the worst case), as
+    :func:`adt_staircase` with the identity tests: on step ``s`` only protrusion ``s`` is extended.
+
+    An analogue: the paper puts the ``k`` protrusions on a circle, every end at distance ``d`` from
+    the centre, so moving between two ends costs ``2d``; here they stand in a row, the row offsets
+    make their distances differ and chaining two probes can be cheaper than two round trips.
+
+    Examples
+    --------
+    >>> comb_staircase(2).k
+    2
+    """
+    if k < 2:
+        raise ValueError(f"k must be >= 2, got {k}")
+    return adt_staircase(np.eye(k, dtype=bool), d, rise=2 * (k - 1) * d + 2.0 if "rise" not in kw else kw.pop("rise"),
+                         **kw)
 
 
 def suite_examples(quick: bool) -> list[tuple[str, RobotLocalization]]:

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 from scipy.spatial import cKDTree
 from shapely.geometry import Point, Polygon
 
@@ -72,9 +73,9 @@ def real_vertices(view: Polygon, tol: float) -> np.ndarray:
 
     Examples
     --------
-    >>> v = Polygon([(-1, -1), (2, -1), (2, 0), (1, 0), (1, 1), (-1, 1)])     # an L: (2, 0) is real
-    >>> real_vertices(v, 1e-9).shape
-    (6, 2)
+    >>> v = Polygon([(-1, -1), (2, -1), (2, 0), (1, 0), (1, 1), (-1, 1)])
+    >>> real_vertices(v, 1e-9).tolist()      # (2, 0) ends the edge from (1, 0) along the robot's ray
+    [[-1.0, -1.0], [2.0, -1.0], [1.0, 0.0], [1.0, 1.0], [-1.0, 1.0]]
     """
     xy = np.asarray(view.exterior.coords, dtype=float)[:-1]
     keep = np.ones(len(xy), dtype=bool)
@@ -110,7 +111,7 @@ def generate_hypotheses(map: PolygonMap, view: Polygon, tol: float) -> Hypothesi
     --------
     >>> m = PolygonMap([(0, 0), (6, 0), (6, 1), (4, 1), (4, 3), (2, 3), (2, 1), (0, 1)])  # a T
     >>> from formulations.localization.views import relative_view
-    >>> generate_hypotheses(m, relative_view(m, (3, 2)), 1e-7).points.tolist()
+    >>> generate_hypotheses(m, relative_view(m, (3, 2)), 1e-7).points.round(9).tolist()
     [[3.0, 2.0]]
     """
     verts = map.vertices
@@ -118,6 +119,7 @@ def generate_hypotheses(map: PolygonMap, view: Polygon, tol: float) -> Hypothesi
     empty = HypothesisSet(np.empty((0, 2)), view, 0, 0, reflex)
     if view.is_empty:
         return empty
+    view = shapely.simplify(view, tol)
     real = real_vertices(view, tol)
     if len(real) == 0:
         return empty

@@ -184,8 +184,19 @@ class RobotLocalization(Model):
 
     @property
     def hypothesis_set(self):
-        """The :class:`~.hypotheses.HypothesisSet` (§2.2)."""
-        return self._cached("H", lambda: generate_hypotheses(self.map, self.view, self.tol))
+        """The :class:`~.hypotheses.HypothesisSet` (§2.2).  All hypotheses are shifted by one common
+        correction that puts the one at the true start on ``position`` exactly: the candidates are
+        ``u - w`` for one (ray-cast, so 1e-9 m inexact) vertex ``w`` of ``V``, and a common shift keeps
+        their differences ``u_i - u_j`` exact, so coinciding walls of the translates coincide exactly."""
+        def make():
+            hs = generate_hypotheses(self.map, self.view, self.tol)
+            pos = np.asarray(self.position)
+            if hs.k:
+                i = int(np.argmin(np.linalg.norm(hs.points - pos, axis=1)))
+                if np.linalg.norm(hs.points[i] - pos) <= self.tol:
+                    hs.points[:] = pos + (hs.points - hs.points[i])
+            return hs
+        return self._cached("H", make)
 
     @property
     def hypotheses(self) -> np.ndarray:

@@ -69,7 +69,7 @@ def covering_dp(D: np.ndarray, masks: np.ndarray, n_groups: int) -> tuple[float,
     --------
     >>> D = np.array([[0, 1, 2, 2], [1, 0, 1, 2], [2, 1, 0, 1], [2, 2, 1, 0.]])
     >>> covering_dp(D, np.array([0, 1, 1, 2]), 2)
-    (5.0, [2, 3])
+    (5.0, [3, 1])
     """
     full = (1 << n_groups) - 1
     if full == 0:

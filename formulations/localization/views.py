@@ -41,9 +41,9 @@ def relative_view(map: PolygonMap, point, tol: float = 0.0) -> Polygon:
     Examples
     --------
     >>> m = PolygonMap.rectangle(4, 2)
-    >>> v = relative_view(m, (1, 1))
-    >>> sorted(map(tuple, np.asarray(v.exterior.coords)[:-1].round(6).tolist()))[:2]
-    [(-1.0, -1.0), (-1.0, 1.0)]
+    >>> v = relative_view(m, (1, 1), tol=1e-7)
+    >>> sorted(map(tuple, np.asarray(v.exterior.coords)[:-1].round(6).tolist()))
+    [(-1.0, -1.0), (-1.0, 1.0), (3.0, -1.0), (3.0, 1.0)]
     """
     p = np.asarray(point, dtype=float).reshape(2)
     v = visibility_polygon(map, p)
