@@ -19,6 +19,7 @@ Faigl 2013, A1 §5 and Table 1 (digest §1.5): the benchmark maps and their ``[S
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from . import ParseError, read_text
@@ -92,6 +93,8 @@ def parse_polygon_map_text(text: str, path: str = "<string>") -> dict:
             values = [float(v) for v in parts]
         except ValueError:
             raise ParseError(path, lineno, f"expected numbers, got {line!r}") from None
+        if not all(math.isfinite(v) and abs(v) <= 1e15 for v in values):
+            raise ParseError(path, lineno, f"numbers must be finite and at most 1e15 in magnitude, got {line!r}")
         if section == "SCALE":
             if scale_seen or len(values) != 1 or not values[0] > 0:
                 raise ParseError(path, lineno, f"[SCALE] takes one positive number, got {line!r}")
@@ -104,6 +107,8 @@ def parse_polygon_map_text(text: str, path: str = "<string>") -> dict:
     if border is None:
         raise ParseError(path, None, "no [BORDER] section")
     sc = lambda pts: [[x * scale, y * scale] for x, y in pts]  # noqa: E731
+    if abs(scale) * max((abs(v) for pt in [*border, *(p for h in holes for p in h)] for v in pt), default=0) > 1e15:
+        raise ParseError(path, None, f"[SCALE] {scale} makes coordinates larger than 1e15")
     return {"border": sc(border), "holes": [sc(h) for h in holes], "name": Path(path).stem, "scale": scale}
 
 
