@@ -44,9 +44,10 @@ from .tetra import FACE_VERTICES, TetMesh
 __all__ = ["CoveringSpaces", "covering_space", "covering_spaces", "object_faces"]
 
 
-def object_faces(mesh: TetMesh, obj, tol: float) -> tuple[np.ndarray, np.ndarray]:
+def object_faces(mesh: TetMesh, obj, tol: float, among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The boundary faces ``(tet, face)`` of ``mesh`` that lie inside the triangle ``obj`` (corners
     on its plane within ``tol`` and inside it): the faces through which rays reach the object.
+    ``among`` (a boolean mask over the tetrahedra) restricts the search.
 
     Examples
     --------
@@ -58,6 +59,9 @@ def object_faces(mesh: TetMesh, obj, tol: float) -> tuple[np.ndarray, np.ndarray
     4
     """
     e, f = mesh.boundary_faces()
+    if among is not None:
+        keep = among[e]
+        e, f = e[keep], f[keep]
     a, b, c = np.asarray(obj, float)
     n = np.cross(b - a, c - a)
     n2 = n @ n
@@ -125,9 +129,8 @@ def covering_space(mesh: TetMesh, obj, visibility_range: float, connected: bool 
     nb = mesh.neighbours[kidx]
     nb_local = np.where(nb >= 0, local[np.maximum(nb, 0)], -1)
     ok_face = np.zeros((k, 4), bool)
-    oe, of = object_faces(mesh, obj, tol)
-    sel = local[oe] >= 0
-    ok_face[local[oe[sel]], of[sel]] = True
+    oe, of = object_faces(mesh, obj, tol, among=local >= 0)
+    ok_face[local[oe], of] = True
     closing = dep & (((nb < 0) & ~ok_face) | ((nb >= 0) & (nb_local < 0)))
     direct = closing.any(1)
     src, fc = np.nonzero(dep & (nb_local >= 0))

@@ -47,6 +47,8 @@ class TetMesh:
 
     Attributes (computed)
     ---------------------
+    corners, centroids : (n, 4, 3), (n, 3)
+        Corner coordinates and centroids (always inside their tetrahedron).
     neighbours : (n, 4) int
         The tetrahedron across face ``f`` (opposite vertex ``f``), −1 on the boundary.
     normals, offsets : (n, 4, 3), (n, 4)
@@ -68,6 +70,8 @@ class TetMesh:
     neighbours: np.ndarray = field(init=False, repr=False)
     normals: np.ndarray = field(init=False, repr=False)
     offsets: np.ndarray = field(init=False, repr=False)
+    corners: np.ndarray = field(init=False, repr=False)
+    centroids: np.ndarray = field(init=False, repr=False)
     _tree: list = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -92,6 +96,10 @@ class TetMesh:
         n /= np.linalg.norm(n, axis=2, keepdims=True)
         object.__setattr__(self, "normals", n)
         object.__setattr__(self, "offsets", np.einsum("nfk,nfk->nf", n, corners[:, :, 0]))
+        object.__setattr__(self, "corners", opposite)
+        object.__setattr__(self, "centroids", opposite.mean(axis=1))
+        be, bf = np.nonzero(self.neighbours < 0)
+        object.__setattr__(self, "_boundary", (be, bf))
 
     @staticmethod
     def _signed_volumes(p, t):
@@ -118,16 +126,6 @@ class TetMesh:
         return len(self.tets)
 
     @property
-    def corners(self) -> np.ndarray:
-        """``(n, 4, 3)`` corner coordinates."""
-        return self.points[self.tets]
-
-    @property
-    def centroids(self) -> np.ndarray:
-        """``(n, 3)`` centroids (always inside their tetrahedron)."""
-        return self.corners.mean(axis=1)
-
-    @property
     def volumes(self) -> np.ndarray:
         """Volumes (positive)."""
         return self._signed_volumes(self.points, self.tets)
@@ -143,8 +141,7 @@ class TetMesh:
 
     def boundary_faces(self) -> tuple[np.ndarray, np.ndarray]:
         """``(tet, face)`` index arrays of the faces on the boundary of the mesh."""
-        e, f = np.nonzero(self.neighbours < 0)
-        return e, f
+        return self._boundary
 
     def barycentric(self, points, tet_ids) -> np.ndarray:
         """Barycentric coordinates of ``points[i]`` in tetrahedron ``tet_ids[i]`` (``(k, 4)``)."""
