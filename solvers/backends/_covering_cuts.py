@@ -78,16 +78,22 @@ def gomory_hu_cuts(k: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> list[
     cols = np.concatenate([v, u])
     C = sp.csr_matrix((np.concatenate([cap, cap]).astype(np.int32), (rows, cols)), shape=(k, k))
     C.sum_duplicates()
+    C.sort_indices()
+    indptr, indices = C.indptr, C.indices
     parent = np.zeros(k, dtype=np.int64)
     value = np.zeros(k)
     for s in range(1, k):
         t = int(parent[s])
         res = maximum_flow(C, s, t)
-        R = (C - res.flow).tocsr()
-        R.data[R.data < 0] = 0
-        R.eliminate_zeros()
-        side = np.zeros(k, dtype=bool)
-        side[breadth_first_order(R, s, directed=True, return_predecessors=False)] = True
+        flow = res.flow
+        if flow.nnz == C.nnz and np.array_equal(flow.indptr, indptr) and np.array_equal(flow.indices, indices):
+            open_arc = (C.data - flow.data) > 0  # the residual graph, on C's structure
+        else:  # pragma: no cover - scipy returned another structure
+            R = (C - flow).tocsr()
+            R.sort_indices()
+            open_arc = np.zeros(C.nnz, dtype=bool)
+            open_arc[:] = (R[C.nonzero()].A.ravel() > 0) if R.nnz else False
+        side = _reachable(indptr, indices, open_arc, s, k)
         value[s] = res.flow_value / FLOW_SCALE
         others = np.arange(k) != s
         parent[side & others & (parent == t)] = s
@@ -108,6 +114,22 @@ def gomory_hu_cuts(k: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> list[
             stack.extend(children[a])
         out.append((side, float(value[s])))
     return out
+
+
+def _reachable(indptr: np.ndarray, indices: np.ndarray, open_arc: np.ndarray, s: int, k: int) -> np.ndarray:
+    """The nodes reachable from ``s`` over the arcs of a CSR structure where ``open_arc`` is True."""
+    seen = np.zeros(k, dtype=bool)
+    seen[s] = True
+    frontier = np.array([s])
+    while frontier.size:
+        starts, ends = indptr[frontier], indptr[frontier + 1]
+        lens = ends - starts
+        pos = np.repeat(ends - np.cumsum(lens), lens) + np.arange(int(lens.sum()))
+        nxt = indices[pos[open_arc[pos]]]
+        nxt = np.unique(nxt[~seen[nxt]])
+        seen[nxt] = True
+        frontier = nxt
+    return seen
 
 
 def cycles_of(n: int, i: np.ndarray, j: np.ndarray) -> list[list[int]]:
@@ -250,6 +272,69 @@ class CoveringCutModel:
         cuts.sort(key=lambda vc: -vc[0])
         return [c for _, c in cuts[:max_cuts]]
 
+    def violated_links(self, values: np.ndarray, tol: float = 1e-6, max_rows: int = 2000):
+        r"""Rows :math:`x_e - y_v \le 0` (an edge used only from a visited node) violated at ``values``,
+        most violated first, as ``(columns, values, upper)``."""
+        x, y = values[: self.L], values[self.L:]
+        rows = []
+        for end in (self.i, self.j):
+            bad = np.flatnonzero(x > y[end] + tol)
+            rows += [(x[e] - y[end[e]], e, int(end[e])) for e in bad]
+        rows.sort(key=lambda r: -r[0])
+        return [(np.array([e, self.L + v]), np.array([1.0, -1.0]), 0.0) for _, e, v in rows[:max_rows]]
+
+    def group_flow_cuts(self, values: np.ndarray, tol: float = 1e-6, sources: int = 3) -> list[Cut]:
+        r"""Cuts :math:`x(\delta(S)) \ge 2` with a cut group ``A`` inside ``S`` and a disjoint one ``B``
+        outside, by one maximum flow from ``A`` (contracted) to ``B`` (contracted) per pair: exact for
+        the depot (then ``A = {r}``) against every group, and for the ``sources`` smallest groups
+        against the others when there is no depot."""
+        x = values[: self.L]
+        n = self.n
+        nz = np.flatnonzero(x > tol)
+        cap = np.round(x[nz] * FLOW_SCALE).astype(np.int64)
+        big = 4 * FLOW_SCALE
+        cm = self.cut_membership
+        k = cm.shape[1]
+        if self.depot is not None:
+            firsts = [k - 1]
+        else:
+            firsts = [int(a) for a in np.argsort(cm.sum(axis=0), kind="stable")[:sources]]
+        s, t = n, n + 1
+        # one CSR structure for every pair: the support arcs both ways, source -> v and v -> sink for
+        # every node; a pair only rewrites the capacities of its terminal arcs (0 elsewhere)
+        nodes = np.arange(n)
+        rows = np.concatenate([self.i[nz], self.j[nz], np.full(n, s), nodes])
+        cols = np.concatenate([self.j[nz], self.i[nz], nodes, np.full(n, t)])
+        C = sp.csr_matrix((np.arange(1, rows.size + 1, dtype=np.float64), (rows, cols)), shape=(n + 2, n + 2))
+        slot = np.empty(rows.size, dtype=np.int64)
+        slot[C.data.astype(np.int64) - 1] = np.arange(rows.size)
+        support = 2 * nz.size
+        src_slot, sink_slot = slot[support:support + n], slot[support + n:]
+        template = np.zeros(rows.size, dtype=np.int32)
+        template[slot[:support]] = np.concatenate([cap, cap])
+        cuts, seen = [], set()
+        for a in firsts:
+            A = cm[:, a]
+            for b in range(k):
+                B = cm[:, b]
+                if b == a or (A & B).any():
+                    continue
+                data = template.copy()
+                data[src_slot[A]] = big
+                data[sink_slot[B]] = big
+                C.data = data
+                res = maximum_flow(C, s, t)
+                if res.flow_value >= 2 * FLOW_SCALE * (1 - 1e-5):
+                    continue
+                R = (C - res.flow).tocsr()  # the residual graph (C holds explicit zeros: no shared structure)
+                inside = _reachable(R.indptr, R.indices, R.data > 0, s, n + 2)[:n]
+                key = inside.tobytes()
+                if key in seen:
+                    continue
+                seen.add(key)
+                cuts.append(Cut(inside, (), 1.0))
+        return cuts
+
     def integer_cycle_cuts(self, cycles: list[list[int]], y: np.ndarray) -> list[Cut]:
         """Cuts that remove an integer point made of several ``cycles``: for each cycle ``C`` and each
         ``i`` in it, the strongest cut of ``S = C`` with ``i`` as its inside node (one row per ``i``
@@ -295,11 +380,13 @@ def _insertion_costs(d: np.ndarray, tour: np.ndarray, cand: np.ndarray) -> tuple
     return extra[np.arange(cand.size), pos], pos
 
 
-def greedy_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, rng=None, noise: float = 0.0) -> list[int]:
+def greedy_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, rng=None, noise: float = 0.0,
+                         start=None) -> list[int]:
     """A covering tour built greedily: from the depot (else a node of the smallest group), insert
     repeatedly the node with the most uncovered groups per added length at its cheapest position.
     With ``rng`` the start node is drawn at random and each score is scaled by a random factor in
-    ``[1 - noise, 1 + noise]`` (the restarts of ``"cover-local"``).
+    ``[1 - noise, 1 + noise]`` (the restarts of ``"cover-local"``).  ``start``: nodes inserted first
+    (each at its cheapest position; the LP-guided tours of ``"highs-cover"``).
 
     Examples
     --------
@@ -309,7 +396,17 @@ def greedy_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, rng=No
     [0, 3, 1]
     """
     n, m = M.shape
-    if depot is not None:
+    if start is not None and len(start):
+        tour = [int(depot)] if depot is not None else []
+        for v in start:
+            v = int(v)
+            if v not in tour:
+                if len(tour) < 2:
+                    tour.append(v)
+                else:
+                    _, pos = _insertion_costs(d, np.asarray(tour), np.array([v]))
+                    tour.insert(int(pos[0]) + 1, v)
+    elif depot is not None:
         tour = [int(depot)]
     elif m:
         smallest = np.flatnonzero(M[:, int(np.argmin(M.sum(axis=0)))])

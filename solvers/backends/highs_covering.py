@@ -44,6 +44,7 @@ S. Whitesides, "Localizing a robot with minimum travel", SIAM J. Comput. 27(2), 
 
 from __future__ import annotations
 
+import logging
 import time
 
 import numpy as np
@@ -54,6 +55,8 @@ from ..registry import Backend
 from ..result import Result, Status
 from ._covering_cuts import CoveringCutModel, greedy_covering_tour, improve_covering_tour
 from ._shared import configured_highs
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["solve_covering_tour", "best_small_tour", "symmetric_only", "STATUS_TABLE", "OPTIONS"]
 
@@ -232,7 +235,10 @@ class _CoverSearch:
         data = self.model.d[self.model.i, self.model.j]
         # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
         self.step = 1.0 if np.array_equal(data, np.round(data)) else 0.0
-        self.cuts = 0
+        self.counts: dict[str, int] = {}
+        self.metrics: dict = {}
+        self.timing: dict[str, float] = {}  # seconds per stage
+        self.t_start = time.perf_counter()
         self.h = configured_highs(threads, seed, highs_options, verbose=verbose, method="highs-cover")
         cost, A, lo, hi, clo, chi = self.model.base_lp()
         h = self.h
@@ -243,6 +249,12 @@ class _CoverSearch:
                   np.where(np.isinf(hi), highspy.kHighsInf, hi), A.nnz, A.indptr[:-1].astype(np.int32),
                   A.indices.astype(np.int32), A.data)
         self.ncol = ncol
+        self.fixed = np.zeros(ncol, dtype=bool)  # columns bounded at 0 by reduced-cost fixing
+        self.nbase = A.shape[0]
+        self.cut_upper = np.zeros(0)  # right-hand sides of the cut rows, in HiGHS's order
+        self.slack_age = np.zeros(0, dtype=np.int64)
+        self.purged = 0
+        self.gh_threshold = 10
 
     # -- helpers ------------------------------------------------------------------------------------
 
@@ -264,33 +276,138 @@ class _CoverSearch:
         tol = 1e-6 * max(1.0, abs(self.ub))
         return lb > self.ub - self.step + tol if self.step else lb >= self.ub - tol
 
-    def add_cuts(self, cuts) -> None:
-        import highspy
-
-        rows = [self.model.cut_row(c) for c in cuts]
+    def add_cuts(self, cuts, kind: str = "subtour") -> None:
+        """Add :class:`Cut` objects (``kind`` "subtour"/"group") or raw ``(columns, values, upper)`` rows."""
+        rows = [c if kind == "link" else self.model.cut_row(c) for c in cuts]
         if not rows:
             return
+        import highspy
+
         starts = np.cumsum([0] + [r[0].size for r in rows])[:-1].astype(np.int32)
         cols = np.concatenate([r[0] for r in rows]).astype(np.int32)
         vals = np.concatenate([r[1] for r in rows]).astype(float)
         up = np.array([r[2] for r in rows], dtype=float)
         self.h.addRows(len(rows), np.full(len(rows), -highspy.kHighsInf), up, cols.size, starts, cols, vals)
-        self.cuts += len(rows)
+        self.counts[kind] = self.counts.get(kind, 0) + len(rows)
+        self.cut_upper = np.concatenate([self.cut_upper, up])
+        self.slack_age = np.concatenate([self.slack_age, np.zeros(up.size, dtype=np.int64)])
+
+    def purge_slack_cuts(self, max_age: int = 6) -> None:
+        """Delete the cut rows slack at the last ``max_age`` LP optima in a row (the LP stays small; a
+        deleted cut is separated again if it is ever violated)."""
+        if not self.cut_upper.size:
+            return
+        activity = np.asarray(self.h.getSolution().row_value)[self.nbase:]
+        slack = activity < self.cut_upper - 1e-6
+        self.slack_age = np.where(slack, self.slack_age + 1, 0)
+        old = np.flatnonzero(self.slack_age >= max_age)
+        if old.size:
+            self.h.deleteRows(old.size, (self.nbase + old).astype(np.int32))
+            self.cut_upper = np.delete(self.cut_upper, old)
+            self.slack_age = np.delete(self.slack_age, old)
+            self.purged += old.size
+
+    @property
+    def cuts(self) -> int:
+        return sum(self.counts.values())
+
+    def cuts_message(self) -> str:
+        return ", ".join(f"{v} {k}" for k, v in self.counts.items() if v) or "no"
 
     def run_highs(self) -> None:
         if self.deadline is not None:
             self.h.setOptionValue("time_limit", float(self.h.getRunTime() + max(self.remaining(), 1e-3)))
+        t0 = time.perf_counter()
         self.h.run()
+        self.timing["highs"] = self.timing.get("highs", 0.0) + time.perf_counter() - t0
+
+    def fix_by_reduced_cost(self, lb: float) -> None:
+        """Bound to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
+        below the incumbent: it is 0 in every tour of 3 or more nodes strictly better than it."""
+        if not np.isfinite(self.ub):
+            return
+        rc = np.asarray(self.h.getSolution().col_dual)
+        room = self.ub - self.step - lb + 1e-6 * max(1.0, abs(self.ub))
+        fix = np.flatnonzero((rc > room) & ~self.fixed)
+        if fix.size:
+            self.h.changeColsBounds(fix.size, fix.astype(np.int32), np.zeros(fix.size), np.zeros(fix.size))
+            self.fixed[fix] = True
 
     def result(self, status, bound, message, termination) -> Result:
+        self.metrics.update(cuts=self.cuts, fixed_columns=int(self.fixed.sum()), columns=self.ncol,
+                            seconds=time.perf_counter() - self.t_start,
+                            **{f"{k}_seconds": round(v, 3) for k, v in self.timing.items()})
         if self.best_tour is None:
-            return Result(Status.NO_SOLUTION, bound=bound, message=message, termination=termination)
+            return Result(Status.NO_SOLUTION, bound=bound, message=message, termination=termination,
+                          metrics=dict(self.metrics))
         if status is Status.OPTIMAL:
             bound = self.ub
         return Result(status, objective=self.ub, bound=bound, solution=list(self.best_tour), message=message,
-                      termination=termination)
+                      termination=termination, metrics=dict(self.metrics))
 
     # -- the search -----------------------------------------------------------------------------------
+
+    def root(self, small_length: float, max_root_rounds: int, root_stall_rounds: int):
+        """The root cut loop; returns ``(lb3, result or None)``: the bound of the tours of 3 or more
+        nodes and a result when the root already decides (proof or time limit)."""
+        import highspy
+
+        h, model = self.h, self.model
+        M = highspy.HighsModelStatus
+        history: list[float] = []
+        lb3 = 0.0
+        h.setOptionValue("presolve", "off")
+        lp_ok = False
+        for _ in range(max_root_rounds):
+            if self.out_of_time():
+                return lb3, self.result(Status.FEASIBLE, min(small_length, lb3, self.ub),
+                                        f"highs-cover: time limit in the root ({len(history)} LP rounds, "
+                                        f"{self.cuts_message()} cuts)", "time_limit")
+            self.run_highs()
+            lp_ok = h.getModelStatus() == M.kOptimal
+            if not lp_ok:
+                break
+            values = np.asarray(h.getSolution().col_value)
+            lb = float(h.getInfo().objective_function_value)
+            history.append(lb)
+            _log.debug("root round %d: bound %.6g, incumbent %.6g, %d rows, %.2f s", len(history), lb, self.ub,
+                       h.getNumRow(), time.perf_counter() - self.t_start)
+            lb3 = max(lb3, lb)
+            self.metrics.update(root_rounds=len(history), root_bound=min(small_length, lb3))
+            if self.proves(min(small_length, lb3)):
+                return lb3, self.result(Status.OPTIMAL, self.ub, f"highs-cover: the root bound proves the tour "
+                                        f"optimal ({len(history)} LP rounds, {self.cuts_message()} cuts)", "optimal")
+            if len(history) % 3 == 1:
+                self.lp_guided(values)
+            self.purge_slack_cuts()
+            if len(history) > root_stall_rounds and \
+                    history[-1] - history[-1 - root_stall_rounds] <= 1e-6 * max(1.0, abs(history[-1])):
+                break
+            t_sep = time.perf_counter()
+            links = model.violated_links(values)
+            self.add_cuts(links, "link")
+            groups = model.group_flow_cuts(values)
+            self.add_cuts(groups, "group")
+            t_gh = time.perf_counter()
+            # the exact (Gomory-Hu) separation costs one maximum flow per support node: only when
+            # the cheap families found little
+            subtours = model.separate(values) if len(links) + len(groups) < self.gh_threshold else []
+            self.add_cuts(subtours, "subtour")
+            self.timing["links+groups"] = self.timing.get("links+groups", 0.0) + t_gh - t_sep
+            self.timing["gomory-hu"] = self.timing.get("gomory-hu", 0.0) + time.perf_counter() - t_gh
+            if not (links or groups or subtours):
+                break
+        if lp_ok:
+            self.fix_by_reduced_cost(history[-1])
+        self.metrics["root_seconds"] = time.perf_counter() - self.t_start
+        return lb3, None
+
+    def lp_guided(self, values: np.ndarray) -> None:
+        """A tour from an LP point: the nodes with ``y >= 1/2`` (largest first), completed greedily and
+        improved by the local search; kept when it beats the incumbent."""
+        y = values[self.model.L:]
+        start = [int(v) for v in np.argsort(-y, kind="stable") if y[v] >= 0.5]
+        self.offer(greedy_covering_tour(self.d, self.M, self.cp.depot, start=start))
 
     def run(self, small_length: float, max_root_rounds: int, root_stall_rounds: int) -> Result:
         import highspy
@@ -301,31 +418,10 @@ class _CoverSearch:
         def bound_of(lb3):  # a bound on every tour: the small tours' optimum or the >= 3-node bound
             return min(small_length, lb3, self.ub)
 
-        history: list[float] = []
-        lb3 = 0.0
-        h.setOptionValue("presolve", "off")
-        for _ in range(max_root_rounds):
-            if self.out_of_time():
-                return self.result(Status.FEASIBLE, bound_of(lb3), f"highs-cover: time limit in the root "
-                                   f"({len(history)} LP rounds, {self.cuts} cuts)", "time_limit")
-            self.run_highs()
-            if h.getModelStatus() != M.kOptimal:
-                break
-            x = np.asarray(h.getSolution().col_value)
-            lb = float(h.getInfo().objective_function_value)
-            history.append(lb)
-            lb3 = max(lb3, lb)
-            if self.proves(bound_of(lb3)):
-                return self.result(Status.OPTIMAL, self.ub, f"highs-cover: the root bound proves the tour optimal "
-                                   f"({len(history)} LP rounds, {self.cuts} cuts)", "optimal")
-            if len(history) > root_stall_rounds and \
-                    history[-1] - history[-1 - root_stall_rounds] <= 1e-6 * max(1.0, abs(history[-1])):
-                break
-            cuts = model.separate(x)
-            if not cuts:
-                break
-            self.add_cuts(cuts)
-        root_rounds = len(history)
+        lb3, done = self.root(small_length, max_root_rounds, root_stall_rounds)
+        if done is not None:
+            return done
+        root_rounds = self.metrics.get("root_rounds", 0)
         # integer phase
         h.setOptionValue("presolve", "choose")
         h.setOptionValue("mip_rel_gap", 0.0)
@@ -336,16 +432,17 @@ class _CoverSearch:
         while True:
             if self.out_of_time():
                 return self.result(Status.FEASIBLE, bound_of(lb3), f"highs-cover: time limit before MILP round "
-                                   f"{rounds + 1} ({self.cuts} cuts)", "time_limit")
+                                   f"{rounds + 1} ({self.cuts_message()} cuts)", "time_limit")
             rounds += 1
+            self.metrics["milp_rounds"] = rounds
             cutoff = self.ub - (0.5 if self.step else 1e-9 * max(1.0, abs(self.ub)))
             h.setOptionValue("objective_bound", float(cutoff) if np.isfinite(cutoff) else highspy.kHighsInf)
             self.run_highs()
             native = h.getModelStatus()
             info = h.getInfo()
             outcome = STATUS_TABLE.get(native.name, Status.ERROR)
-            msg = (f"highs-cover: {root_rounds} root LP rounds, {rounds} MILP rounds, {self.cuts} cuts; "
-                   f"HiGHS {h.modelStatusToString(native)}")
+            msg = (f"highs-cover: {root_rounds} root LP rounds, {rounds} MILP rounds, {self.cuts_message()} cuts, "
+                   f"{int(self.fixed.sum())} of {self.ncol} columns fixed; HiGHS {h.modelStatusToString(native)}")
             if outcome == "incumbent":
                 # nothing of 3 or more nodes beats the incumbent (the cutoff removed every point)
                 return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
@@ -360,8 +457,7 @@ class _CoverSearch:
             if info.primal_solution_status == 2:
                 values = np.round(np.asarray(h.getSolution().col_value))
                 cycles = model.cycles(values)
-                joined = [v for c in cycles for v in c]
-                self.offer(joined)
+                self.offer([v for c in cycles for v in c])
             if outcome == "limit" or not cycles:
                 if self.proves(bound_of(lb3)):
                     return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
