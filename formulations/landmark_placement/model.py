@@ -158,7 +158,9 @@ class RobustLandmarkPlacement(Model):
             v = getattr(self, nm)
             if v is not None:
                 object.__setattr__(self, nm, check_spd(nm, as_float_array(nm, v)))
-        obstacles = as_sequence("obstacles", self.obstacles or ())
+        obstacles = () if self.obstacles is None else as_sequence("obstacles", self.obstacles)
+        if any(not hasattr(o, "geom_type") and len(o) < 3 for o in obstacles if hasattr(o, "__len__")):
+            raise ValueError("obstacles: a polygon needs at least 3 vertices")
         try:
             union, _ = obstacle_union(obstacles, erosion=0.0)
         except (TypeError, ValueError) as exc:

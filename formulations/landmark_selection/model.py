@@ -184,8 +184,12 @@ class LandmarkSelection(Model):
                 raise ValueError(f"landmark_positions must be finite with shape ({len(labels)}, 2 or 3), got {Q.shape}")
             object.__setattr__(self, "landmark_positions", Q)
         if self.path is not None:
-            object.__setattr__(self, "path", as_float_array("path", self.path))
-        object.__setattr__(self, "obstacles", as_sequence("obstacles", self.obstacles or ()))
+            P = as_float_array("path", self.path)
+            if P.ndim != 2 or P.shape[0] < 2 or P.shape[1] not in (2, 3):
+                raise ValueError(f"path must be an (n >= 2, 2 or 3) array of points, got shape {P.shape}")
+            object.__setattr__(self, "path", P)
+        obstacles = () if self.obstacles is None else as_sequence("obstacles", self.obstacles)
+        object.__setattr__(self, "obstacles", tuple(as_polygons(obstacles)))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
