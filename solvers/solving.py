@@ -13,7 +13,7 @@ import numpy as np
 from .errors import BackendUnavailable, UnsupportedForm, VerificationError
 from .forms import FlowNetwork, Form, LinearProgram, objective_of
 from .reductions import flow_lp
-from .registry import all_backends, find_backend, split_method
+from .registry import all_backends, backend_names, find_backend, split_method
 from .result import Result, Status
 
 __all__ = ["solve", "SOLVE_OPTIONS", "method_options", "check_options", "unknown_options_error", "Deadline"]
@@ -286,7 +286,8 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
                 own = sorted(problem.model_methods)
                 raise ValueError(f"unknown method {method!r} for {type(problem).__name__}; its own methods: "
                                  f"{', '.join(own) or 'none'}; methods that apply to this instance: "
-                                 f"{', '.join(sorted(problem.methods()))}") from None
+                                 f"{', '.join(sorted(problem.methods()))}; known back-ends: "
+                                 f"{', '.join(backend_names())}") from None
         if not candidates:
             names = ", ".join(sorted(problem.methods()))
             if last_error is None:

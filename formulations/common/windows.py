@@ -350,19 +350,28 @@ class Schedule:
         W = self.windows
         labels = list(dict.fromkeys(W.landmark.tolist()))
         row = {l: i for i, l in enumerate(labels)}
-        for l, a, b in zip(W.landmark, W.start, W.end):
-            ax.plot([a, b], [row[l], row[l]], color="0.75", lw=2, solid_capstyle="butt")
+        for i, (l, a, b) in enumerate(zip(W.landmark, W.start, W.end)):
+            ax.plot([a, b], [row[l], row[l]], color="0.75", lw=2, solid_capstyle="butt",
+                    label="window interval" if i == 0 else None)
         cmap = plt.get_cmap("tab10")
+        first = True
         for a, b, lms, ws in self.stretches:
             for l, w in zip(lms, ws):
-                ax.plot([a, b], [row[l], row[l]], color=cmap(row[l] % 10), lw=5, solid_capstyle="butt")
-        for pos, _, _ in self.switches():
-            ax.axvline(pos, color="0.5", ls=":", lw=0.8)
+                ax.plot([a, b], [row[l], row[l]], color=cmap(row[l] % 10), lw=5, solid_capstyle="butt",
+                        label="tracked" if first else None)
+                first = False
+        for i, (pos, _, _) in enumerate(self.switches()):
+            ax.axvline(pos, color="0.5", ls=":", lw=0.8, label="switch" if i == 0 else None)
         ax.set_yticks(range(len(labels)))
         ax.set_yticklabels([str(l) for l in labels])
         ax.set_xlim(0, W.length)
-        ax.set_xlabel("distance along the path")
-        ax.set_title(title or "tracked landmarks (bold) and window intervals")
+        ax.set_xlabel("distance along the path (m)")
+        ax.set_ylabel("landmark (window row, —)")
+        used = len({int(w) for *_, ws in self.stretches for w in ws})
+        ax.set_title(title or f"tracked landmarks (bold): {used} windows, "
+                              f"{len(self.switches())} switches")
+        ax.legend(fontsize=8, loc="upper right", framealpha=0.85)
+        ax.figure.tight_layout()  # the x label inside the figure
         return ax
 
 

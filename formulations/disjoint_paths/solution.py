@@ -72,7 +72,12 @@ class DisjointPathsSolution:
         for i, p in enumerate(self.paths):
             nx.draw_networkx_edges(g, pos, edgelist=list(zip(p[:-1], p[1:])), ax=ax, edge_color=[cmap(i % 10)],
                                    width=3)
-        ax.set_axis_off()
+            ax.plot([], [], color=cmap(i % 10), lw=3, label=f"path {i + 1}")
+        inner = len({v for p in self.paths for v in p[1:-1]})
+        ax.set_title(f"{len(self.paths)} vertex-disjoint paths, {inner} inner vertices")
+        ax.set_xlabel("layout x (—)")
+        ax.set_ylabel("layout y (—)")
+        ax.legend(fontsize=8)
         return ax
 
 

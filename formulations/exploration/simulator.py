@@ -110,16 +110,24 @@ class ExplorationRun:
         """The map, the known part, and the trajectories; returns the axes."""
         import matplotlib.pyplot as plt
 
+        from matplotlib.patches import Patch
+
         ax = ax or plt.gca()
+        res = float(getattr(self.grid, "resolution", 1.0))
         img = np.where(self.grid.occupied, 0.0, 1.0)
         img = np.where(self.known, img, 0.6)
-        ax.imshow(img, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+        h, w = img.shape
+        ax.imshow(img, cmap="gray", vmin=0, vmax=1, interpolation="nearest", extent=(0, w * res, h * res, 0))
         for k, tr in enumerate(self.trajectories):
-            ax.plot(tr[:, 1], tr[:, 0], lw=1.2, label=f"robot {k + 1}")
-            ax.plot(tr[0, 1], tr[0, 0], "o", ms=5, color="k")
-        ax.set_title(f"{self.strategy}: {self.steps} steps, L = {self.max_distance:.0f} cells")
-        ax.set_xticks([])
-        ax.set_yticks([])
+            ax.plot((tr[:, 1] + 0.5) * res, (tr[:, 0] + 0.5) * res, lw=1.2, label=f"robot {k + 1}")
+            ax.plot((tr[0, 1] + 0.5) * res, (tr[0, 0] + 0.5) * res, "o", ms=5, color="k",
+                    label="start" if k == 0 else None)
+        handles, labels = ax.get_legend_handles_labels()
+        handles += [Patch(color="0.6", label="unknown"), Patch(color="k", label="obstacle")]
+        ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.85)
+        ax.set_title(f"{self.strategy}: {self.steps} steps, L = {self.max_distance * res:.4g} m")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
         return ax
 
     def plot_coverage(self, ax=None, **kw):
@@ -128,8 +136,8 @@ class ExplorationRun:
 
         ax = ax or plt.gca()
         ax.plot(np.arange(self.coverage.size), self.coverage, label=kw.pop("label", self.strategy), **kw)
-        ax.set_xlabel("step")
-        ax.set_ylabel("coverage of reachable free space")
+        ax.set_xlabel("time (steps)")
+        ax.set_ylabel("coverage of reachable free space (share, —)")
         return ax
 
 
@@ -168,7 +176,7 @@ def _validate(grid, starts, strategy, sensor_range, replanning_period, cells_per
 def explore(grid: GridMap, starts, strategy: str = "greedy", *, sensor_range: float = 8.0,
             replanning_period: int = 1, cells_per_step: int = 1, representatives: str = "a10",
             seed: int | None = None, max_steps: int | None = None, tour_method: str = "auto",
-            record_snapshots: bool = False) -> ExplorationRun:
+            record_snapshots: bool = False, time_limit: float | None = None) -> ExplorationRun:
     """Explore ``grid`` from ``starts`` with a goal-selection ``strategy``; deterministic for a seed.
 
     Parameters
@@ -192,6 +200,8 @@ def explore(grid: GridMap, starts, strategy: str = "greedy", *, sensor_range: fl
         The representative-count rule (see :mod:`formulations.exploration.frontiers`).
     seed : int, optional
         Seeds K-means, the greedy permutation and LKH.
+    time_limit : float, optional
+        Seconds of wall-clock time; the run stops (incomplete, its message says so) once they pass.
     max_steps : int, optional
         Stop after this many steps (default ``10 · free cells``).
     tour_method : str
@@ -242,6 +252,7 @@ def explore(grid: GridMap, starts, strategy: str = "greedy", *, sensor_range: fl
     coverage = [float((known & reach).sum()) / n_reach]
     plans: list[list[int]] = [[] for _ in range(m)]
     max_steps = int(10 * free.sum()) if max_steps is None else int(max_steps)
+    deadline = None if time_limit is None else time.perf_counter() + float(time_limit)
     step = 0
     since = replanning_period
     decisions = 0
@@ -263,6 +274,9 @@ def explore(grid: GridMap, starts, strategy: str = "greedy", *, sensor_range: fl
             if not any(plans):
                 message = "stalled: no robot has a path to a goal"
                 break
+        if deadline is not None and time.perf_counter() > deadline:
+            message = f"stopped at the time limit ({time_limit:g} s) after {step} steps"
+            break
         if step >= max_steps:
             message = f"stopped at max_steps = {max_steps}"
             break

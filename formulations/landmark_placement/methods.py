@@ -31,20 +31,26 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = Tr
     heapq.heapify(heap)
     while not obj.feasible(A):
         if time_limit is not None and time.perf_counter() - t0 > time_limit:
-            return Result(Status.NO_SOLUTION, message=f"time limit after {len(A)} greedy steps "
-                          f"({obj.set_evaluations} objective evaluations)")
+            return Result(Status.NO_SOLUTION, termination="time_limit",
+                          message=f"time limit after {len(A)} greedy steps ({obj.set_evaluations} objective "
+                                  "evaluations)")
         if not heap:
             break
         if lazy:
             fresh: set[int] = set()
             best = None
             while heap:
+                if time_limit is not None and time.perf_counter() - t0 > time_limit:
+                    return Result(Status.NO_SOLUTION, termination="time_limit",
+                                  message=f"time limit in greedy step {len(A) + 1} ({obj.set_evaluations} objective "
+                                          "evaluations)")
                 if heap[0][1] in fresh:
                     best = heapq.heappop(heap)
                     break
                 take = []
                 # never-evaluated candidates (bound +inf) are evaluated together in one batch
-                width = len(heap) if heap[0][0] == -math.inf else max(1, batch)
+                # (at most 256 at a time, so a time limit is checked between batches)
+                width = min(len(heap), 256) if heap[0][0] == -math.inf else max(1, batch)
                 while heap and len(take) < width and heap[0][1] not in fresh:
                     take.append(heapq.heappop(heap)[1])
                 vals = obj.values_with(A, take)
@@ -136,7 +142,9 @@ def random(problem, *, time_limit=None, seed=None, threads=None, size: int | Non
     """Baseline: ``size`` landmarks sampled uniformly from the candidates the robot can observe (§VI-B).
     Status NO_SOLUTION (with the set attached) when they violate the bound."""
     pool = problem._observed_candidates()
-    size = problem._baseline_size(size)
+    size, stopped = baseline_size(problem, size, time_limit)
+    if stopped is not None:
+        return stopped
     rng = np.random.default_rng(seed if seed is not None else 0)
     chosen = rng.choice(pool, size=min(size, pool.size), replace=False)
     return problem._baseline_result(chosen, "random")
@@ -146,7 +154,10 @@ def grid(problem, *, time_limit=None, seed=None, threads=None, size: int | None 
     """Baseline: ``size`` landmarks in a regular grid over the observed area, each snapped to the nearest
     unused observable candidate (§VI-B)."""
     pool = problem._observed_candidates()
-    size = min(problem._baseline_size(size), pool.size)
+    size, stopped = baseline_size(problem, size, time_limit)
+    if stopped is not None:
+        return stopped
+    size = min(size, pool.size)
     P = problem.candidates[pool]
     lo, hi = P.min(axis=0), P.max(axis=0)
     w, h = np.maximum(hi - lo, 1e-9)
@@ -163,12 +174,19 @@ def grid(problem, *, time_limit=None, seed=None, threads=None, size: int | None 
     return problem._baseline_result(used, "grid")
 
 
-def baseline_size(problem, size):
+def baseline_size(problem, size, time_limit=None):
+    """``(size, None)``: the baselines' set size, by default the greedy's (run within 80 % of
+    ``time_limit``); ``(None, result)`` when that greedy hit the limit (a ``NO_SOLUTION`` result that
+    says so: pass ``size=`` to skip the greedy)."""
     if size is None:
-        r = problem.solve("greedy")
+        r = problem.solve("greedy", time_limit=None if time_limit is None else 0.8 * time_limit)
+        if r.termination == "time_limit" and not r.status.has_solution:
+            return None, Result(Status.NO_SOLUTION, termination="time_limit",
+                                message=f"time limit ({time_limit:g} s) hit by the greedy that sets the baseline's "
+                                        "size; pass size= to skip it")
         if not r.status.has_solution:
             raise ValueError("size is required when the greedy finds no set")
         size = len(r.solution.chosen)
     if not isinstance(size, (int, np.integer)) or size < 1:
         raise ValueError(f"size must be a positive integer, got {size!r}")
-    return int(size)
+    return int(size), None

@@ -75,12 +75,19 @@ class LandmarkSet:
                     e = confidence_ellipse(self.covariances[t][:2, :2], probability) + self.trajectory.states[t, :2]
                     ax.fill(e[:, 0], e[:, 1], color="tab:blue", alpha=0.25, lw=0)
         if self.candidates is not None:
-            ax.plot(self.candidates[:, 0], self.candidates[:, 1], ".", color="tab:red", ms=2)
+            ax.plot(self.candidates[:, 0], self.candidates[:, 1], ".", color="tab:red", ms=2, label="candidates")
         if len(self.chosen):
-            ax.plot(self.positions[:, 0], self.positions[:, 1], "^", color="tab:red", ms=8)
+            ax.plot(self.positions[:, 0], self.positions[:, 1], "^", color="tab:red", ms=8, label="chosen landmarks")
         hl = [i for i, j in enumerate(self.chosen) if j in set(highlight)]
         if hl:
-            ax.plot(self.positions[hl, 0], self.positions[hl, 1], "^", color="hotpink", ms=10)
+            ax.plot(self.positions[hl, 0], self.positions[hl, 1], "^", color="hotpink", ms=10, label="highlighted")
+        if self.trajectory is not None:
+            ax.plot([], [], color="tab:blue", label="trajectory")
+            if self.covariances is not None and ellipses:
+                ax.fill([], [], color="tab:blue", alpha=0.25, label=f"{probability:.0%} confidence ellipses")
         ax.set_aspect("equal")
-        ax.set_title(f"{len(self.chosen)} landmarks")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(fontsize=8, loc="best", framealpha=0.85)
+        ax.set_title(f"robust placement: {len(self.chosen)} landmarks")
         return ax

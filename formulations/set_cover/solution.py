@@ -46,6 +46,21 @@ class SetCoverSolution:
             ax.plot(c[:, 0], c[:, 1], ".", color="0.6", ms=4, label="candidates")
             ch = c[list(self.chosen)]
             ax.plot(ch[:, 0], ch[:, 1], "^", color="tab:red", ms=8, label="chosen")
-        ax.set_aspect("equal")
-        ax.set_title(f"{len(self.chosen)} landmarks")
+        if self.candidate_positions is None and self.demand_positions is None:  # no geometry: the indices
+            ch = np.asarray(sorted(self.chosen), dtype=int)
+            ax.plot(ch, np.ones(ch.size), "^", color="tab:red", ms=8, label="chosen candidates")
+            ax.plot([0, max(ch.max(initial=0), 1)], [0, 0], "-", color="0.6", lw=6, label="candidate indices")
+            ax.set_ylim(-0.5, 1.5)
+            ax.set_yticks([0, 1])
+            ax.set_yticklabels(["all", "chosen"])
+            ax.set_xlabel("candidate index (—)")
+            ax.set_ylabel("selection (—)")
+        else:
+            ax.set_aspect("equal")
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("y (m)")
+        if ax.get_legend_handles_labels()[1]:
+            ax.legend(fontsize=8, loc="best", framealpha=0.85)
+        cost = getattr(self, "cost", None)
+        ax.set_title(f"set cover: {len(self.chosen)} landmarks" + (f", cost {cost:.4g}" if cost is not None else ""))
         return ax

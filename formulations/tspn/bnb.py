@@ -38,9 +38,9 @@ def branch_and_bound(p, time_limit, upper_bound_tour) -> Result:
 
     # incumbent: the touring heuristic, or a given tour
     best_tour = upper_bound_tour
-    if best_tour is None:
-        best_tour = p._method_touring().solution
-    best = best_tour.length
+    if best_tour is None:  # within half the limit: the search needs the rest
+        best_tour = p._method_touring(time_limit=None if time_limit is None else 0.5 * time_limit).solution
+    best = best_tour.length if best_tour is not None else np.inf
     # root: the sequence of the regions farthest apart (at most 3 regions give a single cycle)
     c = p.centroids()
     if start is not None:
@@ -82,7 +82,11 @@ def branch_and_bound(p, time_limit, upper_bound_tour) -> Result:
     lower = min(lower, best)
     status = Status.FEASIBLE if limit_hit else Status.OPTIMAL
     msg = f"bnb: {nsolved} touring SOCPs, {len(heap)} open nodes" + (" (time limit)" if limit_hit else "")
-    return Result(status, solution=best_tour, bound=lower, message=msg)
+    if best_tour is None:
+        return Result(Status.NO_SOLUTION, bound=lower if np.isfinite(lower) else None, message=msg,
+                      termination="time_limit" if limit_hit else "other")
+    return Result(status, solution=best_tour, bound=lower, message=msg,
+                  termination="time_limit" if limit_hit else "optimal")
 
 
 def complete_tour(p, seq, points) -> TSPNTour:

@@ -55,16 +55,19 @@ class TSPNTour:
             _, ax = plt.subplots(figsize=(5, 5))
         if self.map is not None:
             self.map.plot(ax=ax)
-        for reg in self.regions:
+        for i, reg in enumerate(self.regions):
             geom = reg.to_shapely() if isinstance(reg, Disk) else reg
             xs, ys = geom.exterior.xy
-            ax.fill(xs, ys, alpha=0.25, color="tab:orange", lw=0.8, ec="tab:orange")
+            ax.fill(xs, ys, alpha=0.25, color="tab:orange", lw=0.8, ec="tab:orange",
+                    label="neighbourhoods" if i == 0 else None)
         p = self.path
-        ax.plot(p[:, 0], p[:, 1], "-", color="tab:blue", lw=1.2)
-        ax.plot(self.points[:, 0], self.points[:, 1], ".", color="tab:blue", ms=5)
+        ax.plot(p[:, 0], p[:, 1], "-", color="tab:blue", lw=1.2, label="tour")
+        ax.plot(self.points[:, 0], self.points[:, 1], ".", color="tab:blue", ms=5, label="visiting points")
         if self.start is not None:
-            ax.plot(*self.start, "k^", ms=7)
+            ax.plot(*self.start, "k^", ms=7, label="start")
         ax.set_aspect("equal")
-        if title:
-            ax.set_title(title, fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(fontsize=8, loc="best", framealpha=0.85)
+        ax.set_title(title or f"TSP with neighbourhoods: length {self.length:.4g} m", fontsize=9 if title else None)
         return ax

@@ -60,14 +60,26 @@ class WatchmanTour:
 
                 spacing = default_spacing(self.map, self.visibility_range)
                 cov = covered_region(self.map, samples_along(self.polyline, spacing), self.visibility_range)
+            from matplotlib.patches import Patch
+
+            uncovered = shapely.difference(self.map.free_space, cov)
             _fill(ax, cov, color="C2", alpha=0.3, zorder=1.5)
-            _fill(ax, shapely.difference(self.map.free_space, cov), color="C3", alpha=0.5, zorder=1.6)
+            _fill(ax, uncovered, color="C3", alpha=0.55, zorder=1.6, hatch="//")
+            share = float(uncovered.area / max(self.map.free_space.area, 1e-12))
+            extra = [Patch(color="C2", alpha=0.3, label="covered"),
+                     Patch(color="C3", alpha=0.55, hatch="//", label=f"uncovered ({share:.1%} of free space)")]
+        else:
+            extra = []
         p = np.asarray(self.polyline)
-        ax.plot(p[:, 0], p[:, 1], "-" if len(p) > 1 else "o", color=color, lw=1.5, zorder=3)
+        ax.plot(p[:, 0], p[:, 1], "-" if len(p) > 1 else "o", color=color, lw=1.5, zorder=3, label="route")
         if self.nodes is not None and len(self.nodes):
-            ax.plot(self.nodes[:, 0], self.nodes[:, 1], ".", color="C3", ms=3, zorder=4)
-        d = "∞" if not math.isfinite(self.visibility_range) else f"{self.visibility_range:g}"
-        ax.set_title(f"watchman route, d = {d}: length {self.length:.2f}")
+            ax.plot(self.nodes[:, 0], self.nodes[:, 1], ".", color="C3", ms=3, zorder=4, label="ring nodes")
+        d = "∞" if not math.isfinite(self.visibility_range) else f"{self.visibility_range:g} m"
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        handles = ax.get_legend_handles_labels()[0] + extra
+        ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.85)
+        ax.set_title(f"watchman route, d = {d}: length {self.length:.4g} m")
         return ax
 
 

@@ -26,7 +26,7 @@ __all__ = ["new_highs", "set_thread_pool", "configured_highs", "resolve_limit", 
            "nonempty_rows", "integer_scale", "IntegerFlowData", "integer_flow_data", "scaled_input",
            "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",
            "closed_single_salesman_only", "integer_scalable_flow_only", "set_highs_options", "highs_option_names",
-           "HIGHS_OPTIONS_NOTE", "check_options", "unknown_options_error"]
+           "HIGHS_OPTIONS_NOTE", "check_options", "unknown_options_error", "run_in_child"]
 
 
 _banner_lock = threading.Lock()
@@ -346,6 +346,53 @@ def run_in_thread(fn, time_limit: float | None):
     if "error" in box:
         raise box["error"]
     return "value" in box, box.get("value"), time.perf_counter() - t0
+
+
+def _child_call(conn, fn, args):  # pragma: no cover - runs in the forked child
+    try:
+        conn.send(("ok", fn(*args)))
+    except BaseException as exc:
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def run_in_child(fn, args: tuple, time_limit: float | None):
+    """``(finished, value)`` of ``fn(*args)`` run in a forked child process killed once ``time_limit``
+    seconds pass: the deadline for native calls that cannot be interrupted (LKH's preprocessing,
+    OR-Tools' min-cost flow).  Without a limit, or inside a daemonic process (a Dask or pool worker may
+    not fork children), ``fn`` runs here and a run over the limit counts as not finished.
+
+    Examples
+    --------
+    >>> run_in_child(sum, ([1, 2, 3],), 5.0)
+    (True, 6)
+    """
+    import multiprocessing
+
+    if time_limit is None or multiprocessing.current_process().daemon:
+        t0 = time.perf_counter()
+        value = fn(*args)
+        return (time_limit is None or time.perf_counter() - t0 <= time_limit), value
+    ctx = multiprocessing.get_context("fork")
+    receiver, sender = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child_call, args=(sender, fn, args), daemon=True)
+    proc.start()
+    sender.close()
+    try:
+        if not receiver.poll(max(float(time_limit), 0.0)):
+            return False, None
+        kind, payload = receiver.recv()
+    except EOFError:
+        kind, payload = "error", f"the solver process died (exit code {proc.exitcode})"
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join()
+        receiver.close()
+    if kind == "error":
+        raise RuntimeError(payload)
+    return True, payload
 
 
 def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, runs: int = 1,

@@ -20,6 +20,8 @@ Lin–Kernighan–Helsgaun algorithm", Math. Prog. Computation 7:269–287, 2015
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ..errors import UnsupportedForm
@@ -28,14 +30,14 @@ from ..reductions.noon_bean import decode_atsp_order, noon_bean_matrix
 from ..registry import Backend
 from ..result import Result, Status
 from ..tours.gtsp import best_nodes_for_cluster_order, exact_small_gtsp
-from ._shared import closed_single_salesman_only
+from ._shared import closed_single_salesman_only, run_in_child
 
 BACKENDS = [
     Backend("gtsp-lkh", TourProblem, "solvers.backends.gtsp_lkh:solve_gtsp_lkh", ("elkai",), "lkh", "heuristic",
             "generalised TSP by the Noon–Bean transformation to an ATSP solved by LKH (elkai)", accepts=closed_single_salesman_only),
 ]
 
-__all__ = ["solve_gtsp_lkh"]
+__all__ = ["solve_gtsp_lkh", "nearest_cluster_tour"]
 
 def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
                    runs: int = 5, max_trials: int | None = None) -> Result:
@@ -55,16 +57,24 @@ def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None,
         length = tp.length(tour)
         return Result(Status.OPTIMAL, objective=length, bound=length, solution=tour,
                       message="gtsp-lkh: at most three clusters, solved exactly (every cluster order)")
+    t0 = time.perf_counter()
     mat, _ = noon_bean_matrix(tp.distances, clusters)
     params = f"RUNS = {int(runs)}\nPROBLEM_FILE = :stdin:\nSEED = {int(seed or 1)}\n"
     if max_trials is not None:
         params += f"MAX_TRIALS = {int(max_trials)}\n"
-    if time_limit is not None:
-        params += f"TIME_LIMIT = {float(time_limit)}\n"
+    left = None if time_limit is None else max(0.05, float(time_limit) - (time.perf_counter() - t0))
+    if left is not None:  # LKH's TIME_LIMIT covers its search only: half for it, the child is killed at `left`
+        params += f"TIME_LIMIT = {0.5 * left:.3f}\n"
     problem = (f"TYPE : ATSP\nDIMENSION : {tp.n}\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
                "EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n"
                + "\n".join(" ".join(map(str, row)) for row in mat.tolist()) + "\n")
-    order = [v - 1 for v in native.solve_problem(params, problem)]
+    finished, raw = run_in_child(native.solve_problem, (params, problem), left)
+    if not finished:  # LKH's preprocessing (ascent, candidate sets) did not end in time
+        tour = nearest_cluster_tour(tp.distances, clusters)
+        return Result(Status.FEASIBLE, objective=tp.length(tour), solution=tour, termination="time_limit",
+                      message=f"gtsp-lkh: time limit ({time_limit:g} s) before LKH finished on the Noon–Bean "
+                              f"ATSP of {tp.n} nodes; nearest-cluster tour kept")
+    order = [v - 1 for v in raw]
     tour = decode_atsp_order(order, clusters, tp.n)
     cluster_of = np.empty(tp.n, dtype=np.int64)
     for k, c in enumerate(clusters):
@@ -79,3 +89,23 @@ def solve_gtsp_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None,
         tour = best_nodes_for_cluster_order(tp.distances, clusters, seen)
     return Result(Status.FEASIBLE, objective=tp.length(tour), solution=tour,
                   message=f"gtsp-lkh: LKH on the Noon–Bean ATSP ({tp.n} nodes, RUNS = {runs})")
+
+
+def nearest_cluster_tour(d: np.ndarray, clusters) -> list[int]:
+    """A quick GTSP tour: clusters in nearest-neighbour order from cluster 0 (cluster distance = the
+    shortest distance between their nodes), then the best node of each cluster for that order.
+
+    Examples
+    --------
+    >>> d = np.abs(np.subtract.outer(np.arange(6.0), np.arange(6.0)))
+    >>> len(nearest_cluster_tour(d, [np.array([0, 1]), np.array([2, 3]), np.array([4, 5])]))
+    3
+    """
+    k = len(clusters)
+    between = np.array([[d[np.ix_(np.asarray(a), np.asarray(b))].min() for b in clusters] for a in clusters])
+    order, left = [0], set(range(1, k))
+    while left:
+        nxt = min(left, key=lambda c: between[order[-1], c])
+        order.append(nxt)
+        left.remove(nxt)
+    return best_nodes_for_cluster_order(d, clusters, order)

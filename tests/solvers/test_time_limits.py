@@ -76,7 +76,7 @@ def timed(problem, method):
     ctx = mp.get_context("fork")
     here, there = ctx.Pipe(duplex=False)
     t0 = time.perf_counter()
-    proc = ctx.Process(target=_child, args=(there, problem, method), daemon=True)
+    proc = ctx.Process(target=_child, args=(there, problem, method), daemon=False)
     proc.start()
     there.close()
     got = here.recv() if here.poll(HARD) else None
