@@ -68,7 +68,7 @@ READERS = {
     "polygon": ("polygon_maps/potholes.txt", read_polygon_map, _check_polygon),
     "movingai": ("grid_maps/empty-32-32.map", read_moving_ai_map, _check_grid),
     "ros": ("occupancy_grid/turtlebot3_world/map.yaml", read_ros_map, _check_grid),
-    "cetsp": ("cetsp/cetsp-2d-cities/bubbles1.cetsp", read_cetsp, _check_cetsp),
+    "cetsp": ("cetsp/cetsp-2d-cities_radius/bubbles1.cetsp", read_cetsp, _check_cetsp),
 }
 
 MUTATION = st.one_of(
