@@ -61,6 +61,8 @@ def _check_file(path: Path) -> None:
         raise StoreError(path, "it is a directory")
     size = path.stat().st_size
     if size == 0:
+        if any(Path(str(path) + ext).exists() for ext in ("-wal", "-journal")):
+            return  # another connection is creating it right now: not a damaged store
         warnings.warn(f"result store {path} is an empty (0-byte) file: treated as a new store, every run "
                       f"will be done again", UserWarning, stacklevel=4)
         return
