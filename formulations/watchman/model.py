@@ -66,6 +66,7 @@ import shapely.affinity
 from solvers import Model, Verdict, method
 
 from ..common.polylines import drop_repeats, polyline_length, samples_along
+from ..common.validation import point_violations
 from ..geometry.mesh import convex_cover_set, triangulate, visibility_polygon
 from ..geometry.polygon_map import PolygonMap
 from ..geometry.visibility_graph import VisibilityGraph
@@ -272,12 +273,21 @@ class WatchmanRoute(Model):
 
         The objective is the polyline's length; the uncovered area is named in the violations.
         """
-        viol = []
         poly = np.asarray(getattr(solution, "polyline", np.empty((0, 2))), dtype=float)
         if poly.ndim != 2 or poly.shape[1:] != (2,) or len(poly) == 0:
             return Verdict(False, None, (f"polyline must be a non-empty (k, 2) array, got shape {poly.shape}",))
         if not np.isfinite(poly).all():
             return Verdict(False, None, ("polyline has a coordinate that is not finite",))
+        bad = point_violations("polyline", poly)
+        if bad:
+            return Verdict(False, None, tuple(bad))
+        try:
+            return self._verify_geometry(solution, poly)
+        except (shapely.errors.GEOSException, ValueError, FloatingPointError) as exc:
+            return Verdict(False, None, (f"the geometry check failed on the polyline: {type(exc).__name__}: {exc}",))
+
+    def _verify_geometry(self, solution, poly: np.ndarray) -> Verdict:
+        viol = []
         length = polyline_length(poly)
         scale = max(1.0, float(np.ptp(self.map.vertices, axis=0).max()))
         if len(poly) > 1 and not np.allclose(poly[0], poly[-1], atol=1e-9 * scale, rtol=0):
