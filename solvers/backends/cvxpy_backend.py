@@ -35,7 +35,7 @@ from ..errors import BackendUnavailable, UnsupportedForm
 from ..forms import LinearProgram
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import new_highs, nonempty_rows, resolve_limit, set_thread_pool, unknown_options_error
+from ._shared import new_highs, nonempty_rows, resolve_limit, run_in_thread, set_thread_pool, unknown_options_error
 
 __all__ = ["solve_lp", "inner_solvers", "STATUS_TABLE", "SOLVER_OPTIONS", "DEFAULT_SOLVER"]
 
@@ -195,7 +195,14 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     try:
         with warnings.catch_warnings():  # "Solution may be inaccurate": carried by the status instead
             warnings.simplefilter("ignore", UserWarning)
-            problem.solve(solver=solver, verbose=bool(verbose), **kwargs)
+            # cvxpy's canonicalisation is outside the solver's own limit: the call runs in a thread
+            # stopped at the limit (the solver inside keeps its limit; the stop lands once it returns)
+            finished, _, _ = run_in_thread(lambda: problem.solve(solver=solver, verbose=bool(verbose), **kwargs),
+                                           time_limit)
+        if not finished:
+            return Result(Status.NO_SOLUTION, termination="time_limit",
+                          message=f"cvxpy:{solver}: time limit ({time_limit:g} s) hit while cvxpy built or solved "
+                                  "the problem")
     except (ValueError, KeyError, TypeError) as exc:  # the inner solver refused an option
         if not options:
             raise

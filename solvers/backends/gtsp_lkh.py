@@ -102,7 +102,10 @@ def nearest_cluster_tour(d: np.ndarray, clusters) -> list[int]:
     3
     """
     k = len(clusters)
-    between = np.array([[d[np.ix_(np.asarray(a), np.asarray(b))].min() for b in clusters] for a in clusters])
+    perm = np.concatenate([np.asarray(c, dtype=np.int64) for c in clusters])
+    starts = np.cumsum([0] + [len(c) for c in clusters[:-1]])
+    rows = np.minimum.reduceat(np.asarray(d, dtype=float)[np.ix_(perm, perm)], starts, axis=0)
+    between = np.minimum.reduceat(rows, starts, axis=1)  # shortest distance between two clusters' nodes
     order, left = [0], set(range(1, k))
     while left:
         nxt = min(left, key=lambda c: between[order[-1], c])

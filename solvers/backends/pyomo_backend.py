@@ -127,8 +127,12 @@ def build_model(lp: LinearProgram, deadline: float | None = None):
     upper = [None if not np.isfinite(v) else float(v) for v in lp.col_upper]
     integer = lp.integrality.tolist()
     m = pyo.ConcreteModel()
-    m.x = pyo.Var(range(n), bounds=lambda _, j: (lower[j], upper[j]),
-                  domain=lambda _, j: pyo.Integers if integer[j] else pyo.Reals)
+    def bounds_rule(_, j):
+        if deadline is not None and j % 256 == 0 and time.perf_counter() > deadline:
+            raise BuildTimeout(f"{j} of {n} columns built")
+        return lower[j], upper[j]
+
+    m.x = pyo.Var(range(n), bounds=bounds_rule, domain=lambda _, j: pyo.Integers if integer[j] else pyo.Reals)
     x = [m.x[j] for j in range(n)]
     A = lp.A
     indptr, indices, data = A.indptr, A.indices.tolist(), A.data.tolist()
@@ -237,12 +241,17 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         solver_options.setdefault("threads", int(threads))
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + float(time_limit)
+    quiet = logging.getLogger("pyomo.core")  # a BuildTimeout is reported here, not logged as a rule failure
+    level = quiet.level
+    quiet.setLevel(logging.CRITICAL)
     try:
         model = build_model(lp, deadline=deadline)
     except BuildTimeout as exc:
         return Result(Status.NO_SOLUTION, termination="time_limit",
                       message=f"pyomo:{key}: building the model took the whole time limit of {time_limit:g} s "
                               f"({exc})")
+    finally:
+        quiet.setLevel(level)
     kwargs = {"load_solutions": False, "tee": bool(verbose)}
     if time_limit is not None:
         kwargs["timelimit"] = max(0.01, float(deadline - time.perf_counter()))
