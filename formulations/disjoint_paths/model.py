@@ -23,6 +23,7 @@ References
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 from typing import Any, Hashable, Iterable, Sequence
 
@@ -119,6 +120,10 @@ class KDisjointPaths(Model):
                 raise ValueError(f"{name} = {node!r} is not a node of the graph")
         if self.source == self.target:
             raise ValueError(f"source and target must differ, both are {self.source!r}")
+        for u, d in g.nodes(data=True):
+            v = d.get(self.weight, 1.0)
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Real, np.number)):
+                raise TypeError(f"weight of node {u!r} = {v!r} is not a number (node attribute {self.weight!r})")
         w = np.array([float(d.get(self.weight, 1.0)) for _, d in g.nodes(data=True)])
         if w.size:
             bad = np.flatnonzero(~np.isfinite(w) | (w < 0))
@@ -270,5 +275,4 @@ class KDisjointPaths(Model):
             g.add_node(from_json_value(v), **{attr: w})
         g.add_edges_from((from_json_value(a), from_json_value(b)) for a, b in data["edges"])
         return cls(g, from_json_value(data["source"]), from_json_value(data["target"]), data["k"], weight=attr)
-
 

@@ -146,3 +146,13 @@ def test_random_bad_field_gives_named_error_or_correct_answer(which, field_pick,
         return
     if r.solution is not None and r.status.has_solution:
         assert p.verify(r.solution).feasible
+
+
+def test_disjoint_paths_node_weight_must_be_a_number():
+    import networkx as nx
+
+    g = nx.path_graph(4)
+    for bad in ("1.5", True, "abc"):
+        g.nodes[1]["weight"] = bad
+        with pytest.raises(TypeError, match="weight of node 1"):
+            F.KDisjointPaths(g, source=0, target=3, k=1)
