@@ -40,9 +40,8 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, connected_components, maximum_flow
 
 from ..forms import CoveringTourProblem
-from ..tours.local_search import local_search
 
-__all__ = ["CoveringCutModel", "Cut", "gomory_hu_cuts", "cycles_of", "greedy_covering_tour", "improve_covering_tour"]
+__all__ = ["CoveringCutModel", "CoveringLP", "Cut", "gomory_hu_cuts", "cycles_of", "nearest_neighbour_edges", "edge_index"]
 
 #: integer scale of the edge values for scipy's maximum flow (it takes integer capacities)
 FLOW_SCALE = 1_000_000
@@ -87,13 +86,10 @@ def gomory_hu_cuts(k: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> list[
         res = maximum_flow(C, s, t)
         flow = res.flow
         if flow.nnz == C.nnz and np.array_equal(flow.indptr, indptr) and np.array_equal(flow.indices, indices):
-            open_arc = (C.data - flow.data) > 0  # the residual graph, on C's structure
+            side = _reachable(indptr, indices, (C.data - flow.data) > 0, s, k)  # residual on C's structure
         else:  # pragma: no cover - scipy returned another structure
             R = (C - flow).tocsr()
-            R.sort_indices()
-            open_arc = np.zeros(C.nnz, dtype=bool)
-            open_arc[:] = (R[C.nonzero()].A.ravel() > 0) if R.nnz else False
-        side = _reachable(indptr, indices, open_arc, s, k)
+            side = _reachable(R.indptr, R.indices, R.data > 0, s, k)
         value[s] = res.flow_value / FLOW_SCALE
         others = np.arange(k) != s
         parent[side & others & (parent == t)] = s
@@ -118,17 +114,10 @@ def gomory_hu_cuts(k: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> list[
 
 def _reachable(indptr: np.ndarray, indices: np.ndarray, open_arc: np.ndarray, s: int, k: int) -> np.ndarray:
     """The nodes reachable from ``s`` over the arcs of a CSR structure where ``open_arc`` is True."""
+    G = sp.csr_matrix((open_arc.astype(np.int8), indices.copy(), indptr.copy()), shape=(k, k))
+    G.eliminate_zeros()
     seen = np.zeros(k, dtype=bool)
-    seen[s] = True
-    frontier = np.array([s])
-    while frontier.size:
-        starts, ends = indptr[frontier], indptr[frontier + 1]
-        lens = ends - starts
-        pos = np.repeat(ends - np.cumsum(lens), lens) + np.arange(int(lens.sum()))
-        nxt = indices[pos[open_arc[pos]]]
-        nxt = np.unique(nxt[~seen[nxt]])
-        seen[nxt] = True
-        frontier = nxt
+    seen[breadth_first_order(G, s, directed=True, return_predecessors=False)] = True
     return seen
 
 
@@ -205,8 +194,8 @@ class CoveringCutModel:
     def cut_row(self, cut: Cut):
         r"""The row of ``cut`` as ``(columns, values, upper)``: :math:`x(E(T)) - y(T) + \sum_t y_t \le -c`
         on the side ``T`` of ``S`` with fewer inside edges."""
-        inside, terms, c = cut
-        T = inside if int(inside.sum()) * 2 <= self.n else ~inside
+        _, terms, c = cut
+        T = self.row_side(cut)
         edges = np.flatnonzero(T[self.i] & T[self.j])
         coef = np.zeros(self.n)
         coef[T] -= 1.0
@@ -215,6 +204,12 @@ class CoveringCutModel:
         cols = np.concatenate([edges, self.L + nz])
         vals = np.concatenate([np.ones(edges.size), coef[nz]])
         return cols, vals, -c
+
+    def row_side(self, cut: Cut) -> np.ndarray:
+        """The side ``T`` on which :meth:`cut_row` writes ``cut`` (its edge coefficients are
+        :math:`[i, j \in T]`)."""
+        inside = cut[0]
+        return inside if int(inside.sum()) * 2 <= self.n else ~inside
 
     def strongest_cut(self, inside: np.ndarray, y: np.ndarray) -> Cut:
         """The strongest cut of the family for the node set ``inside`` at the node values ``y``."""
@@ -361,173 +356,179 @@ class CoveringCutModel:
         return cycles_of(self.n, self.i[sel], self.j[sel])
 
 
-# ---------------------------------------------------------------------------------------------------
-# The covering heuristic shared by "cover-local" (the whole method) and "highs-cover" (its incumbent and
-# the repair of MILP points with subtours).  It lives here, beside the model, because a back-end never
-# imports another back-end.
+class CoveringLP:
+    """The HiGHS model of a :class:`CoveringCutModel` over a working set of edge columns.
 
-
-def _insertion_costs(d: np.ndarray, tour: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cheapest insertion of every node of ``cand`` into the closed ``tour``: ``(cost, position)``,
-    the node going after ``tour[position]``."""
-    if tour.size == 0:
-        return np.zeros(cand.size), np.zeros(cand.size, dtype=np.int64)
-    a, b = tour, np.roll(tour, -1)
-    extra = d[a[None, :], cand[:, None]] + d[cand[:, None], b[None, :]]
-    if tour.size > 1:
-        extra = extra - d[a, b][None, :]
-    pos = np.argmin(extra, axis=1)
-    return extra[np.arange(cand.size), pos], pos
-
-
-def greedy_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, rng=None, noise: float = 0.0,
-                         start=None) -> list[int]:
-    """A covering tour built greedily: from the depot (else a node of the smallest group), insert
-    repeatedly the node with the most uncovered groups per added length at its cheapest position.
-    With ``rng`` the start node is drawn at random and each score is scaled by a random factor in
-    ``[1 - noise, 1 + noise]`` (the restarts of ``"cover-local"``).  ``start``: nodes inserted first
-    (each at its cheapest position; the LP-guided tours of ``"highs-cover"``).
-
-    Examples
-    --------
-    >>> d = np.abs(np.subtract.outer(np.arange(5.0), np.arange(5.0)))
-    >>> M = np.zeros((5, 2), bool); M[[1, 4], 0] = True; M[3, 1] = True
-    >>> greedy_covering_tour(d, M, depot=0)
-    [0, 3, 1]
+    Every ``y`` column is present; an edge column only once *active* (the ``core`` edges at the
+    start, then the edges that pricing finds with a negative reduced cost).  A cut row remembers its
+    side ``T`` (its edge coefficients are :math:`[i, j \\in T]`), so a column added later gets its
+    coefficients in every existing row.  Reduced costs of absent edges come from the row duals,
+    :math:`d_e - \\pi_i - \\pi_j - \\sum_r \\pi_r [i, j \\in T_r]` (degree rows, cut rows), so the
+    bound of the restricted LP is made valid for the full model by adding their negative parts
+    (:meth:`price`; weak duality with :math:`x_e \\le 1`).
     """
-    n, m = M.shape
-    if start is not None and len(start):
-        tour = [int(depot)] if depot is not None else []
-        for v in start:
-            v = int(v)
-            if v not in tour:
-                if len(tour) < 2:
-                    tour.append(v)
-                else:
-                    _, pos = _insertion_costs(d, np.asarray(tour), np.array([v]))
-                    tour.insert(int(pos[0]) + 1, v)
-    elif depot is not None:
-        tour = [int(depot)]
-    elif m:
-        smallest = np.flatnonzero(M[:, int(np.argmin(M.sum(axis=0)))])
-        if rng is None:
-            tour = [int(smallest[np.argmax(M[smallest].sum(axis=1))])]
-        else:
-            tour = [int(rng.choice(smallest))]
-    else:
-        return [0]
-    counts = M[tour].sum(axis=0)
-    tiny = 1e-12 * max(1.0, float(d.max(initial=0.0)))
-    in_tour = np.zeros(n, dtype=bool)
-    in_tour[tour] = True
-    while (counts == 0).any():
-        gain = M[:, counts == 0].sum(axis=1)
-        cand = np.flatnonzero((gain > 0) & ~in_tour)
-        cost, pos = _insertion_costs(d, np.asarray(tour), cand)
-        score = gain[cand] / np.maximum(cost, tiny)
-        if rng is not None and noise:
-            score = score * rng.uniform(1 - noise, 1 + noise, cand.size)
-        k = int(np.argmax(score))
-        v = int(cand[k])
-        tour.insert(int(pos[k]) + 1, v)
-        in_tour[v] = True
-        counts = counts + M[v]
-    return tour
+
+    def __init__(self, model: CoveringCutModel, h, core: np.ndarray):
+        import highspy
+
+        self.model, self.h = model, h
+        L, n = model.L, model.n
+        cost, A, lo, hi, clo, chi = model.base_lp()
+        self.cost = cost
+        self.m = len(model.groups)
+        self.active = np.zeros(L + n, dtype=bool)
+        self.active[L:] = True
+        self.active[np.asarray(core, dtype=np.int64)] = True
+        self.cols = np.flatnonzero(self.active)  # model column of every HiGHS column
+        self.pos = np.full(L + n, -1)
+        self.pos[self.cols] = np.arange(self.cols.size)
+        self.fixed = np.zeros(L + n, dtype=bool)  # bounded at 0 by reduced-cost fixing
+        k = self.cols.size
+        h.addVars(k, clo[self.cols], chi[self.cols])
+        h.changeColsCost(k, np.arange(k, dtype=np.int32), cost[self.cols])
+        Ar = A[:, self.cols].tocsr()
+        inf = highspy.kHighsInf
+        h.addRows(A.shape[0], np.where(np.isinf(lo), -inf, lo), np.where(np.isinf(hi), inf, hi), Ar.nnz,
+                  Ar.indptr[:-1].astype(np.int32), Ar.indices.astype(np.int32), Ar.data)
+        self.nbase = A.shape[0]
+        self.sides: list = []  # per cut row: its side T (bool mask) or None (a row on existing columns)
+        self.cut_upper = np.zeros(0)
+        self.slack_age = np.zeros(0, dtype=np.int64)
+        self.purged = 0
+
+    @property
+    def num_active_edges(self) -> int:
+        return int(self.active[: self.model.L].sum())
+
+    def values(self) -> np.ndarray:
+        """The current solution over every model column (absent columns are 0)."""
+        x = np.zeros(self.active.size)
+        x[self.cols] = np.asarray(self.h.getSolution().col_value)
+        return x
+
+    def add_rows(self, rows, sides) -> None:
+        """Add rows ``(model columns, values, upper)`` ``<= upper``; ``sides[k]`` is the side ``T`` of a
+        cut row (None for a row whose columns are all present)."""
+        import highspy
+
+        if not rows:
+            return
+        keep = [self.pos[c] >= 0 for c, _, _ in rows]
+        cols = [self.pos[c][k] for (c, _, _), k in zip(rows, keep)]
+        vals = [v[k] for (_, v, _), k in zip(rows, keep)]
+        starts = np.cumsum([0] + [c.size for c in cols])[:-1].astype(np.int32)
+        up = np.array([u for _, _, u in rows], dtype=float)
+        self.h.addRows(len(rows), np.full(len(rows), -highspy.kHighsInf), up, int(sum(c.size for c in cols)),
+                       starts, np.concatenate(cols).astype(np.int32), np.concatenate(vals).astype(float))
+        self.sides += list(sides)
+        self.cut_upper = np.concatenate([self.cut_upper, up])
+        self.slack_age = np.concatenate([self.slack_age, np.zeros(up.size, dtype=np.int64)])
+
+    def purge(self, max_age: int = 6) -> None:
+        """Delete the cut rows slack at the last ``max_age`` LP optima in a row."""
+        if not self.cut_upper.size:
+            return
+        activity = np.asarray(self.h.getSolution().row_value)[self.nbase:]
+        self.slack_age = np.where(activity < self.cut_upper - 1e-6, self.slack_age + 1, 0)
+        old = np.flatnonzero(self.slack_age >= max_age)
+        if old.size:
+            self.h.deleteRows(old.size, (self.nbase + old).astype(np.int32))
+            self.cut_upper = np.delete(self.cut_upper, old)
+            self.slack_age = np.delete(self.slack_age, old)
+            gone = set(old.tolist())
+            self.sides = [t for r, t in enumerate(self.sides) if r not in gone]
+            self.purged += old.size
+
+    def reduced_costs(self) -> np.ndarray:
+        """Reduced costs of every model column at the current LP optimum (absent edges priced from
+        the row duals)."""
+        model = self.model
+        sol = self.h.getSolution()
+        pi = np.asarray(sol.row_dual)
+        rc = np.empty(self.active.size)
+        rc[self.cols] = np.asarray(sol.col_dual)
+        absent = np.flatnonzero(~self.active[: model.L])
+        if absent.size:
+            deg = pi[self.m: self.m + model.n]
+            val = self.cost[absent] - deg[model.i[absent]] - deg[model.j[absent]]
+            cut_pi = pi[self.nbase:]
+            rows = [r for r in np.flatnonzero(np.abs(cut_pi) > 1e-12) if self.sides[r] is not None]
+            if rows:
+                T = np.array([self.sides[r] for r in rows], dtype=float)
+                W = (T.T * cut_pi[rows]) @ T
+                val -= W[model.i[absent], model.j[absent]]
+            rc[absent] = val
+        return rc
+
+    def add_edges(self, edges: np.ndarray, integer: bool = False) -> None:
+        """Make the model edges ``edges`` active columns, with their coefficients in every row."""
+        import highspy
+
+        model = self.model
+        edges = np.asarray(edges, dtype=np.int64)
+        edges = edges[~self.active[edges]]
+        if not edges.size:
+            return
+        a, b = model.i[edges], model.j[edges]
+        cut_rows = [r for r, t in enumerate(self.sides) if t is not None]
+        if cut_rows:
+            T = np.array([self.sides[r] for r in cut_rows])
+            inside = T[:, a] & T[:, b]  # (rows, edges)
+        starts, index, value = [], [], []
+        for k in range(edges.size):
+            rows = [self.m + a[k], self.m + b[k]]
+            if cut_rows:
+                rows += (self.nbase + np.asarray(cut_rows)[inside[:, k]]).tolist()
+            starts.append(len(index))
+            index += rows
+            value += [1.0] * len(rows)
+        self.h.addCols(edges.size, self.cost[edges], np.zeros(edges.size), np.ones(edges.size), len(index),
+                       np.array(starts, dtype=np.int32), np.array(index, dtype=np.int32), np.array(value))
+        first = self.cols.size
+        self.cols = np.concatenate([self.cols, edges])
+        self.pos[edges] = first + np.arange(edges.size)
+        self.active[edges] = True
+        if integer:
+            self.h.changeColsIntegrality(edges.size, (first + np.arange(edges.size)).astype(np.int32),
+                                         np.full(edges.size, highspy.HighsVarType.kInteger))
+
+    def fix(self, columns: np.ndarray) -> None:
+        """Bound the present model columns ``columns`` at 0."""
+        columns = np.asarray(columns, dtype=np.int64)
+        columns = columns[self.active[columns] & ~self.fixed[columns]]
+        if columns.size:
+            self.h.changeColsBounds(columns.size, self.pos[columns].astype(np.int32), np.zeros(columns.size),
+                                    np.zeros(columns.size))
+            self.fixed[columns] = True
+
+    def set_integer(self) -> None:
+        import highspy
+
+        k = self.cols.size
+        self.h.changeColsIntegrality(k, np.arange(k, dtype=np.int32), np.full(k, highspy.HighsVarType.kInteger))
 
 
-def _drop_redundant(d, M, depot, tour: list[int], tol: float) -> tuple[list[int], bool]:
-    """Remove, one at a time, the node whose groups are all covered twice and whose removal shortens
-    the tour most (or keeps its length)."""
-    changed = False
-    while len(tour) > 1:
-        t = np.asarray(tour)
-        counts = M[t].sum(axis=0)
-        ok = ~((M[t] & (counts == 1)[None, :]).any(axis=1))
-        if depot is not None:
-            ok &= t != depot
-        if not ok.any():
-            break
-        p, q = np.roll(t, 1), np.roll(t, -1)
-        gain = d[p, t] + d[t, q] - (d[p, q] if t.size > 2 else 0.0)
-        gain = np.where(ok, gain, -np.inf)
-        k = int(np.argmax(gain))
-        if gain[k] < -tol:
-            break
-        del tour[k]
-        changed = True
-    return tour, changed
-
-
-def _swap_nodes(d, M, depot, tour: list[int], tol: float, deadline=None) -> tuple[list[int], bool]:
-    """One sweep of node swaps: replace a tour node by an outside node that covers the groups only it
-    covers, at the cheapest position, when the tour gets shorter (first improvement per node)."""
-    import time
-
+def nearest_neighbour_edges(d: np.ndarray, k: int) -> np.ndarray:
+    """Model edge indices (``np.triu_indices`` order) of every node's ``k`` nearest neighbours."""
     n = d.shape[0]
-    changed = False
-    k = 0
-    while k < len(tour) and len(tour) > 1:
-        if deadline is not None and time.perf_counter() > deadline:
-            break
-        v = tour[k]
-        if v == depot:
-            k += 1
-            continue
-        t = np.asarray(tour)
-        counts = M[t].sum(axis=0)
-        uniq = M[v] & (counts == 1)
-        in_tour = np.zeros(n, dtype=bool)
-        in_tour[t] = True
-        cand = np.flatnonzero(~in_tour & M[:, uniq].all(axis=1))
-        if cand.size:
-            p, q = t[k - 1], t[(k + 1) % t.size]
-            removal = d[p, v] + d[v, q] - (d[p, q] if t.size > 2 else 0.0)
-            rest = np.delete(t, k)
-            cost, pos = _insertion_costs(d, rest, cand)
-            j = int(np.argmin(cost))
-            if cost[j] < removal - tol:
-                rest = rest.tolist()
-                rest.insert(int(pos[j]) + 1, int(cand[j]))
-                tour = rest
-                changed = True
-        k += 1
-    return tour, changed
+    k = min(k, n - 1)
+    dd = np.array(d, dtype=float)
+    np.fill_diagonal(dd, np.inf)
+    nbr = np.argpartition(dd, k - 1, axis=1)[:, :k]
+    a = np.repeat(np.arange(n), k)
+    b = nbr.ravel()
+    return edge_index(n, np.minimum(a, b), np.maximum(a, b))
 
 
-def improve_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, tour, deadline=None) -> list[int]:
-    """Local search on a covering tour until no move shortens it: 2-opt and Or-opt of the order
-    (:func:`solvers.tours.local_search`), dropping redundant nodes, swapping a node for an outside
-    one that covers its unique groups.  The result is never longer than ``tour`` and covers the same
-    groups.
+def edge_index(n: int, a, b) -> np.ndarray:
+    """Index of the edge ``(a, b)``, ``a < b``, in ``np.triu_indices(n, 1)`` order.
 
     Examples
     --------
-    >>> d = np.abs(np.subtract.outer(np.arange(5.0), np.arange(5.0)))
-    >>> M = np.zeros((5, 1), bool); M[[2, 4], 0] = True
-    >>> improve_covering_tour(d, M, 0, [0, 4, 3, 2])
-    [0, 2]
+    >>> i, j = np.triu_indices(5, 1)
+    >>> bool((edge_index(5, i, j) == np.arange(i.size)).all())
+    True
     """
-    import time
-
-    tour = [int(v) for v in tour]
-    tol = 1e-9 * max(1.0, float(d.max(initial=0.0)))
-
-    def length(t):
-        return float(d[t, np.roll(t, -1)].sum()) if len(t) > 1 else 0.0
-
-    best = length(tour)
-    while True:
-        if len(tour) >= 4:
-            sub = d[np.ix_(tour, tour)]
-            order = local_search(sub, list(range(len(tour))), True, deadline)
-            cand = [tour[i] for i in order]
-            if length(cand) < best - tol:
-                tour = cand
-        tour, _ = _drop_redundant(d, M, depot, tour, tol)
-        if deadline is None or time.perf_counter() < deadline:
-            tour, _ = _swap_nodes(d, M, depot, tour, tol, deadline)
-        tour, _ = _drop_redundant(d, M, depot, tour, tol)
-        now = length(tour)
-        if now >= best - tol or (deadline is not None and time.perf_counter() > deadline):
-            return tour
-        best = now
+    a = np.asarray(a, dtype=np.int64)
+    b = np.asarray(b, dtype=np.int64)
+    return a * n - a * (a + 1) // 2 + (b - a - 1)

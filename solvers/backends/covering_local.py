@@ -1,9 +1,9 @@
 r"""``"cover-local"``: covering tours by greedy construction and local search, with seeded restarts.
 
-Each restart builds a covering tour greedily (:func:`~solvers.backends._covering_cuts.greedy_covering_tour`:
+Each restart builds a covering tour greedily (:func:`~solvers.backends._covering_search.greedy_covering_tour`:
 from the depot, or a node of the smallest group, insert the node with the most uncovered groups per
 added length at its cheapest position) and improves it until no move helps
-(:func:`~solvers.backends._covering_cuts.improve_covering_tour`): 2-opt and Or-opt of the order
+(:func:`~solvers.backends._covering_search.improve_covering_tour`): 2-opt and Or-opt of the order
 (:func:`solvers.tours.local_search`), dropping nodes whose groups are covered twice, and swapping a
 node for an outside one that covers the groups only it covers.  The first restart is deterministic;
 the others draw the start node and perturb the greedy scores with ``seed``.  The search stops when
@@ -27,7 +27,7 @@ from ..errors import UnsupportedForm
 from ..forms import CoveringTourProblem
 from ..registry import Backend
 from ..result import Result, Status
-from ._covering_cuts import greedy_covering_tour, improve_covering_tour
+from ._covering_search import greedy_covering_tour, improve_covering_tour
 
 __all__ = ["solve_covering_local", "STATUS_TABLE", "OPTIONS"]
 

@@ -53,7 +53,8 @@ from ..errors import UnsupportedForm
 from ..forms import CoveringTourProblem
 from ..registry import Backend
 from ..result import Result, Status
-from ._covering_cuts import CoveringCutModel, greedy_covering_tour, improve_covering_tour
+from ._covering_cuts import CoveringCutModel, CoveringLP, edge_index, nearest_neighbour_edges
+from ._covering_search import greedy_covering_tour, improve_covering_tour
 from ._shared import configured_highs
 
 _log = logging.getLogger(__name__)
@@ -222,11 +223,10 @@ def solve_covering_tour(cp: CoveringTourProblem, *, time_limit=None, seed=None, 
 
 
 class _CoverSearch:
-    """The state of one branch-and-cut run: the HiGHS object, the incumbent, the cut counts."""
+    """The state of one branch-and-cut run: the incumbent, the HiGHS model (:class:`CoveringLP`), the
+    cut counts and the timings."""
 
-    def __init__(self, cp, M, deadline, seed, threads, verbose, highs_options):
-        import highspy
-
+    def __init__(self, cp, M, deadline, seed, threads, verbose, highs_options, core_neighbours=10):
         self.cp, self.M, self.deadline = cp, M, deadline
         self.model = CoveringCutModel(cp)
         self.d = cp.distances
@@ -239,22 +239,10 @@ class _CoverSearch:
         self.metrics: dict = {}
         self.timing: dict[str, float] = {}  # seconds per stage
         self.t_start = time.perf_counter()
-        self.h = configured_highs(threads, seed, highs_options, verbose=verbose, method="highs-cover")
-        cost, A, lo, hi, clo, chi = self.model.base_lp()
-        h = self.h
-        ncol = cost.size
-        h.addVars(ncol, clo, chi)
-        h.changeColsCost(ncol, np.arange(ncol, dtype=np.int32), cost)
-        h.addRows(A.shape[0], np.where(np.isinf(lo), -highspy.kHighsInf, lo),
-                  np.where(np.isinf(hi), highspy.kHighsInf, hi), A.nnz, A.indptr[:-1].astype(np.int32),
-                  A.indices.astype(np.int32), A.data)
-        self.ncol = ncol
-        self.fixed = np.zeros(ncol, dtype=bool)  # columns bounded at 0 by reduced-cost fixing
-        self.nbase = A.shape[0]
-        self.cut_upper = np.zeros(0)  # right-hand sides of the cut rows, in HiGHS's order
-        self.slack_age = np.zeros(0, dtype=np.int64)
-        self.purged = 0
-        self.gh_threshold = 10
+        self.highs_args = (threads, seed, highs_options, verbose)
+        self.core_neighbours = core_neighbours
+        self.lp: CoveringLP | None = None
+        self.gh_threshold = 10  # the Gomory-Hu separation runs when the cheap families find fewer cuts
 
     # -- helpers ------------------------------------------------------------------------------------
 
@@ -276,36 +264,28 @@ class _CoverSearch:
         tol = 1e-6 * max(1.0, abs(self.ub))
         return lb > self.ub - self.step + tol if self.step else lb >= self.ub - tol
 
-    def add_cuts(self, cuts, kind: str = "subtour") -> None:
-        """Add :class:`Cut` objects (``kind`` "subtour"/"group") or raw ``(columns, values, upper)`` rows."""
-        rows = [c if kind == "link" else self.model.cut_row(c) for c in cuts]
-        if not rows:
-            return
-        import highspy
+    def build(self) -> None:
+        """The HiGHS model on the core edges: every node's nearest neighbours and the incumbent's edges."""
+        threads, seed, highs_options, verbose = self.highs_args
+        h = configured_highs(threads, seed, highs_options, verbose=verbose, method="highs-cover")
+        n = self.cp.n
+        core = [nearest_neighbour_edges(self.d, self.core_neighbours)]
+        if self.best_tour is not None and len(self.best_tour) > 2:
+            t = np.asarray(self.best_tour)
+            u = np.roll(t, -1)
+            core.append(edge_index(n, np.minimum(t, u), np.maximum(t, u)))
+        self.lp = CoveringLP(self.model, h, np.unique(np.concatenate(core)))
 
-        starts = np.cumsum([0] + [r[0].size for r in rows])[:-1].astype(np.int32)
-        cols = np.concatenate([r[0] for r in rows]).astype(np.int32)
-        vals = np.concatenate([r[1] for r in rows]).astype(float)
-        up = np.array([r[2] for r in rows], dtype=float)
-        self.h.addRows(len(rows), np.full(len(rows), -highspy.kHighsInf), up, cols.size, starts, cols, vals)
-        self.counts[kind] = self.counts.get(kind, 0) + len(rows)
-        self.cut_upper = np.concatenate([self.cut_upper, up])
-        self.slack_age = np.concatenate([self.slack_age, np.zeros(up.size, dtype=np.int64)])
-
-    def purge_slack_cuts(self, max_age: int = 6) -> None:
-        """Delete the cut rows slack at the last ``max_age`` LP optima in a row (the LP stays small; a
-        deleted cut is separated again if it is ever violated)."""
-        if not self.cut_upper.size:
+    def add_cuts(self, cuts, kind: str) -> None:
+        """Add :class:`Cut` objects, or (``kind == "link"``) rows on present columns."""
+        if not cuts:
             return
-        activity = np.asarray(self.h.getSolution().row_value)[self.nbase:]
-        slack = activity < self.cut_upper - 1e-6
-        self.slack_age = np.where(slack, self.slack_age + 1, 0)
-        old = np.flatnonzero(self.slack_age >= max_age)
-        if old.size:
-            self.h.deleteRows(old.size, (self.nbase + old).astype(np.int32))
-            self.cut_upper = np.delete(self.cut_upper, old)
-            self.slack_age = np.delete(self.slack_age, old)
-            self.purged += old.size
+        if kind == "link":
+            self.lp.add_rows(cuts, [None] * len(cuts))
+        else:
+            rows = [self.model.cut_row(c) for c in cuts]
+            self.lp.add_rows(rows, [self.model.row_side(c) for c in cuts])
+        self.counts[kind] = self.counts.get(kind, 0) + len(cuts)
 
     @property
     def cuts(self) -> int:
@@ -315,27 +295,19 @@ class _CoverSearch:
         return ", ".join(f"{v} {k}" for k, v in self.counts.items() if v) or "no"
 
     def run_highs(self) -> None:
+        h = self.lp.h
         if self.deadline is not None:
-            self.h.setOptionValue("time_limit", float(self.h.getRunTime() + max(self.remaining(), 1e-3)))
+            h.setOptionValue("time_limit", float(h.getRunTime() + max(self.remaining(), 1e-3)))
         t0 = time.perf_counter()
-        self.h.run()
+        h.run()
         self.timing["highs"] = self.timing.get("highs", 0.0) + time.perf_counter() - t0
 
-    def fix_by_reduced_cost(self, lb: float) -> None:
-        """Bound to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
-        below the incumbent: it is 0 in every tour of 3 or more nodes strictly better than it."""
-        if not np.isfinite(self.ub):
-            return
-        rc = np.asarray(self.h.getSolution().col_dual)
-        room = self.ub - self.step - lb + 1e-6 * max(1.0, abs(self.ub))
-        fix = np.flatnonzero((rc > room) & ~self.fixed)
-        if fix.size:
-            self.h.changeColsBounds(fix.size, fix.astype(np.int32), np.zeros(fix.size), np.zeros(fix.size))
-            self.fixed[fix] = True
-
     def result(self, status, bound, message, termination) -> Result:
-        self.metrics.update(cuts=self.cuts, fixed_columns=int(self.fixed.sum()), columns=self.ncol,
-                            seconds=time.perf_counter() - self.t_start,
+        lp = self.lp
+        if lp is not None:
+            self.metrics.update(edges_used=lp.num_active_edges, edges=self.model.L,
+                                fixed_columns=int(lp.fixed.sum()), purged_cuts=lp.purged)
+        self.metrics.update(cuts=self.cuts, seconds=time.perf_counter() - self.t_start,
                             **{f"{k}_seconds": round(v, 3) for k, v in self.timing.items()})
         if self.best_tour is None:
             return Result(Status.NO_SOLUTION, bound=bound, message=message, termination=termination,
@@ -347,40 +319,55 @@ class _CoverSearch:
 
     # -- the search -----------------------------------------------------------------------------------
 
+    def price(self, lb: float, max_new: int) -> tuple[float, np.ndarray, bool]:
+        """Reduced costs at the LP optimum ``lb``: ``(valid bound, reduced costs, columns added)``; the
+        absent edges with the most negative reduced costs (at most ``max_new``) become columns."""
+        rc = self.lp.reduced_costs()
+        absent = ~self.lp.active[: self.model.L]
+        neg = np.flatnonzero(absent & (rc[: self.model.L] < -1e-9))
+        valid = lb + float(np.minimum(rc[: self.model.L][absent], 0.0).sum())
+        if neg.size:
+            self.lp.add_edges(neg[np.argsort(rc[neg])[:max_new]])
+        return valid, rc, bool(neg.size)
+
     def root(self, small_length: float, max_root_rounds: int, root_stall_rounds: int):
-        """The root cut loop; returns ``(lb3, result or None)``: the bound of the tours of 3 or more
-        nodes and a result when the root already decides (proof or time limit)."""
+        """The root cut-and-price loop; returns ``(lb3, rc, lb, result or None)``: the valid bound of the
+        tours of 3 or more nodes, the last reduced costs and LP value (for fixing), and a result when
+        the root already decides (proof or time limit)."""
         import highspy
 
-        h, model = self.h, self.model
+        model, h = self.model, self.lp.h
         M = highspy.HighsModelStatus
         history: list[float] = []
-        lb3 = 0.0
+        lb3, rc, lb = 0.0, None, None
         h.setOptionValue("presolve", "off")
-        lp_ok = False
         for _ in range(max_root_rounds):
             if self.out_of_time():
-                return lb3, self.result(Status.FEASIBLE, min(small_length, lb3, self.ub),
-                                        f"highs-cover: time limit in the root ({len(history)} LP rounds, "
-                                        f"{self.cuts_message()} cuts)", "time_limit")
+                return lb3, None, None, self.result(
+                    Status.FEASIBLE, min(small_length, lb3, self.ub), f"highs-cover: time limit in the root "
+                    f"({len(history)} LP rounds, {self.cuts_message()} cuts)", "time_limit")
             self.run_highs()
-            lp_ok = h.getModelStatus() == M.kOptimal
-            if not lp_ok:
+            if h.getModelStatus() != M.kOptimal:
+                rc = None
                 break
-            values = np.asarray(h.getSolution().col_value)
+            values = self.lp.values()
             lb = float(h.getInfo().objective_function_value)
             history.append(lb)
-            _log.debug("root round %d: bound %.6g, incumbent %.6g, %d rows, %.2f s", len(history), lb, self.ub,
-                       h.getNumRow(), time.perf_counter() - self.t_start)
-            lb3 = max(lb3, lb)
+            t_price = time.perf_counter()
+            valid, rc, priced = self.price(lb, max_new=max(50, self.cp.n))
+            self.timing["pricing"] = self.timing.get("pricing", 0.0) + time.perf_counter() - t_price
+            lb3 = max(lb3, valid)
             self.metrics.update(root_rounds=len(history), root_bound=min(small_length, lb3))
+            _log.debug("root round %d: LP %.6g, bound %.6g, incumbent %.6g, %d rows, %d edges, %.2f s",
+                       len(history), lb, lb3, self.ub, h.getNumRow(), self.lp.num_active_edges,
+                       time.perf_counter() - self.t_start)
             if self.proves(min(small_length, lb3)):
-                return lb3, self.result(Status.OPTIMAL, self.ub, f"highs-cover: the root bound proves the tour "
-                                        f"optimal ({len(history)} LP rounds, {self.cuts_message()} cuts)", "optimal")
+                return lb3, None, None, self.result(
+                    Status.OPTIMAL, self.ub, f"highs-cover: the root bound proves the tour optimal "
+                    f"({len(history)} LP rounds, {self.cuts_message()} cuts)", "optimal")
             if len(history) % 3 == 1:
                 self.lp_guided(values)
-            self.purge_slack_cuts()
-            if len(history) > root_stall_rounds and \
+            if not priced and len(history) > root_stall_rounds and \
                     history[-1] - history[-1 - root_stall_rounds] <= 1e-6 * max(1.0, abs(history[-1])):
                 break
             t_sep = time.perf_counter()
@@ -395,12 +382,11 @@ class _CoverSearch:
             self.add_cuts(subtours, "subtour")
             self.timing["links+groups"] = self.timing.get("links+groups", 0.0) + t_gh - t_sep
             self.timing["gomory-hu"] = self.timing.get("gomory-hu", 0.0) + time.perf_counter() - t_gh
-            if not (links or groups or subtours):
+            if not (links or groups or subtours or priced):
                 break
-        if lp_ok:
-            self.fix_by_reduced_cost(history[-1])
+            self.lp.purge()
         self.metrics["root_seconds"] = time.perf_counter() - self.t_start
-        return lb3, None
+        return lb3, rc, lb, None
 
     def lp_guided(self, values: np.ndarray) -> None:
         """A tour from an LP point: the nodes with ``y >= 1/2`` (largest first), completed greedily and
@@ -409,25 +395,37 @@ class _CoverSearch:
         start = [int(v) for v in np.argsort(-y, kind="stable") if y[v] >= 0.5]
         self.offer(greedy_covering_tour(self.d, self.M, self.cp.depot, start=start))
 
+    def prepare_milp(self, rc, lb) -> None:
+        """Reduced-cost fixing against the incumbent (every column whose reduced cost exceeds the room
+        ``ub - step - lb`` is 0 in every strictly better tour): present columns are bounded at 0,
+        absent edges stay out; the absent edges that may still matter become columns."""
+        model, lp = self.model, self.lp
+        if rc is None or not np.isfinite(self.ub):
+            lp.add_edges(np.flatnonzero(~lp.active[: model.L]))  # no valid reduced costs: every edge
+            return
+        room = self.ub - self.step - lb + 1e-6 * max(1.0, abs(self.ub))
+        lp.fix(np.flatnonzero(rc > room))
+        lp.add_edges(np.flatnonzero(~lp.active[: model.L] & (rc[: model.L] <= room)))
+
     def run(self, small_length: float, max_root_rounds: int, root_stall_rounds: int) -> Result:
         import highspy
 
-        h, model = self.h, self.model
+        self.build()
+        model, h = self.model, self.lp.h
         M = highspy.HighsModelStatus
 
         def bound_of(lb3):  # a bound on every tour: the small tours' optimum or the >= 3-node bound
             return min(small_length, lb3, self.ub)
 
-        lb3, done = self.root(small_length, max_root_rounds, root_stall_rounds)
+        lb3, rc, lb, done = self.root(small_length, max_root_rounds, root_stall_rounds)
         if done is not None:
             return done
         root_rounds = self.metrics.get("root_rounds", 0)
-        # integer phase
+        self.prepare_milp(rc, lb)
         h.setOptionValue("presolve", "choose")
         h.setOptionValue("mip_rel_gap", 0.0)
         h.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if self.step else 1e-9 * max(1.0, abs(self.ub)))
-        h.changeColsIntegrality(self.ncol, np.arange(self.ncol, dtype=np.int32),
-                                np.full(self.ncol, highspy.HighsVarType.kInteger))
+        self.lp.set_integer()
         rounds = 0
         while True:
             if self.out_of_time():
@@ -442,7 +440,8 @@ class _CoverSearch:
             info = h.getInfo()
             outcome = STATUS_TABLE.get(native.name, Status.ERROR)
             msg = (f"highs-cover: {root_rounds} root LP rounds, {rounds} MILP rounds, {self.cuts_message()} cuts, "
-                   f"{int(self.fixed.sum())} of {self.ncol} columns fixed; HiGHS {h.modelStatusToString(native)}")
+                   f"MILP on {self.lp.num_active_edges} of {model.L} edges ({int(self.lp.fixed.sum())} more fixed); "
+                   f"HiGHS {h.modelStatusToString(native)}")
             if outcome == "incumbent":
                 # nothing of 3 or more nodes beats the incumbent (the cutoff removed every point)
                 return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
@@ -455,7 +454,7 @@ class _CoverSearch:
                 lb3 = max(lb3, db)
             cycles = []
             if info.primal_solution_status == 2:
-                values = np.round(np.asarray(h.getSolution().col_value))
+                values = np.round(self.lp.values())
                 cycles = model.cycles(values)
                 self.offer([v for c in cycles for v in c])
             if outcome == "limit" or not cycles:
@@ -466,4 +465,4 @@ class _CoverSearch:
             if len(cycles) == 1:
                 # the MILP's optimum is one tour: the optimum of the tours of 3 or more nodes
                 return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
-            self.add_cuts(model.integer_cycle_cuts(cycles, values[model.L:]))
+            self.add_cuts(model.integer_cycle_cuts(cycles, values[model.L:]), "subtour")
