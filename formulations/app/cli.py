@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sqlite3
 import sys
 from importlib.metadata import PackageNotFoundError, version
@@ -116,7 +117,8 @@ def _cmd_methods(args) -> int:
 
 
 def _cmd_demo(args) -> int:
-    return demo_main(quick=args.quick, progress=not args.no_progress)
+    quick = args.quick or os.environ.get("NAVOPT_QUICK", "0") not in ("", "0")  # as `compare --quick`
+    return demo_main(quick=quick, progress=not args.no_progress)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -139,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--details", action="store_true", help="the options each method accepts")
     m.set_defaults(func=_cmd_methods)
     d = sub.add_parser("demo", help="the main job: generate instances, run every method, print the table")
-    d.add_argument("--quick", action="store_true", help="smaller instances")
+    d.add_argument("--quick", action="store_true", help="smaller instances (also when NAVOPT_QUICK=1)")
     d.add_argument("--no-progress", action="store_true", help="no progress bars")
     d.set_defaults(func=_cmd_demo)
     try:

@@ -39,7 +39,7 @@ crosses an obstacle counts by its start node) and picks the pair (ring point, go
 shortest approximate point–point path, Euclidean distances first; ring regeneration keeps the
 winners and inserts the map vertices of the approximate paths between consecutive winners
 (digest §1.4).  The final path joins the visiting points (start first) by exact shortest paths
-(visibility graph).  ``time_limit`` is checked after every epoch in a map.
+(visibility graph).  ``time_limit`` is checked after every epoch.
 
 References
 ----------
@@ -181,11 +181,11 @@ def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None,
     cents = np.asarray([g.centroid for g in goals])
     scale = max(float(np.ptp(cents, axis=0).max()), 1e-9)
     tol = 1e-3 * scale / 20.0
-    clock = EpochClock(None)
+    clock = EpochClock(time_limit)
     if rule == "polygonal":
-        nodes, winner_of, epochs = _run_polygonal(goals, rng, scale, tol, max_epochs or 300)
+        nodes, winner_of, epochs = _run_polygonal(goals, rng, scale, tol, max_epochs or 300, clock)
     else:
-        nodes, winner_of, epochs = _run_a4(goals, rule, rng, scale, tol, max_epochs or 180, nodes_per_goal)
+        nodes, winner_of, epochs = _run_a4(goals, rule, rng, scale, tol, max_epochs or 180, nodes_per_goal, clock)
     # the visiting point of every goal: its winner projected onto the goal
     visit = np.asarray([g.nearest(nodes[w]) for g, w in zip(goals, winner_of)])
     pos = np.hypot(*(visit - nodes[winner_of]).T)
@@ -194,11 +194,13 @@ def som_regions(problem, rule: str, *, seed=None, max_epochs: int | None = None,
         k0 = order.index(n - 1)
         order = order[k0 + 1:] + order[:k0]
     tour = problem.tour_of(order, visit[: problem.n])
-    return Result(Status.FEASIBLE, solution=tour,
-                  message=f"som-{rule}: {epochs} epochs, {len(nodes)} nodes, {clock.elapsed:.3g} s")
+    stopped = clock.expired
+    return Result(Status.FEASIBLE, solution=tour, termination="time_limit" if stopped else "converged",
+                  message=f"som-{rule}: {epochs} epochs, {len(nodes)} nodes, {clock.elapsed:.3g} s"
+                          + (f"; stopped at the time limit ({time_limit:g} s)" if stopped else ""))
 
 
-def _run_a4(goals, rule, rng, scale, tol, max_epochs, nodes_per_goal):
+def _run_a4(goals, rule, rng, scale, tol, max_epochs, nodes_per_goal, clock=None):
     n = len(goals)
     m = max(3, int(round(nodes_per_goal * n)))
     nodes = small_circle(goals[0].centroid, m, 1e-3 * scale)
@@ -208,6 +210,9 @@ def _run_a4(goals, rule, rng, scale, tol, max_epochs, nodes_per_goal):
     cents = np.asarray([g.centroid for g in goals])
     epoch = 0
     for epoch in range(1, max_epochs + 1):
+        if epoch > 1 and clock is not None and clock.expired:  # the limit, checked once per epoch
+            epoch -= 1
+            break
         inhibited = np.zeros(m, dtype=bool)
         all_inside = True
         for gi in rng.permutation(n):
@@ -238,7 +243,7 @@ def _run_a4(goals, rule, rng, scale, tol, max_epochs, nodes_per_goal):
     return nodes, winner_of, epoch
 
 
-def _run_polygonal(goals, rng, scale, tol, max_epochs):
+def _run_polygonal(goals, rng, scale, tol, max_epochs, clock=None):
     n = len(goals)
     m = 2 * n
     nodes = small_circle(goals[0].centroid, m, 1e-3 * scale)
@@ -247,6 +252,9 @@ def _run_polygonal(goals, rng, scale, tol, max_epochs):
     winner_of = np.zeros(n, dtype=np.int64)
     epoch = 0
     for epoch in range(1, max_epochs + 1):
+        if epoch > 1 and clock is not None and clock.expired:  # the limit, checked once per epoch
+            epoch -= 1
+            break
         is_winner = np.zeros(len(nodes), dtype=bool)
         all_inside = True
         for gi in rng.permutation(n):
