@@ -17,6 +17,8 @@ and artificial maps with many obstacles (``potholes``, ``dense``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import shapely
 
@@ -29,8 +31,22 @@ def _rect(x0, y0, x1, y1):
 
 def _check_positive(**kw):
     for k, v in kw.items():
-        if not (isinstance(v, (int, float, np.integer, np.floating)) and v > 0):
-            raise ValueError(f"{k} must be positive, got {v!r}")
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{k} must be a number, got {v!r}")
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{k} must be a positive finite number, got {v!r}")
+
+
+#: most cells (rooms, corridors, obstacles) a generator builds: beyond, a map is too large to use
+MAX_CELLS = 100_000
+
+
+def _check_count(**kw):
+    for k, v in kw.items():
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            raise TypeError(f"{k} must be an integer, got {v!r}")
+        if not 1 <= v <= MAX_CELLS:
+            raise ValueError(f"{k} = {v} must be in 1..{MAX_CELLS}")
 
 
 def rooms_map(rows: int = 3, cols: int = 3, room_size: float = 5.0, wall: float = 0.2, door: float = 1.0,
@@ -44,7 +60,10 @@ def rooms_map(rows: int = 3, cols: int = 3, room_size: float = 5.0, wall: float 
     >>> d["name"], len(d["border"]), len(d["holes"]) > 0
     ('rooms_2x2', 4, True)
     """
-    _check_positive(rows=rows, cols=cols, room_size=room_size, wall=wall, door=door)
+    _check_count(rows=rows, cols=cols)
+    _check_positive(room_size=room_size, wall=wall, door=door)
+    if rows * cols > MAX_CELLS:
+        raise ValueError(f"rows x cols = {rows * cols} rooms: too large (at most {MAX_CELLS})")
     if door >= room_size - 2 * wall:
         raise ValueError(f"door = {door} does not fit in a room of size {room_size}")
     rng = np.random.default_rng(seed)
@@ -81,7 +100,8 @@ def corridors_map(length: float = 20.0, corridors: int = 4, corridor_width: floa
     >>> len(d["holes"])
     2
     """
-    _check_positive(length=length, corridors=corridors, corridor_width=corridor_width, block=block, gap=gap)
+    _check_count(corridors=corridors)
+    _check_positive(length=length, corridor_width=corridor_width, block=block, gap=gap)
     if gap >= length:
         raise ValueError(f"gap = {gap} must be shorter than length = {length}")
     H = corridors * corridor_width + (corridors - 1) * block
@@ -108,7 +128,14 @@ def random_obstacles_map(width: float = 20.0, height: float = 20.0, obstacles: i
     >>> len(d["holes"])
     5
     """
-    _check_positive(width=width, height=height, obstacles=obstacles, min_radius=min_radius, max_radius=max_radius)
+    _check_count(obstacles=obstacles)
+    if isinstance(max_tries, (bool, np.bool_)) or not isinstance(max_tries, (int, np.integer)) \
+            or not 1 <= max_tries <= 10 ** 7:
+        raise ValueError(f"max_tries must be an integer in 1..10^7, got {max_tries!r}")
+    _check_positive(width=width, height=height, min_radius=min_radius, max_radius=max_radius)
+    if isinstance(clearance, (bool, np.bool_)) or not (isinstance(clearance, (int, float, np.integer, np.floating))
+                                                         and math.isfinite(clearance) and clearance >= 0):
+        raise ValueError(f"clearance must be a non-negative finite number, got {clearance!r}")
     if min_radius > max_radius:
         raise ValueError(f"min_radius = {min_radius} exceeds max_radius = {max_radius}")
     rng = np.random.default_rng(seed)

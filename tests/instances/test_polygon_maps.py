@@ -99,3 +99,19 @@ def test_rooms_need_doors():
 def test_bad_generator_input(kw, match):
     with pytest.raises(ValueError, match=match):
         rooms_map(**kw)
+
+
+@pytest.mark.parametrize("make, error, match", [
+    (lambda: rooms_map(rows=1.7), TypeError, "rows must be an integer"),
+    (lambda: rooms_map(rows=True), TypeError, "rows must be an integer"),
+    (lambda: rooms_map(rows=10 ** 7), ValueError, "rows = 10000000 must be in"),
+    (lambda: rooms_map(400, 400), ValueError, "too large"),
+    (lambda: rooms_map(room_size=float("inf")), ValueError, "room_size must be a positive finite"),
+    (lambda: rooms_map(room_size=float("nan")), ValueError, "room_size"),
+    (lambda: corridors_map(corridors=float("inf")), TypeError, "corridors must be an integer"),
+    (lambda: random_obstacles_map(obstacles=10 ** 9), ValueError, "obstacles = 1000000000"),
+    (lambda: random_obstacles_map(clearance=float("nan")), ValueError, "clearance"),
+])
+def test_generators_refuse_degenerate_sizes_at_once(make, error, match):
+    with pytest.raises(error, match=match):
+        make()
