@@ -378,8 +378,17 @@ def office_map(rooms_x: int = 4, rooms_y: int = 2, room_size: int = 10, corridor
     >>> bool(g.occupied[0].all() and g.occupied[-1].all())
     True
     """
+    for k, v in (("rooms_x", rooms_x), ("rooms_y", rooms_y), ("room_size", room_size), ("corridor", corridor),
+                 ("door", door)):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            raise TypeError(f"{k} must be an integer number of cells, got {v!r}")
     if min(rooms_x, rooms_y) < 1:
         raise ValueError(f"rooms_x and rooms_y must be >= 1, got {rooms_x}, {rooms_y}")
+    if not (isinstance(extra_doors, (int, float, np.integer, np.floating)) and 0 <= extra_doors <= 1):
+        raise ValueError(f"extra_doors must be a probability in [0, 1], got {extra_doors!r}")
+    cells = (rooms_y * (room_size + 1) + rooms_y * (corridor + 1) + 1) * (corridor + rooms_x * (room_size + 1) + 2)
+    if cells > 10 ** 8:
+        raise ValueError(f"office_map: too large: {cells:.3g} cells (at most 1e8)")
     if room_size < door + 2 or corridor < 1 or door < 1:
         raise ValueError(f"room_size ({room_size}) must exceed door ({door}) + 1 and corridor, door >= 1")
     rng = np.random.default_rng(seed)

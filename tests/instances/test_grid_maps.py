@@ -124,3 +124,11 @@ def test_gridmap_validation():
         GridMap(np.zeros(3))
     g = parse_moving_ai_map_text("type octile\nheight 1\nwidth 2\nmap\n.@\n")
     assert g.cell_of(0.5, 0.5) == (0, 0)
+
+
+@pytest.mark.parametrize("kw, error", [({"rooms_x": 2.5}, TypeError), ({"room_size": True}, TypeError),
+                                       ({"rooms_x": 10 ** 6, "rooms_y": 10 ** 6}, ValueError),
+                                       ({"extra_doors": float("nan")}, ValueError)])
+def test_office_map_refuses_bad_sizes(kw, error):
+    with pytest.raises(error):
+        office_map(**kw)
