@@ -19,6 +19,8 @@ first (vectorised over all nodes and pairs) and the MILP searches the longer one
 
 Steps:
 
+0. the nodes of no group through which the triangle inequality holds are left out (a tour never needs
+   them; :func:`shortcut_nodes`);
 1. the best tour of at most 2 nodes (length 0 ends the search: distances are non-negative);
 2. an incumbent from the covering heuristic of ``"cover-local"`` (greedy covering, then node drops,
    node swaps, 2-opt and Or-opt);
@@ -59,7 +61,7 @@ from ._shared import configured_highs
 
 _log = logging.getLogger(__name__)
 
-__all__ = ["solve_covering_tour", "best_small_tour", "symmetric_only", "STATUS_TABLE", "OPTIONS"]
+__all__ = ["solve_covering_tour", "best_small_tour", "shortcut_nodes", "symmetric_only", "STATUS_TABLE", "OPTIONS"]
 
 
 def symmetric_only(cp) -> str | None:
@@ -149,6 +151,29 @@ def best_small_tour(cp: CoveringTourProblem, M: np.ndarray | None = None) -> tup
     return best
 
 
+def shortcut_nodes(cp: CoveringTourProblem, max_work: float = 4e8) -> np.ndarray:
+    """The nodes in no group (and not the depot) that a shortest tour never needs: the triangle
+    inequality through each of them holds for every pair, :math:`d_{ab} \le d_{au} + d_{ub}`, so
+    shortcutting it never lengthens a tour.  Checked only while ``|candidates| * n^2 <= max_work``.
+
+    Examples
+    --------
+    >>> d = np.abs(np.subtract.outer(np.arange(4.0), np.arange(4.0)))
+    >>> shortcut_nodes(CoveringTourProblem(d, groups=[[0], [3]])).tolist()
+    [1, 2]
+    """
+    M = cp.membership()
+    idle = ~M.any(axis=1)
+    if cp.depot is not None:
+        idle[cp.depot] = False
+    cand = np.flatnonzero(idle)
+    if not cand.size or cand.size * cp.n * cp.n > max_work:
+        return cand[:0]
+    d = cp.distances
+    tol = 1e-9 * max(1.0, float(d.max()))
+    return np.array([u for u in cand if (d <= d[:, u, None] + d[None, u, :] + tol).all()], dtype=np.int64)
+
+
 def solve_covering_tour(cp: CoveringTourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
                         verbose: bool = False, max_root_rounds: int = 200, root_stall_rounds: int = 10,
                         initial_tour=None, highs_options: dict | None = None) -> Result:
@@ -201,6 +226,28 @@ def solve_covering_tour(cp: CoveringTourProblem, *, time_limit=None, seed=None, 
     if reason is not None:
         raise UnsupportedForm(f"back-end 'highs-cover' {reason}")
     t_start = time.perf_counter()
+    removable = shortcut_nodes(cp)
+    if removable.size:
+        keep = np.setdiff1d(np.arange(cp.n), removable)
+        new_index = np.full(cp.n, -1)
+        new_index[keep] = np.arange(keep.size)
+        sub = CoveringTourProblem(cp.distances[np.ix_(keep, keep)], [new_index[g] for g in cp.groups],
+                                  None if cp.depot is None else int(new_index[cp.depot]))
+        start = None
+        if initial_tour is not None:
+            problems = cp.violations(initial_tour)
+            if problems:
+                raise ValueError("initial_tour: " + "; ".join(problems))
+            start = [int(new_index[v]) for v in initial_tour if new_index[v] >= 0]
+        res = solve_covering_tour(sub, time_limit=time_limit, seed=seed, threads=threads, verbose=verbose,
+                                  max_root_rounds=max_root_rounds, root_stall_rounds=root_stall_rounds,
+                                  initial_tour=start, highs_options=highs_options)
+        if res.solution is not None:
+            res.solution = [int(keep[v]) for v in res.solution]
+        res.message = (f"{res.message}; {removable.size} nodes of no group left out (the triangle inequality "
+                       "through them holds: a tour never needs them)")
+        res.metrics["nodes_left_out"] = int(removable.size)
+        return res
     deadline = None if time_limit is None else t_start + float(time_limit)
     M = cp.membership()
     small = best_small_tour(cp, M)

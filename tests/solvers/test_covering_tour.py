@@ -20,7 +20,7 @@ from scipy.sparse.csgraph import maximum_flow
 
 from solvers import Status, UnsupportedForm, solve
 from solvers.backends._covering_cuts import gomory_hu_cuts
-from solvers.backends.highs_covering import best_small_tour
+from solvers.backends.highs_covering import best_small_tour, shortcut_nodes
 from solvers.forms import CoveringTourProblem
 from solvers.reductions import REDUCTIONS, covering_gtsp
 from tests.conftest import QUICK
@@ -134,6 +134,19 @@ def test_non_metric_distances_can_use_nodes_of_no_group():
     r = solve(cp, "highs-cover")
     assert r.objective == pytest.approx(brute_force(cp)) == 4.0
     assert solve(cp, "cover-local").objective >= 4.0
+
+
+def test_nodes_of_no_group_are_left_out_when_the_triangle_inequality_holds():
+    rng = np.random.default_rng(4)
+    p = rng.random((8, 2)) * 10
+    d = np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1))
+    cp = CoveringTourProblem(d, groups=[[1, 2], [3], [4, 5]], depot=0)
+    assert shortcut_nodes(cp).tolist() == [6, 7]
+    r = solve(cp, "highs-cover")
+    assert "2 nodes of no group left out" in r.message and r.metrics["nodes_left_out"] == 2
+    assert r.objective == pytest.approx(brute_force(cp)) and not cp.violations(r.solution)
+    # an initial tour through a left-out node is shortcut
+    assert solve(cp, "highs-cover", initial_tour=[0, 6, 1, 3, 4]).objective == pytest.approx(r.objective)
 
 
 # --- disjoint groups: the GTSP ------------------------------------------------------------------------
