@@ -146,6 +146,10 @@ def graph_som(problem, *, time_limit=None, seed=None, epochs: int = 60, neurons:
         if time_limit is not None and time.perf_counter() - t0 > time_limit:
             termination = "time_limit"
             break
+    if termination == "converged":     # the ring no longer moves: later epochs would give the same tour
+        for e in record:
+            if e > len(lengths):
+                recorded[e] = lengths[-1]
     solution = problem.path_solution(best[1])
     return Result(Status.FEASIBLE, solution=solution, termination=termination,
                   message=f"graph SOM: {len(lengths)} epochs, best tour {best[0]:.4g} m",
