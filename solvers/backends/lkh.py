@@ -26,6 +26,8 @@ References
 
 from __future__ import annotations
 
+import time
+
 import numpy as np  # noqa: F401  (used by the doctests)
 
 from ..errors import UnsupportedForm
@@ -33,12 +35,17 @@ from ..forms import TourProblem
 from ..reductions.closed_tour import reduce_to_closed
 from ..registry import Backend
 from ..result import Result, Status
-from ._shared import lkh_closed_tour, single_tour_only
+from ._shared import lkh_closed_tour, run_in_child, single_tour_only
 
 BACKENDS = [
     Backend("lkh", TourProblem, "solvers.backends.lkh:solve_lkh", ("elkai",), "lkh", "heuristic",
             "LKH-3 (Lin-Kernighan-Helsgaun) through elkai; research-use licence", accepts=single_tour_only),
 ]
+
+
+def _lkh_call(d, fixed_edges, seed, runs, time_limit, max_trials, initial_period):
+    return lkh_closed_tour(d, fixed_edges, seed=seed, runs=runs, time_limit=time_limit, max_trials=max_trials,
+                           initial_period=initial_period)
 
 
 def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
@@ -57,10 +64,19 @@ def solve_lkh(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inne
     red = reduce_to_closed(tp, fixed_dummy_edges=False)
     if red.n < 3:
         order = red.decode(list(range(red.n)))
-    else:
-        order = red.decode(lkh_closed_tour(red.distances, red.fixed_edges, seed=seed, runs=runs,
-                                           time_limit=time_limit, max_trials=max_trials,
-                                           initial_period=initial_period))
+    elif time_limit is None:
+        raw = lkh_closed_tour(red.distances, red.fixed_edges, seed=seed, runs=runs, max_trials=max_trials,
+                              initial_period=initial_period)
+    else:  # in a child killed at the limit: LKH's TIME_LIMIT (70 % of it here) leaves out its preprocessing
+        t0 = time.perf_counter()
+        finished, raw = run_in_child(_lkh_call, (red.distances, red.fixed_edges, seed, runs, 0.7 * time_limit,
+                                                 max_trials, initial_period), time_limit)
+        if not finished:
+            return Result(Status.NO_SOLUTION, termination="time_limit",
+                          message=f"LKH-3 via elkai: time limit ({time_limit:g} s) before LKH finished "
+                                  f"({time.perf_counter() - t0:.3g} s)")
+    if red.n >= 3:
+        order = red.decode(raw)
     viol = tp.violations(order)
     if viol:
         return Result(Status.ERROR, message="LKH returned an infeasible order: " + "; ".join(viol))
