@@ -43,6 +43,7 @@ from typing import Any, Iterable, Mapping, Sequence
 from ..forms import Form
 from ..model import Model
 from ..registry import accepting_backends, split_method
+from ..result import Status
 from .store import LEASE_SECONDS, ResultStore, open_store
 from .tasks import DEFAULT_GRACE, SKIPPED, machine_info, make_task
 from .workers import make_executor
@@ -262,7 +263,7 @@ def add_gaps(df):
     Examples
     --------
     >>> import pandas as pd
-    >>> df = pd.DataFrame({"instance": ["a", "a"], "status": ["OPTIMAL", "FEASIBLE"], "objective": [8.0, 10.0],
+    >>> df = pd.DataFrame({"instance": ["a", "a"], "status": ["optimal", "feasible"], "objective": [8.0, 10.0],
     ...                    "known_optimum": [8.0, 8.0], "sense": ["min", "min"]})
     >>> add_gaps(df)[["gap_to_best", "gap_to_known"]].values.tolist()
     [[0.0, 0.0], [0.2, 0.2]]
@@ -270,12 +271,13 @@ def add_gaps(df):
     import numpy as np
 
     obj = df.objective.astype(float)
-    proven = obj.where(df.status == "OPTIMAL")
+    status = df.status.astype(str).str.lower()  # stores written before statuses were lower case hold "OPTIMAL"
+    proven = obj.where(status == Status.OPTIMAL.value)
     maximise = df.groupby("instance").sense.transform(lambda s: (s == "max").any()) if "sense" in df \
         else np.zeros(len(df), bool)
     by = proven.groupby(df.instance)
     best = np.where(maximise, by.transform("max"), by.transform("min")) if len(df) else np.array([])
-    answered = (df.status.isin(["OPTIMAL", "FEASIBLE"]) & obj.notna()).to_numpy()
+    answered = (status.isin([Status.OPTIMAL.value, Status.FEASIBLE.value]) & obj.notna()).to_numpy()
     df["gap_to_best"] = np.where(answered, _relative_gaps(obj, best), np.nan)
     known = df.known_optimum.astype(float) if "known_optimum" in df else np.full(len(df), np.nan)
     df["gap_to_known"] = np.where(answered, _relative_gaps(obj, known), np.nan)
@@ -285,7 +287,7 @@ def add_gaps(df):
 def tidy(df):
     """The table of stored rows: ``SKIPPED`` rows (a method that refused the instance) left out, gaps
     added, :data:`TABLE_COLUMNS` first."""
-    df = df[df.status != SKIPPED].reset_index(drop=True)
+    df = df[df.status.astype(str).str.lower() != SKIPPED].reset_index(drop=True)
     add_gaps(df)
     rest = [c for c in df.columns if c not in TABLE_COLUMNS]
     return df[[c for c in TABLE_COLUMNS if c in df.columns] + rest]
@@ -310,10 +312,10 @@ class _Progress:
     def update(self, row: dict) -> None:
         self.counts[row["method"]][row["status"]] += 1
         if self.bar is not None:
-            short = {"OPTIMAL": "opt", "FEASIBLE": "feas", "INFEASIBLE": "infeas", "ERROR": "err",
-                     "NO_SOLUTION": "none", SKIPPED: "skip"}
+            short = {"optimal": "opt", "feasible": "feas", "infeasible": "infeas", "error": "err",
+                     "no_solution": "none", SKIPPED: "skip"}
             self.bar.set_postfix_str(" | ".join(
-                f"{m}: " + " ".join(f"{short.get(s, s.lower())} {n}" for s, n in sorted(c.items()))
+                f"{m}: " + " ".join(f"{short.get(str(s).lower(), str(s).lower())} {n}" for s, n in sorted(c.items()))
                 for m, c in self.counts.items()), refresh=False)
             self.bar.update(1)
 
@@ -418,6 +420,22 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
     ------
     ValueError
         Bad arguments, or a named method that applies to no instance.
+    solvers.compare.store.StoreError
+        ``store`` names a file that is not a usable store (not SQLite, truncated, corrupted); the
+        message names the file and the way out (a new store, or ``salvage_store``).
+
+    Notes
+    -----
+    *Several calls on one store.*  Each call claims the runs it is about to do (a row of the store's
+    ``claims`` table, renewed every 15 s); a concurrent call skips runs claimed by another live
+    call and waits for their rows, and takes over the claims of a call whose process is gone or that
+    stopped renewing for ``LEASE_SECONDS``.  So no run is done twice and none is lost.
+
+    *Determinism.*  Every run gets a seed (``seeds`` or ``repeats``), and a seeded run without a time
+    limit is reproducible.  A randomised method stopped by ``time_limit`` stops wherever the clock
+    says, so its answer depends on the machine's load: the issue-13 probe measured a 2.5x spread of
+    ``som`` on kroA200 at 2 s between unseeded runs.  Compare heuristics at a fixed iteration budget
+    (their own options) when the table must be reproduced exactly.
 
     Examples
     --------
@@ -426,7 +444,7 @@ def compare(problems: Mapping[str, Any] | Iterable[Any], methods: Iterable[Any] 
     >>> net = FlowNetwork(2, tail=[0], head=[1], capacity=[3], weight=[2], supply=[1, -1])
     >>> df = compare({"tiny": lp, "arc": net}, ["highs"], executor="inline", progress=False)
     >>> df[["instance", "method", "status", "objective", "gap_to_best"]].to_dict("records")
-    [{'instance': 'tiny', 'method': 'highs', 'status': 'OPTIMAL', 'objective': 2.0, 'gap_to_best': 0.0}]
+    [{'instance': 'tiny', 'method': 'highs', 'status': 'optimal', 'objective': 2.0, 'gap_to_best': 0.0}]
     >>> df.attrs["notes"]
     ['highs does not apply to arc (FlowNetwork)']
     """
