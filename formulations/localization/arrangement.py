@@ -29,9 +29,9 @@ from shapely.geometry import Polygon
 
 from ..geometry.mesh import visibility_polygon
 from ..geometry.polygon_map import PolygonMap
-from .cells import polygon_faces, visibility_edges
+from .cells import polygon_faces, same_signature, view_signatures, visibility_edges
 from .paths import Geodesics
-from .views import group_views, map_scale, relative_view
+from .views import map_scale
 
 __all__ = ["OverlayArrangement", "ReferencePoints", "overlay_arrangement", "reference_points", "reduced_reference_points"]
 
@@ -64,6 +64,33 @@ class OverlayArrangement:
     def distinguishes(self, cell: int, i: int, j: int) -> bool:
         """True when cell ``cell`` distinguishes ``p_i`` from ``p_j``."""
         return bool(self.labels[cell, i] != self.labels[cell, j])
+
+    def plot(self, ax=None, *, hypotheses=None):
+        """Draw the cells (robot frame) coloured by the partition of ``H`` they induce."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.gca()
+        parts = [self.partition(c) for c in range(len(self))]
+        keys = list(dict.fromkeys(parts))
+        cmap = plt.get_cmap("tab20")
+        shown = set()
+        for c, cell in enumerate(self.cells):
+            key = parts[c]
+            i = keys.index(key)
+            xy = np.asarray(cell.exterior.coords)
+            one = len(key) == 1
+            label = None
+            if i not in shown and len(shown) < 12:
+                label = "{" + " | ".join(",".join(f"p{h + 1}" for h in g) for g in key) + "}"
+                shown.add(i)
+            ax.fill(xy[:, 0], xy[:, 1], color="0.92" if one else cmap(i % 20), ec="0.6", lw=0.2, label=label)
+        ax.plot(0, 0, "k*", ms=10, label="origin (every hypothesis)")
+        ax.set_xlabel("x − p_j [m]")
+        ax.set_ylabel("y − p_j [m]")
+        ax.set_aspect("equal")
+        ax.set_title(f"overlay arrangement: {len(self)} cells, {len(keys)} partitions of H")
+        ax.legend(fontsize=6, loc="best")
+        return ax
 
     def partition(self, cell: int) -> tuple:
         """The partition of ``H`` the cell induces (tuples of hypothesis indices, outside-class last)."""
@@ -99,14 +126,21 @@ def overlay_arrangement(map: PolygonMap, hypotheses: np.ndarray, tol: float) -> 
     for j, p in enumerate(H):
         inside[:, j] = shapely.contains_xy(map.free_space, pts[:, 0] + p[0], pts[:, 1] + p[1])
     labels = np.full((len(cells), k), -1, dtype=int)
+    sigs: list[dict] = []
+    for j, p in enumerate(H):
+        rows = np.flatnonzero(inside[:, j])
+        sigs.append(dict(zip(rows.tolist(), view_signatures(map, pts[rows] + p, offset=p))))
     for c in range(len(cells)):
         js = np.flatnonzero(inside[c])
-        if len(js) == 1:
-            labels[c, js[0]] = js[0]
-            continue
-        views = [relative_view(map, pts[c] + H[j], tol) for j in js]
-        g = group_views(views, tol)
-        labels[c, js] = js[g]
+        reps: list[int] = []
+        for j in js:
+            for r in reps:
+                if same_signature(sigs[r][c], sigs[j][c], tol):
+                    labels[c, j] = r
+                    break
+            else:
+                reps.append(int(j))
+                labels[c, j] = j
     return OverlayArrangement(tuple(cells), inside, labels, pts, len(segs))
 
 
@@ -208,9 +242,19 @@ def reference_points(map: PolygonMap, hypotheses: np.ndarray, arrangement: Overl
 
 
 def _exact(cells, vis, apts, gain):
-    part = shapely.intersection(cells, vis)
-    d = shapely.distance(apts, part)
-    d = np.where(shapely.is_empty(part) | ~np.isfinite(d), np.inf, d)
+    """``gain + dist(anchor, cell ∩ V(anchor))``: a cell inside ``V(a)`` needs no intersection, a cell
+    apart from it is unreachable through ``a``; only the cells ``V(a)``'s boundary cuts are intersected."""
+    d = np.full(len(cells), np.inf)
+    if len(cells) == 0:
+        return d
+    shapely.prepare(vis)
+    whole = shapely.covers(vis, cells)
+    d[whole] = shapely.distance(apts[whole], cells[whole])
+    cut = ~whole & shapely.intersects(vis, cells)
+    if cut.any():
+        part = shapely.intersection(cells[cut], vis[cut])
+        dc = shapely.distance(apts[cut], part)
+        d[cut] = np.where(shapely.is_empty(part) | ~np.isfinite(dc), np.inf, dc)
     return gain + d
 
 

@@ -17,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Point
 
 from ..geometry.polygon_map import PolygonMap
 from .views import map_scale
 
 __all__ = ["visibility_edges", "visibility_cells", "VisibilityCells", "visible_vertices", "visibility_skeleton",
-           "ray_hits", "polygon_faces", "point_in"]
+           "ray_hits", "polygon_faces", "point_in", "view_signatures", "same_signature"]
 
 
 def visibility_edges(map: PolygonMap) -> np.ndarray:
@@ -171,3 +172,66 @@ def point_in(map: PolygonMap, point) -> bool:
     """True when ``point`` lies in ``P`` (boundary included)."""
     return bool(map.free_space.covers(Point(np.asarray(point, dtype=float))))
 
+
+
+def view_signatures(map: PolygonMap, points, offset=(0.0, 0.0), chunk: int = 512) -> list:
+    """The vertices of ``V(x)`` for many points at once, as rows ``(x, y, tag)`` in angular order, in the
+    frame of ``offset`` (the hypothesis): the visible vertices of ``P`` (tag 0) and the spurious
+    vertices (tag ±1, the side of the ray on which the occluding reflex vertex's walls lie), i.e.
+    the skeleton ``V*(x)`` of Def. 4.1 with its artificial edges resolved.  Two points see the same
+    view (in their own frames) exactly when their signatures are equal.
+
+    Vectorised: visibility of every vertex by one batched segment test, the spurious vertices by
+    one batched ray cast from the reflex vertices the sight lines graze.
+
+    Examples
+    --------
+    >>> L = PolygonMap([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)])
+    >>> sig = view_signatures(L, [(1.8, 0.5)], offset=(1.8, 0.5))[0]
+    >>> sig.round(6).tolist()       # four visible vertices and the hit of the ray grazing (1, 1)
+    [[-1.8, -0.5, 0.0], [0.2, -0.5, 0.0], [0.2, 0.5, 0.0], [-0.8, 0.5, 0.0], [-1.8, 1.125, -1.0]]
+    """
+    X = np.asarray(points, dtype=float).reshape(-1, 2)
+    off = np.asarray(offset, dtype=float).reshape(2)
+    V = map.vertices
+    n = len(V)
+    reflex = np.zeros(n, dtype=bool)
+    reflex[map.reflex_vertices()] = True
+    out = []
+    for s in range(0, len(X), chunk):
+        xs = X[s:s + chunk]
+        m = len(xs)
+        vis = map.segment_free(np.repeat(xs, n, axis=0), np.tile(V, (m, 1))).reshape(m, n)
+        pi, vi = np.nonzero(vis & reflex[None, :])
+        u = V[vi] - xs[pi]
+        a = V[(vi - 1) % n] - xs[pi]
+        b = V[(vi + 1) % n] - xs[pi]
+        c1 = u[:, 0] * a[:, 1] - u[:, 1] * a[:, 0]
+        c2 = u[:, 0] * b[:, 1] - u[:, 1] * b[:, 0]
+        graze = (c1 * c2 > 0) & (np.linalg.norm(u, axis=1) > 0)
+        pi, vi, side = pi[graze], vi[graze], np.sign(c1[graze])
+        dirs = u[graze] / np.linalg.norm(u[graze], axis=1, keepdims=True)
+        t = ray_hits(map, V[vi], dirs, exclude=vi) if len(vi) else np.empty(0)
+        hits = V[vi] + t[:, None] * dirs
+        for r in range(m):
+            x = xs[r]
+            pv = V[vis[r]] - off
+            ph = hits[pi == r] - off
+            rows = np.vstack([np.c_[pv, np.zeros(len(pv))], np.c_[ph, side[pi == r]]])
+            rel = rows[:, :2] - (x - off)
+            ang = np.arctan2(rel[:, 1], rel[:, 0])
+            order = np.lexsort((np.linalg.norm(rel, axis=1), ang))
+            out.append(rows[order])
+    return out
+
+
+def same_signature(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    """True when two view signatures (rows ``x, y, tag``) hold the same vertices with the same tags up
+    to ``tol`` metres, matched as sets (a vertex and its spurious partner share one angle, so their
+    angular order is left to rounding)."""
+    if a.shape != b.shape:
+        return False
+    if np.allclose(a[:, :2], b[:, :2], atol=tol, rtol=0) and np.all(a[:, 2] == b[:, 2]):
+        return True
+    d, j = cKDTree(b[:, :2]).query(a[:, :2])
+    return bool(np.all(d <= tol) and len(set(j.tolist())) == len(j) and np.all(a[:, 2] == b[j, 2]))

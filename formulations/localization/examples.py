@@ -127,7 +127,7 @@ def office_polygon(n_rooms: int = 8, templates: int = 2, seed: int = 0) -> Robot
              for _ in range(templates)]
     pick = rng.integers(0, templates, n_rooms)
     side = np.where(np.arange(n_rooms) % 2 == 0, 1, -1)
-    pitch = 3.0
+    pitch = 3.6
     centres = 2.0 + pitch * (np.arange(n_rooms) // 2) + 0.9 * (side < 0) + rng.uniform(-0.2, 0.2, n_rooms).round(2)
     top = [dict(c=float(c), **kinds[t]) for c, t, s in zip(centres, pick, side) if s > 0]
     bottom = [dict(c=float(c), **kinds[t]) for c, t, s in zip(centres, pick, side) if s < 0]

@@ -55,6 +55,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
+import shapely.affinity
 
 from solvers import Model, Verdict, method
 
@@ -301,6 +302,26 @@ class RobotLocalization(Model):
             if len(viol) > 20:
                 break
         return Verdict(not viol, worst, tuple(viol))
+
+    def plot(self, ax=None):
+        """Draw ``P``, what the robot senses at its start (``V``, shaded) and the hypotheses ``H``."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.gca()
+        self.map.plot(ax)
+        for i, h in enumerate(self.hypotheses):
+            v = shapely.affinity.translate(self.view, h[0], h[1])
+            ax.fill(*np.asarray(v.exterior.coords).T, color="C0", alpha=0.25, label="V at each hypothesis" if i == 0 else None)
+            ax.annotate(f"p{i + 1}", h, textcoords="offset points", xytext=(4, 4), fontsize=8)
+        H = self.hypotheses
+        ax.plot(H[:, 0], H[:, 1], "ko", ms=5, label=f"H (k = {self.k})")
+        ax.plot(*self.position, "r*", ms=12, label="true start")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal")
+        ax.set_title(f"{self.map.name or 'P'}: n = {self.map.n_vertices}, r = {self.hypothesis_set.reflex}, k = {self.k}")
+        ax.legend(fontsize=7, loc="best")
+        return ax
 
     # ---- the model contract ------------------------------------------------------------------
     def forms(self):

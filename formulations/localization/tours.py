@@ -122,6 +122,12 @@ def verification_tour(problem, t: int | None = None, tour_method: str | None = N
         return VerificationTour(t, np.empty((0, 2)), np.zeros((1, 2)), 0.0, (), "k = 1")
     idx, masks, others = tour_groups(problem, t)
     Q = problem.reference_points
+    # exact pruning: a tour through y is at least 2 d_t(y) long, and the tour of round trips to the
+    # nearest probe of each group is a verification tour, so probes with 2 d_t(y) above it are useless
+    D0 = Q.distance[idx]
+    ub = sum(2 * float(D0[((masks >> b) & 1) == 1].min()) for b in range(len(others)))
+    keep = 2 * D0 <= ub * (1 + 1e-12)
+    idx, masks = idx[keep], masks[keep]
     p = problem.hypotheses[t]
     pts = np.vstack([np.zeros(2), Q.probe[idx]]) + p
     key = ("tour", t, tour_method)
