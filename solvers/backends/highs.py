@@ -6,6 +6,8 @@ of an object; its banner and log are silenced.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ..forms import LinearProgram
@@ -105,9 +107,8 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
     if lp.num_cols == 0:  # HiGHS calls any model without columns "empty" = optimal, even 1 <= 0
 
         return solve_without_columns(lp, "highs")
+    t0 = time.perf_counter()
     h = new_highs()
-    if time_limit is not None:
-        h.setOptionValue("time_limit", float(time_limit))
     if seed is not None:
         h.setOptionValue("random_seed", int(seed))
     if threads is not None:
@@ -117,6 +118,8 @@ def solve_lp(lp: LinearProgram, *, time_limit=None, seed=None, threads=None, inn
         h.setOptionValue("solver", inner)
     set_highs_options(h, options, "highs", verbose=verbose)
     h.passModel(to_highs_lp(lp))
+    if time_limit is not None:  # HiGHS's clock starts at run(): building the model counts against the limit
+        h.setOptionValue("time_limit", max(1e-3, float(time_limit) - (time.perf_counter() - t0)))
     h.run()
     native = h.getModelStatus()
     info = h.getInfo()

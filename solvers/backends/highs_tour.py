@@ -97,8 +97,10 @@ def solve_mtz(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inne
     """Solve ``tp`` as the MTZ MILP (:func:`solvers.tours.tour_problem_to_mtz`) on the LP back-end
     ``inner`` (default ``"highs"``); the solution is the node order."""
     _require_single(tp, "mtz")
+    t0 = time.perf_counter()
     lp, decode = tour_problem_to_mtz(tp)
-    res = solve(lp, inner or "highs", time_limit=time_limit, seed=seed, threads=threads, verbose=verbose, **options)
+    left = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))  # the build counts
+    res = solve(lp, inner or "highs", time_limit=left, seed=seed, threads=threads, verbose=verbose, **options)
     out = Result(res.status, bound=res.bound, message=f"MTZ on {inner or 'highs'}: {res.message}", raw=res,
                  termination=res.termination)
     if res.status.has_solution:
