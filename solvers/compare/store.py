@@ -44,13 +44,13 @@ class StoreError(ValueError):
     """A result store file that cannot be used (not SQLite, corrupted, not a store); the message
     names the file and the way out."""
 
-    def __init__(self, path, reason: str):
+    def __init__(self, path, reason: str, salvage: bool = True):
         self.path = str(path)
-        super().__init__(
-            f"{self.path} is not a usable result store: {reason}. Start a new store (--store new.sqlite, "
-            f"or store='new.sqlite'), or save its readable rows into a new one with "
-            f"solvers.compare.store.salvage_store({self.path!r}, 'recovered.sqlite') "
-            f"(navopt compare --repair {self.path} recovered.sqlite)")
+        way_out = (f", or save its readable rows into a new one with "
+                   f"solvers.compare.store.salvage_store({self.path!r}, 'recovered.sqlite') "
+                   f"(navopt compare --repair {self.path} recovered.sqlite)") if salvage else " (nothing in it can be read)"
+        super().__init__(f"{self.path} is not a usable result store: {reason}. Start a new store "
+                         f"(--store new.sqlite, or store='new.sqlite'){way_out}")
 
 
 def _check_file(path: Path) -> None:
@@ -350,15 +350,15 @@ def salvage_store(source: str | Path, target: str | Path) -> int:
     """
     source, target = Path(source), Path(target)
     if target.exists() and target.stat().st_size > 0:
-        raise StoreError(target, "it already exists (salvage writes into a new file)")
+        raise StoreError(target, "it already exists (salvage writes into a new file)", salvage=False)
     try:
         src = sqlite3.connect(f"file:{source}?mode=ro", uri=True)
         try:
             cols = [r[1] for r in src.execute("PRAGMA table_info(runs)")]
         except sqlite3.DatabaseError as exc:
-            raise StoreError(source, f"no readable 'runs' table ({exc})") from None
+            raise StoreError(source, f"no readable 'runs' table ({exc})", salvage=False) from None
         if "key" not in cols:
-            raise StoreError(source, "no readable 'runs' table")
+            raise StoreError(source, "no readable 'runs' table", salvage=False)
         try:
             top = int(src.execute("SELECT MAX(rowid) FROM runs").fetchone()[0] or 0)
         except sqlite3.DatabaseError:
@@ -382,7 +382,7 @@ def salvage_store(source: str | Path, target: str | Path) -> int:
         out.close()
         src.close()
     except sqlite3.DatabaseError as exc:
-        raise StoreError(source, f"SQLite cannot read it ({exc})") from None
+        raise StoreError(source, f"SQLite cannot read it ({exc})", salvage=False) from None
     return saved
 
 
