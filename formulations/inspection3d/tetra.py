@@ -248,7 +248,11 @@ def _crossed_voxels(scene: Scene, lo, h, shape) -> np.ndarray:
     e = ext[ti]
     ijk = tlo[ti] + np.stack([local // (e[:, 1] * e[:, 2]), (local // e[:, 2]) % e[:, 1], local % e[:, 2]], 1)
     blo = lo + ijk * h
-    over = triangle_box_overlap(tri[ti], blo, blo + h, tol=1e-9 * scene.scale)
+    tol = 1e-9 * scene.scale
+    # the box axes first (cheap): triangles lying in a voxel face only touch the voxel
+    strict = ((tri.max(1)[ti] > blo + tol) & (tri.min(1)[ti] < blo + h - tol)).all(1)
+    ti, ijk, blo = ti[strict], ijk[strict], blo[strict]
+    over = triangle_box_overlap(tri[ti], blo, blo + h, tol=tol)
     crossed = np.zeros(tuple(shape), bool)
     crossed[tuple(ijk[over].T)] = True
     return crossed

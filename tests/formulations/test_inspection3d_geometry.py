@@ -204,3 +204,20 @@ def test_roadmap_edges_are_free_and_unconnected_centroids_are_dropped():
     assert (r.positions[:, 0] > 3).all()
     keep_left = build_roadmap(m, s, neighbours=10, keep_tet=int(np.flatnonzero(m.centroids[:, 0] < 2)[0]))
     assert keep_left.n_nodes == 6 * 2 * ny * nz
+
+
+def test_voxel_mesh_of_a_scene_off_the_grid_keeps_clear_of_it():
+    """A tilted closed tetrahedron in the middle of the box: voxels it crosses are removed, so no
+    tetrahedron edge meets the obstacle and the free volume is at most box minus obstacle."""
+    v = np.array([[1.3, 1.2, 0.7], [3.6, 1.5, 1.1], [2.1, 3.7, 0.9], [2.4, 2.1, 2.8]])
+    t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    s = Scene(v, t, objects=[3], bounds=[[0, 0, 0], [5, 5, 4]])
+    vol = abs(np.linalg.det(v[1:] - v[0])) / 6
+    for h in (0.5, 0.25):
+        m = voxel_mesh(s, h)
+        assert m.volumes.sum() <= 100 - vol + 1e-9
+        assert m.volumes.sum() > 100 - vol - 60 * h ** 2        # only a shell around the obstacle is lost
+        c = m.corners
+        a, b = c[:, [0, 0, 0, 1, 1, 2]].reshape(-1, 3), c[:, [1, 2, 3, 2, 3, 3]].reshape(-1, 3)
+        assert not segments_hit_mesh(a, b, s.triangle_points).any()
+        assert not points_inside(m.centroids, s.triangle_points).any()
