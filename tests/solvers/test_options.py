@@ -30,8 +30,6 @@ def test_the_status_column_holds_the_status_values():
     assert (df.status == Status.OPTIMAL).all()
 
 
-@pytest.mark.xfail(strict=True, reason="needs the solvers/compare/core.py change listed in issue 14's report "
-                                       "(add_gaps/tidy compare with the lower-case status values)")
 def test_gaps_are_computed_from_the_status_values():
     df = compare({"tiny": LP}, ["highs", "scipy"], executor="inline", progress=False)
     assert df.gap_to_best.notna().all() and (df.gap_to_best == 0).all()
