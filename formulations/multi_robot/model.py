@@ -38,7 +38,7 @@ from instances.tsplib import read_tsplib_coordinates
 from solvers import LinearProgram, Model, Result, Status, TourProblem, Verdict, method
 from solvers.result import relative_gap
 
-from ..common.validation import as_float_array, as_indices, check_bool, check_name
+from ..common.validation import as_float_array, as_indices, check_bool, check_int, check_memory, check_name
 from . import exact, formulation, heuristics, search
 from .solution import OBJECTIVES, SUBSET_DP_LIMIT, TeamRoutes
 
@@ -141,10 +141,10 @@ class MultiRobotAssignment(Model):
                    distances=None, name: str = "") -> "MultiRobotAssignment":
         """The mTSP: ``salesmen`` closed routes from one ``depot`` through every other node (Euclidean
         distances of ``coordinates``, unrounded, unless ``distances`` is given)."""
-        if salesmen < 1:
-            raise ValueError(f"salesmen must be >= 1, got {salesmen}")
+        salesmen = check_int("salesmen", salesmen, minimum=1)
         if distances is None:
-            P = np.asarray(coordinates, dtype=float)
+            P = as_float_array("coordinates", coordinates, shape=(None, 2))
+            check_memory("MultiRobotAssignment.with_depot (distance matrix)", len(P), 3 * 8.0 * len(P) ** 2)
             distances = np.linalg.norm(P[:, None, :] - P[None, :, :], axis=2)
         N = np.asarray(distances).shape[0]
         goals = tuple(v for v in range(N) if v != depot)

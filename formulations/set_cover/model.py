@@ -33,7 +33,7 @@ import scipy.sparse as sp
 from instances.orlib import read_orlib_scp
 from solvers import LinearProgram, Model, Result, Status, Verdict, method
 
-from ..common.validation import as_binary_matrix, as_float_array, as_indices, check_int
+from ..common.validation import as_binary_matrix, as_float_array, as_indices, check_int, check_memory
 from ..uncertainty import visibility_matrix
 from . import methods
 from .solution import SetCoverSolution
@@ -165,8 +165,10 @@ class SetCoverPlacement(Model):
         >>> p.coverage.toarray().astype(int).tolist()
         [[1, 0, 0], [0, 1, 0]]
         """
-        cand = np.asarray(candidates, dtype=float)
-        pts = np.asarray(demand_points, dtype=float)
+        cand = as_float_array("candidates", candidates, ndim=2)
+        pts = as_float_array("demand_points", demand_points, ndim=2)
+        check_memory("SetCoverPlacement.from_geometry (visibility matrix)", len(pts) * len(cand),
+                     3 * 8.0 * len(pts) * len(cand))
         vis = visibility_matrix(pts[:, :2], cand, sensor_range, obstacles, headings=headings,
                                 field_of_view=field_of_view)
         costs = np.ones(len(cand)) if costs is None else costs

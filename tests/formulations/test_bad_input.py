@@ -156,3 +156,14 @@ def test_disjoint_paths_node_weight_must_be_a_number():
         g.nodes[1]["weight"] = bad
         with pytest.raises(TypeError, match="weight of node 1"):
             F.KDisjointPaths(g, source=0, target=3, k=1)
+
+
+def test_distance_and_visibility_matrices_refused_before_allocating(monkeypatch):
+    monkeypatch.setenv("NAVOPT_MEMORY_LIMIT_GIB", "1")
+    big = np.random.default_rng(0).random((20_000, 2))
+    with pytest.raises(ValueError, match="too large for this method: n = 20000"):
+        F.MultiRobotAssignment.with_depot(big, salesmen=2)
+    with pytest.raises(TypeError, match="salesmen must be an integer"):
+        F.MultiRobotAssignment.with_depot(big[:5], salesmen=1.5)
+    with pytest.raises(ValueError, match="too large for this method"):
+        F.SetCoverPlacement.from_geometry(big, big, sensor_range=1.0)
