@@ -152,9 +152,9 @@ class MultiGoalTour(Model):
         n = g.shape[0]
         if n < 2:
             raise ValueError(f"goals: a tour needs at least 2 goals, got n = {n}")
-        bad = np.flatnonzero(~np.isfinite(g).all(axis=1))
+        bad = np.flatnonzero(~np.isfinite(g).all(axis=1) | (np.abs(np.nan_to_num(g)) > 1e15).any(axis=1))
         if bad.size:
-            raise ValueError(f"goals[{bad[0]}] = {g[bad[0]].tolist()} is not finite")
+            raise ValueError(f"goals[{bad[0]}] = {g[bad[0]].tolist()} is not finite (or beyond 1e15)")
         if self.map is not None:
             inside = self.map.contains(g)
             if not inside.all():

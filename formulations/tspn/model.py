@@ -69,6 +69,9 @@ from .touring import touring_points
 
 __all__ = ["TSPN"]
 
+#: coordinates beyond this magnitude make squared distances overflow (1e308 -> inf objectives)
+MAX_COORDINATE = 1e15
+
 
 
 
@@ -121,15 +124,18 @@ class TSPN(Model):
         for i, r in enumerate(regs):
             if isinstance(r, Disk):
                 c = np.asarray(r.center, dtype=float)
-                if c.shape != (2,) or not np.isfinite(c).all():
-                    raise ValueError(f"regions[{i}]: disk center {r.center!r} is not a finite (x, y)")
-                if not (np.isfinite(r.radius) and r.radius > 0):
+                if c.shape != (2,) or not np.isfinite(c).all() or np.abs(c).max() > MAX_COORDINATE:
+                    raise ValueError(f"regions[{i}]: disk center {r.center!r} is not a finite (x, y) within "
+                                     f"{MAX_COORDINATE:g}")
+                if not (np.isfinite(r.radius) and 0 < r.radius <= MAX_COORDINATE):
                     raise ValueError(f"regions[{i}]: disk radius {r.radius!r} must be positive (zero area)")
             elif isinstance(r, Polygon):
                 if r.is_empty or not r.is_valid:
                     raise ValueError(f"regions[{i}]: polygon is empty or invalid (self-intersecting?)")
-                if not np.isfinite(np.asarray(r.exterior.coords)).all():
-                    raise ValueError(f"regions[{i}]: polygon has a non-finite coordinate")
+                xy = np.asarray(r.exterior.coords)
+                if not np.isfinite(xy).all() or np.abs(xy).max() > MAX_COORDINATE:
+                    raise ValueError(f"regions[{i}]: polygon has a non-finite coordinate or one beyond "
+                                     f"{MAX_COORDINATE:g}")
                 if not r.area > 0:
                     raise ValueError(f"regions[{i}]: polygon has zero area")
             else:

@@ -167,3 +167,10 @@ def test_distance_and_visibility_matrices_refused_before_allocating(monkeypatch)
         F.MultiRobotAssignment.with_depot(big[:5], salesmen=1.5)
     with pytest.raises(ValueError, match="too large for this method"):
         F.SetCoverPlacement.from_geometry(big, big, sensor_range=1.0)
+
+
+def test_huge_coordinates_are_refused():
+    with pytest.raises(ValueError, match=r"regions\[0\]: disk center"):
+        F.TSPN(None, [F.Disk((1e308, 0.0), 1.0), F.Disk((0.0, 0.0), 1.0)])
+    with pytest.raises(ValueError, match=r"goals\[1\] = \[1e\+200, 0.0\] is not finite \(or beyond 1e15\)"):
+        F.MultiGoalTour(None, [(0.0, 0.0), (1e200, 0.0)])
