@@ -29,7 +29,7 @@ from shapely.geometry import Polygon
 
 from ..geometry.mesh import visibility_polygon
 from ..geometry.polygon_map import PolygonMap
-from .cells import polygon_faces, same_signature, view_signatures, visibility_edges
+from .cells import VisibilityCells, polygon_faces, same_signature, view_signatures, visibility_edges
 from .paths import Geodesics
 from .views import map_scale
 
@@ -127,9 +127,10 @@ def overlay_arrangement(map: PolygonMap, hypotheses: np.ndarray, tol: float) -> 
         inside[:, j] = shapely.contains_xy(map.free_space, pts[:, 0] + p[0], pts[:, 1] + p[1])
     labels = np.full((len(cells), k), -1, dtype=int)
     sigs: list[dict] = []
+    own = VisibilityCells(tuple(polygon_faces(list(map.edges) + list(vis_edges), map.free_space)), vis_edges)
     for j, p in enumerate(H):
         rows = np.flatnonzero(inside[:, j])
-        sigs.append(dict(zip(rows.tolist(), view_signatures(map, pts[rows] + p, offset=p))))
+        sigs.append(dict(zip(rows.tolist(), view_signatures(map, pts[rows] + p, offset=p, cells=own))))
     for c in range(len(cells)):
         js = np.flatnonzero(inside[c])
         reps: list[int] = []

@@ -24,7 +24,7 @@ from ..geometry.polygon_map import PolygonMap
 from .views import map_scale
 
 __all__ = ["visibility_edges", "visibility_cells", "VisibilityCells", "visible_vertices", "visibility_skeleton",
-           "ray_hits", "polygon_faces", "point_in", "view_signatures", "same_signature"]
+           "ray_hits", "polygon_faces", "point_in", "view_signatures", "same_signature", "visible_vertex_mask"]
 
 
 def visibility_edges(map: PolygonMap) -> np.ndarray:
@@ -129,6 +129,20 @@ def visibility_cells(map: PolygonMap) -> VisibilityCells:
     return VisibilityCells(tuple(polygon_faces(segs, map.free_space)), edges)
 
 
+def visible_vertex_mask(map: PolygonMap, points) -> np.ndarray:
+    """``(m, n)`` mask: point ``i`` sees vertex ``j`` — by one batched ray cast, the ray towards each
+    vertex is not stopped by any edge but the vertex's own two before reaching it (for points in
+    general position this equals :func:`visible_vertices`, which the tests compare it to)."""
+    X = np.asarray(points, dtype=float).reshape(-1, 2)
+    V = map.vertices
+    m, n = len(X), len(V)
+    u = (V[None, :, :] - X[:, None, :]).reshape(-1, 2)
+    dist = np.linalg.norm(u, axis=1)
+    safe = np.maximum(dist, 1e-300)
+    t = ray_hits(map, np.repeat(X, n, axis=0), u / safe[:, None], exclude=np.tile(np.arange(n), m))
+    return ((t >= dist * (1 - 1e-9)) | (dist == 0)).reshape(m, n)
+
+
 def visible_vertices(map: PolygonMap, point) -> np.ndarray:
     """Boolean mask of the vertices of ``P`` that ``point`` sees (closed segments in ``P``)."""
     p = np.asarray(point, dtype=float).reshape(1, 2)
@@ -174,15 +188,17 @@ def point_in(map: PolygonMap, point) -> bool:
 
 
 
-def view_signatures(map: PolygonMap, points, offset=(0.0, 0.0), chunk: int = 512) -> list:
+def view_signatures(map: PolygonMap, points, offset=(0.0, 0.0), chunk: int = 256, cells: VisibilityCells | None = None) -> list:
     """The vertices of ``V(x)`` for many points at once, as rows ``(x, y, tag)`` in angular order, in the
     frame of ``offset`` (the hypothesis): the visible vertices of ``P`` (tag 0) and the spurious
     vertices (tag ±1, the side of the ray on which the occluding reflex vertex's walls lie), i.e.
     the skeleton ``V*(x)`` of Def. 4.1 with its artificial edges resolved.  Two points see the same
     view (in their own frames) exactly when their signatures are equal.
 
-    Vectorised: visibility of every vertex by one batched segment test, the spurious vertices by
-    one batched ray cast from the reflex vertices the sight lines graze.
+    Vectorised: visibility of every vertex by one batched ray cast (or, given the visibility
+    ``cells`` of ``P``, looked up for the cell that holds each point: the visible vertices are
+    constant on a cell), the spurious vertices by one batched ray cast from the reflex vertices the
+    sight lines graze.
 
     Examples
     --------
@@ -198,10 +214,22 @@ def view_signatures(map: PolygonMap, points, offset=(0.0, 0.0), chunk: int = 512
     reflex = np.zeros(n, dtype=bool)
     reflex[map.reflex_vertices()] = True
     out = []
+    lookup = None
+    if cells is not None and len(X):
+        tree = shapely.STRtree(list(cells.cells))
+        reps = np.asarray([c.coords[0] for c in shapely.point_on_surface(list(cells.cells))])
+        masks = visible_vertex_mask(map, reps)
+        pi, ci = tree.query(shapely.points(X), predicate="intersects")
+        where = np.full(len(X), -1)
+        where[pi[::-1]] = ci[::-1]
+        lookup = (masks, where)
     for s in range(0, len(X), chunk):
         xs = X[s:s + chunk]
         m = len(xs)
-        vis = map.segment_free(np.repeat(xs, n, axis=0), np.tile(V, (m, 1))).reshape(m, n)
+        if lookup is not None and (lookup[1][s:s + chunk] >= 0).all():
+            vis = lookup[0][lookup[1][s:s + chunk]]
+        else:
+            vis = visible_vertex_mask(map, xs)
         pi, vi = np.nonzero(vis & reflex[None, :])
         u = V[vi] - xs[pi]
         a = V[(vi - 1) % n] - xs[pi]

@@ -276,3 +276,12 @@ def _sample(poly, n, rng):
             if len(out) == n:
                 break
     return out or [poly.representative_point()]
+
+
+def test_batched_visibility_matches_segment_tests():
+    from formulations.localization.cells import visible_vertex_mask
+    p = office_polygon(6, seed=1)
+    X = p.map.random_free_points(80, seed=4)
+    a = visible_vertex_mask(p.map, X)
+    b = np.array([visible_vertices(p.map, x) for x in X])
+    assert (a == b).all()
