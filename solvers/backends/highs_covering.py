@@ -275,6 +275,7 @@ class _CoverSearch:
 
     def __init__(self, cp, M, deadline, seed, threads, verbose, highs_options, core_neighbours=10):
         self.cp, self.M, self.deadline = cp, M, deadline
+        self.time_limit = None if deadline is None else deadline - time.perf_counter()
         self.model = CoveringCutModel(cp)
         self.d = cp.distances
         self.best_tour: list[int] | None = None
@@ -343,8 +344,8 @@ class _CoverSearch:
 
     def run_highs(self) -> None:
         h = self.lp.h
-        if self.deadline is not None:
-            h.setOptionValue("time_limit", float(h.getRunTime() + max(self.remaining(), 1e-3)))
+        if self.deadline is not None:  # a margin: HiGHS's MIP presolve checks its clock coarsely
+            h.setOptionValue("time_limit", float(h.getRunTime() + max(0.9 * self.remaining(), 1e-3)))
         t0 = time.perf_counter()
         h.run()
         self.timing["highs"] = self.timing.get("highs", 0.0) + time.perf_counter() - t0
@@ -378,16 +379,17 @@ class _CoverSearch:
         return valid, rc, bool(neg.size)
 
     def root(self, small_length: float, max_root_rounds: int, root_stall_rounds: int):
-        """The root cut-and-price loop; returns ``(lb3, rc, lb, result or None)``: the valid bound of the
-        tours of 3 or more nodes, the last reduced costs and LP value (for fixing), and a result when
-        the root already decides (proof or time limit)."""
+        """The root cut-and-price loop; returns ``(lb3, rc, valid, result or None)``: the best valid bound
+        of the tours of 3 or more nodes, the last reduced costs and the valid bound of that last LP
+        (for fixing), and a result when the root already decides (proof or time limit)."""
         import highspy
 
         model, h = self.model, self.lp.h
         M = highspy.HighsModelStatus
         history: list[float] = []
-        lb3, rc, lb = 0.0, None, None
+        lb3, rc, valid = 0.0, None, None
         h.setOptionValue("presolve", "off")
+        h.setOptionValue("solver", "simplex")  # warm starts from the last basis after rows and columns
         for _ in range(max_root_rounds):
             if self.out_of_time():
                 return lb3, None, None, self.result(
@@ -405,9 +407,9 @@ class _CoverSearch:
             self.timing["pricing"] = self.timing.get("pricing", 0.0) + time.perf_counter() - t_price
             lb3 = max(lb3, valid)
             self.metrics.update(root_rounds=len(history), root_bound=min(small_length, lb3))
-            _log.debug("root round %d: LP %.6g, bound %.6g, incumbent %.6g, %d rows, %d edges, %.2f s",
-                       len(history), lb, lb3, self.ub, h.getNumRow(), self.lp.num_active_edges,
-                       time.perf_counter() - self.t_start)
+            _log.debug("root round %d: LP %.6g, bound %.6g, incumbent %.6g, %d rows, %d edges, %d simplex "
+                       "iterations, %.2f s", len(history), lb, lb3, self.ub, h.getNumRow(),
+                       self.lp.num_active_edges, h.getInfo().simplex_iteration_count, time.perf_counter() - self.t_start)
             if self.proves(min(small_length, lb3)):
                 return lb3, None, None, self.result(
                     Status.OPTIMAL, self.ub, f"highs-cover: the root bound proves the tour optimal "
@@ -433,7 +435,7 @@ class _CoverSearch:
                 break
             self.lp.purge()
         self.metrics["root_seconds"] = time.perf_counter() - self.t_start
-        return lb3, rc, lb, None
+        return lb3, rc, valid, None
 
     def lp_guided(self, values: np.ndarray) -> None:
         """A tour from an LP point: the nodes with ``y >= 1/2`` (largest first), completed greedily and
@@ -442,15 +444,16 @@ class _CoverSearch:
         start = [int(v) for v in np.argsort(-y, kind="stable") if y[v] >= 0.5]
         self.offer(greedy_covering_tour(self.d, self.M, self.cp.depot, start=start))
 
-    def prepare_milp(self, rc, lb) -> None:
-        """Reduced-cost fixing against the incumbent (every column whose reduced cost exceeds the room
-        ``ub - step - lb`` is 0 in every strictly better tour): present columns are bounded at 0,
-        absent edges stay out; the absent edges that may still matter become columns."""
+    def prepare_milp(self, rc, valid) -> None:
+        """Reduced-cost fixing against the incumbent: with the valid bound ``valid`` of the last LP
+        (its value plus the negative reduced costs of the absent edges), every column whose reduced cost
+        exceeds the room ``ub - step - valid`` is 0 in every strictly better tour: present columns are
+        bounded at 0, absent edges stay out; the absent edges that may still matter become columns."""
         model, lp = self.model, self.lp
         if rc is None or not np.isfinite(self.ub):
             lp.add_edges(np.flatnonzero(~lp.active[: model.L]))  # no valid reduced costs: every edge
             return
-        room = self.ub - self.step - lb + 1e-6 * max(1.0, abs(self.ub))
+        room = self.ub - self.step - valid + 1e-6 * max(1.0, abs(self.ub))
         lp.fix(np.flatnonzero(rc > room))
         lp.add_edges(np.flatnonzero(~lp.active[: model.L] & (rc[: model.L] <= room)))
 
@@ -464,12 +467,16 @@ class _CoverSearch:
         def bound_of(lb3):  # a bound on every tour: the small tours' optimum or the >= 3-node bound
             return min(small_length, lb3, self.ub)
 
-        lb3, rc, lb, done = self.root(small_length, max_root_rounds, root_stall_rounds)
+        lb3, rc, valid, done = self.root(small_length, max_root_rounds, root_stall_rounds)
         if done is not None:
             return done
         root_rounds = self.metrics.get("root_rounds", 0)
-        self.prepare_milp(rc, lb)
+        if self.deadline is not None and self.remaining() < 0.05 * self.time_limit:
+            return self.result(Status.FEASIBLE, bound_of(lb3), f"highs-cover: time limit after the root "
+                               f"({root_rounds} LP rounds, {self.cuts_message()} cuts)", "time_limit")
+        self.prepare_milp(rc, valid)
         h.setOptionValue("presolve", "choose")
+        h.setOptionValue("solver", "choose")
         h.setOptionValue("mip_rel_gap", 0.0)
         h.setOptionValue("mip_abs_gap", 1.0 - 1e-6 if self.step else 1e-9 * max(1.0, abs(self.ub)))
         self.lp.set_integer()
