@@ -3,7 +3,8 @@
 Generates instances here (seeded), runs every installed method of each model on them through
 :func:`solvers.compare`, verifies every answer, and prints one table per model family.  Progress is
 shown as it runs (a bar per comparison on stderr, a line per section on stdout); the full run stays
-within about 1 GB of memory and 90 s on 2 cores (the largest window instance has 10⁵ windows).
+within about 1 GB of memory and 90 s on 2 idle cores (every method up to 3000 windows; greedy and
+successive shortest paths up to 10⁵ windows).
 """
 
 from __future__ import annotations
@@ -35,14 +36,14 @@ def section_disjoint_paths(quick: bool, progress: bool = True) -> pd.DataFrame:
     import numpy as np
 
 
-    sizes = [300, 3000] if quick else [1000, 10000]
+    sizes = [300, 3000] if quick else [1000, 3000]  # every method (the MILP back-ends take ~15 s at m = 10⁴)
     problems = {}
     for m in sizes:
         w = random_windows(m, seed=m)
         for k in (1, 2, 3):
             problems[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
     large = {}
-    for m in ([30000] if quick else [100000]):
+    for m in ([30000] if quick else [10000, 100000]):  # the flow methods only
         w = random_windows(m, seed=m)
         for k in (1, 2, 3):
             large[f"windows m={m} k={k}"] = KDisjointPaths.from_windows(w, k)
