@@ -49,7 +49,24 @@ def sandwich(a: np.ndarray, M: np.ndarray) -> np.ndarray:
 
 
 def check_spd(name: str, M) -> np.ndarray:
-    M = np.atleast_2d(np.asarray(M, dtype=float))
+    """``M`` as a symmetric positive-definite float matrix; errors name ``name`` (a scalar or a boolean
+    array is not a matrix).
+
+    Examples
+    --------
+    >>> check_spd("Q", np.eye(2)).shape
+    (2, 2)
+    >>> check_spd("Q", 1.7)
+    Traceback (most recent call last):
+    ...
+    TypeError: Q must be a matrix, got the scalar 1.7
+    """
+    raw = np.asarray(M)
+    if raw.ndim == 0:
+        raise TypeError(f"{name} must be a matrix, got the scalar {M!r}")
+    if raw.dtype == bool or not np.issubdtype(raw.dtype, np.number):
+        raise TypeError(f"{name} must be a numeric matrix, got dtype {raw.dtype}")
+    M = np.atleast_2d(raw.astype(float))
     if M.ndim != 2 or M.shape[0] != M.shape[1]:
         raise ValueError(f"{name} must be a square matrix, got shape {M.shape}")
     if not np.isfinite(M).all():

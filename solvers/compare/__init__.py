@@ -8,7 +8,7 @@
 """
 
 from .core import TABLE_COLUMNS, Instance, add_gaps, applicable_methods, compare, plan_runs, run_key, tidy
-from .store import ResultStore, open_store
+from .store import ResultStore, StoreError, open_store, salvage_store
 
 __all__ = ["compare", "Instance", "run_key", "plan_runs", "add_gaps", "applicable_methods", "tidy", "TABLE_COLUMNS",
-           "ResultStore", "open_store"]
+           "ResultStore", "StoreError", "open_store", "salvage_store"]
