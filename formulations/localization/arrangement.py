@@ -29,7 +29,7 @@ from shapely.geometry import Polygon
 
 from ..geometry.mesh import visibility_polygon
 from ..geometry.polygon_map import PolygonMap
-from .cells import VisibilityCells, polygon_faces, same_signature, view_signatures, visibility_edges
+from .cells import VisibilityCells, extended, polygon_faces, same_signature, view_signatures, visibility_edges
 from .paths import Geodesics
 from .views import map_scale
 
@@ -114,7 +114,7 @@ def overlay_arrangement(map: PolygonMap, hypotheses: np.ndarray, tol: float) -> 
     """
     H = np.asarray(hypotheses, dtype=float).reshape(-1, 2)
     k = len(H)
-    vis_edges = visibility_edges(map)
+    vis_edges = extended(visibility_edges(map), 1e-7 * map_scale(map))
     base = np.concatenate([map.edges, vis_edges]) if len(vis_edges) else map.edges
     segs = np.concatenate([base - p[None, None, :] for p in H])
     border = Polygon(map.border)

@@ -24,7 +24,7 @@ from ..geometry.polygon_map import PolygonMap
 from .views import map_scale
 
 __all__ = ["visibility_edges", "visibility_cells", "VisibilityCells", "visible_vertices", "visibility_skeleton",
-           "ray_hits", "polygon_faces", "point_in", "view_signatures", "same_signature", "visible_vertex_mask"]
+           "ray_hits", "polygon_faces", "extended", "point_in", "view_signatures", "same_signature", "visible_vertex_mask"]
 
 
 def visibility_edges(map: PolygonMap) -> np.ndarray:
@@ -104,6 +104,18 @@ class VisibilityCells:
         return len(self.cells)
 
 
+def extended(edges: np.ndarray, by: float) -> np.ndarray:
+    """Visibility edges lengthened by ``by`` past their end, so that noding meets the boundary edge they
+    end on (an end a rounding error short of it would leave a dangle that polygonize drops)."""
+    if len(edges) == 0:
+        return edges
+    d = edges[:, 1] - edges[:, 0]
+    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+    out = edges.copy()
+    out[:, 1] = edges[:, 1] + by * d
+    return out
+
+
 def polygon_faces(segments, region) -> list:
     """The faces of the arrangement of ``segments`` that lie in ``region`` (shapely polygonize)."""
     lines = shapely.union_all([LineString(s) for s in segments])
@@ -125,7 +137,7 @@ def visibility_cells(map: PolygonMap) -> VisibilityCells:
     [0.5, 0.5, 0.5, 0.5, 1.0]
     """
     edges = visibility_edges(map)
-    segs = list(map.edges) + list(edges)
+    segs = list(map.edges) + list(extended(edges, 1e-7 * map_scale(map)))
     return VisibilityCells(tuple(polygon_faces(segs, map.free_space)), edges)
 
 
@@ -219,15 +231,27 @@ def view_signatures(map: PolygonMap, points, offset=(0.0, 0.0), chunk: int = 256
         tree = shapely.STRtree(list(cells.cells))
         reps = np.asarray([c.coords[0] for c in shapely.point_on_surface(list(cells.cells))])
         masks = visible_vertex_mask(map, reps)
-        pi, ci = tree.query(shapely.points(X), predicate="intersects")
+        pi, ci = tree.query(shapely.points(X), predicate="within")
         where = np.full(len(X), -1)
-        where[pi[::-1]] = ci[::-1]
+        hits = np.bincount(pi, minlength=len(X))
+        where[pi] = ci
+        where[hits != 1] = -1                  # on a cell boundary (or outside): cast the rays
+        # a point closer to its cell's boundary than the ray-casting tolerance is cast too
+        near = where >= 0
+        if near.any():
+            gap = shapely.distance(shapely.points(X[near]), shapely.boundary(np.array(cells.cells, dtype=object)[where[near]]))
+            idx = np.flatnonzero(near)
+            where[idx[gap < 1e-9 * map_scale(map)]] = -1
         lookup = (masks, where)
     for s in range(0, len(X), chunk):
         xs = X[s:s + chunk]
         m = len(xs)
-        if lookup is not None and (lookup[1][s:s + chunk] >= 0).all():
-            vis = lookup[0][lookup[1][s:s + chunk]]
+        if lookup is not None:
+            w = lookup[1][s:s + chunk]
+            vis = np.empty((m, n), dtype=bool)
+            vis[w >= 0] = lookup[0][w[w >= 0]]
+            if (w < 0).any():
+                vis[w < 0] = visible_vertex_mask(map, xs[w < 0])
         else:
             vis = visible_vertex_mask(map, xs)
         pi, vi = np.nonzero(vis & reflex[None, :])

@@ -107,15 +107,16 @@ def test_office_hypotheses_within_reflex_bound(seed):
 
 
 # ---- cells, skeletons, arrangement -------------------------------------------------------------
-def test_visibility_cells_sampled():
-    m = two_rooms().map
+@pytest.mark.parametrize("maker", [two_rooms, lambda: office_polygon(8, seed=0)])
+def test_visibility_cells_sampled(maker):
+    m = maker().map
     cells = visibility_cells(m).cells
     assert abs(sum(c.area for c in cells) - m.area) < 1e-6
     rng = np.random.default_rng(0)
     for c in cells:
         if c.area < 1e-4:
             continue
-        pts = shapely.get_coordinates(_sample(c, 4, rng))
+        pts = shapely.get_coordinates(_sample(c, 3, rng))
         masks = [visible_vertices(m, x) for x in pts]
         assert all((mk == masks[0]).all() for mk in masks), "a visibility cell whose points see different vertices"
 
