@@ -4,7 +4,8 @@ back-end never imports another back-end, so what both use lives here).
 
 * :func:`greedy_covering_tour`: insert the node with the most uncovered groups per added length;
 * :func:`improve_covering_tour`: 2-opt and Or-opt of the order (:func:`solvers.tours.local_search`),
-  dropping redundant nodes, swapping a node for an outside one that covers its unique groups.
+  dropping redundant nodes, swapping a node for an outside one that covers its unique groups,
+  inserting an outside node and dropping the nodes it makes redundant.
 
 References
 ----------
@@ -148,10 +149,39 @@ def _swap_nodes(d, M, depot, tour: list[int], tol: float, deadline=None) -> tupl
     return tour, changed
 
 
+def _insert_and_drop(d, M, depot, tour: list[int], tol: float, tries: int = 40, deadline=None
+                     ) -> tuple[list[int], bool]:
+    """Insert an outside node that covers some group (cheapest insertions first, at most ``tries``)
+    and drop the nodes that become redundant; keep the first result that is shorter."""
+    import time
+
+    n = d.shape[0]
+    t = np.asarray(tour)
+    if t.size < 2:
+        return tour, False
+    in_tour = np.zeros(n, dtype=bool)
+    in_tour[t] = True
+    cand = np.flatnonzero(~in_tour & M.any(axis=1))
+    if not cand.size:
+        return tour, False
+    cost, pos = _insertion_costs(d, t, cand)
+    now = float(d[t, np.roll(t, -1)].sum())
+    for k in np.argsort(cost, kind="stable")[:tries]:
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        trial = list(tour)
+        trial.insert(int(pos[k]) + 1, int(cand[k]))
+        trial, _ = _drop_redundant(d, M, depot, trial, tol)
+        tt = np.asarray(trial)
+        if float(d[tt, np.roll(tt, -1)].sum()) < now - tol if tt.size > 1 else now > tol:
+            return trial, True
+    return tour, False
+
+
 def improve_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, tour, deadline=None) -> list[int]:
     """Local search on a covering tour until no move shortens it: 2-opt and Or-opt of the order
     (:func:`solvers.tours.local_search`), dropping redundant nodes, swapping a node for an outside
-    one that covers its unique groups.  The result is never longer than ``tour`` and covers the same
+    one that covers its unique groups, inserting an outside node and dropping what it makes redundant.  The result is never longer than ``tour`` and covers the same
     groups.
 
     Examples
@@ -181,6 +211,8 @@ def improve_covering_tour(d: np.ndarray, M: np.ndarray, depot: int | None, tour,
         if deadline is None or time.perf_counter() < deadline:
             tour, _ = _swap_nodes(d, M, depot, tour, tol, deadline)
         tour, _ = _drop_redundant(d, M, depot, tour, tol)
+        if deadline is None or time.perf_counter() < deadline:
+            tour, _ = _insert_and_drop(d, M, depot, tour, tol, deadline=deadline)
         now = length(tour)
         if now >= best - tol or (deadline is not None and time.perf_counter() > deadline):
             return tour

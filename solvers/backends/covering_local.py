@@ -6,7 +6,9 @@ added length at its cheapest position) and improves it until no move helps
 (:func:`~solvers.backends._covering_search.improve_covering_tour`): 2-opt and Or-opt of the order
 (:func:`solvers.tours.local_search`), dropping nodes whose groups are covered twice, and swapping a
 node for an outside one that covers the groups only it covers.  The first restart is deterministic;
-the others draw the start node and perturb the greedy scores with ``seed``.  The search stops when
+the others alternate a fresh greedy start (start node drawn and scores perturbed with ``seed``) and
+a kick of the best tour (iterated local search: a random stretch of about a fifth of its nodes
+removed, the groups covered again greedily).  The search stops when
 ``stall`` restarts in a row found nothing shorter (``termination = "converged"``), after ``restarts``
 restarts, or at the time limit.  Status ``FEASIBLE`` (a local optimum proves nothing), except a tour
 of length 0, which is optimal since distances are non-negative.  Works for asymmetric matrices too.
@@ -46,6 +48,17 @@ STATUS_TABLE = {
 
 #: the options ``"cover-local"`` accepts besides time_limit, seed and threads (checked by solve())
 OPTIONS = ("restarts", "stall", "noise", "initial_tour", "verbose")
+
+
+def _perturbed(tour: list[int], depot, rng, d, M) -> list[int]:
+    """The kick of the iterated local search: remove a random stretch of about a fifth of the tour's
+    nodes (never the depot) and cover the groups again greedily from what is left."""
+    t = list(tour)
+    k = max(2, len(t) // 5)
+    first = int(rng.integers(len(t)))
+    gone = {t[(first + i) % len(t)] for i in range(k)} - {depot}
+    rest = [v for v in t if v not in gone]
+    return greedy_covering_tour(d, M, depot, rng, 0.1, start=rest if rest else None)
 
 
 def solve_covering_local(cp: CoveringTourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
@@ -121,7 +134,10 @@ def solve_covering_local(cp: CoveringTourProblem, *, time_limit=None, seed=None,
         if best is not None and deadline is not None and time.perf_counter() > deadline:
             termination = "time_limit"
             break
-        start = greedy_covering_tour(d, M, depot, None if k == 0 else rng, 0.0 if k == 0 else noise)
+        if k % 2 == 0 and best is not None and len(best) > 2:
+            start = _perturbed(best, depot, rng, d, M)
+        else:
+            start = greedy_covering_tour(d, M, depot, None if k == 0 else rng, 0.0 if k == 0 else noise)
         tour = improve_covering_tour(d, M, depot, start, deadline)
         done += 1
         length = cp.length(tour)

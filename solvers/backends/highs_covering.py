@@ -13,24 +13,32 @@ visited, ``x_e`` = edge ``e`` is used,
     x(\delta(S)) \ge 2\,(y_i + y_j - 1) \;(i \in S,\ j \notin S),\qquad x, y \in \{0, 1\},
 
 where the last family (the generalised subtour cuts, strengthened to :math:`2 y_i` or 2 when a group
-or the depot lies on one side) is separated exactly by the Gomory–Hu tree of the support graph.  With
-``x_e <= 1`` every integer point visits at least 3 nodes, so the tours of 1 and 2 nodes are enumerated
-first (vectorised over all nodes and pairs) and the MILP searches the longer ones.
+or the depot lies on one side) is separated exactly by the Gomory–Hu tree of the support graph.  Two
+more families tighten the root: :math:`x_e \le y_v` for both ends of an edge, and
+:math:`x(\delta(S)) \ge 2` for ``S`` holding the depot (else one of the smallest groups) and missing
+another group, by one maximum flow per group.  With ``x_e <= 1`` every integer point visits at least 3
+nodes, so the tours of 1 and 2 nodes are enumerated first (vectorised over all nodes and pairs) and the
+MILP searches the longer ones.
 
 Steps:
 
 0. the nodes of no group through which the triangle inequality holds are left out (a tour never needs
    them; :func:`shortcut_nodes`);
 1. the best tour of at most 2 nodes (length 0 ends the search: distances are non-negative);
-2. an incumbent from the covering heuristic of ``"cover-local"`` (greedy covering, then node drops,
-   node swaps, 2-opt and Or-opt);
-3. the root: the LP relaxation with cuts added in rounds until none is violated (or the bound stalls),
-   giving the bound of the tours of 3 or more nodes;
-4. the integer phase: HiGHS's MIP on the model with the root cuts and the cutoff ``objective_bound``
-   (a tour must beat the incumbent), re-solved with the cuts of every integer point made of several
-   cycles until its optimum is one tour or nothing beats the incumbent (HiGHS 1.16 has no
-   lazy-constraint callback, so the loop re-solves).  A point with subtours is also repaired into a
-   tour (its cycles joined, then the local search) that may improve the incumbent.
+2. an incumbent from the covering heuristic shared with ``"cover-local"`` (greedy covering, then node
+   drops, node swaps, 2-opt and Or-opt), improved during the root by LP-guided tours (the nodes with
+   ``y >= 1/2``, completed greedily);
+3. the root, cut and price: the LP on a working set of edges (every node's 10 nearest neighbours and
+   the incumbent's edges; :class:`~solvers.backends._covering_cuts.CoveringLP`), cuts added and slack
+   ones purged in rounds, absent edges priced from the row duals and added when their reduced cost is
+   negative, until no cut is violated and no edge prices out (or the bound stalls); the restricted
+   LP's value plus the absent edges' negative reduced costs is a valid bound in every round;
+4. the integer phase: reduced-cost fixing against the incumbent decides which absent edges can still
+   matter (they become columns) and bounds the others at 0; HiGHS's MIP runs on the model with the
+   root cuts and the cutoff ``objective_bound`` (a tour must beat the incumbent), re-solved with the
+   cuts of every integer point made of several cycles until its optimum is one tour or nothing beats
+   the incumbent (HiGHS 1.16 has no lazy-constraint callback, so the loop re-solves).  A point with
+   subtours is also repaired into a tour (its cycles joined, then the local search).
 
 A time limit gives ``FEASIBLE`` with the best tour and the proven bound (the minimum of the small
 tours' optimum and the MIP dual bound), or ``NO_SOLUTION``; the call returns within
