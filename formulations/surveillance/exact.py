@@ -138,10 +138,12 @@ def _greedy_completions(stages, k, L, E, A, weights):
     return np.concatenate(outL), np.concatenate(outE)
 
 
-def order_front(problem, order, direct: bool = False, budget: float | None = None, incumbent=None):
+def order_front(problem, order, direct: bool = False, budget: float | None = None, incumbent=None,
+                deadline: float | None = None):
     """The exact front ``(L, E, choices)`` over waypoint choices for one goal order (list starting
     with the start goal); ``incumbent`` = ``(L, E)`` arrays of complete routes that prune (see the
-    module docstring).  Returns ``(L, E, choices, labels_kept)``."""
+    module docstring).  Returns ``(L, E, choices, labels_kept)``, or None when the wall clock passes
+    ``deadline`` (``time.perf_counter()`` seconds) before the last stage."""
     seq = list(order[1:]) + [order[0]]
     prevs = list(order)
     stages = [stage_transfers(problem, p, g, direct) for p, g in zip(prevs, seq)]
@@ -156,6 +158,8 @@ def order_front(problem, order, direct: bool = False, budget: float | None = Non
     scale = float(np.mean([s[2].mean() for s in stages])) / max(float(floor.max()), 1e-12)
     weights = scale * np.array([0.0, 0.1, 0.3, 1.0, 3.0, 10.0, 1e3])
     for k, (Phi, Q, ell, choice) in enumerate(stages):
+        if deadline is not None and time.perf_counter() > deadline:
+            return None
         nl, nc = len(L), len(ell)
         A = apply_transfer(A[:, None], Phi[None], Q[None]).reshape(-1, 2, 2)
         L = (L[:, None] + ell[None]).ravel()
@@ -215,11 +219,13 @@ def pareto_front(problem, order=None, direct: bool = False, time_limit: float | 
     orders = [list(order)] if order is not None else [[problem.start] + list(p) for p in itertools.permutations(others)]
     allL, allE, allO, allC, kept = np.empty(0), np.empty(0), [], [], 0
     complete = True
+    deadline = None if time_limit is None else t0 + time_limit
     for o in orders:
-        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+        res = order_front(problem, o, direct, budget, (allL, allE), deadline)
+        if res is None:
             complete = False
             break
-        L, E, C, k = order_front(problem, o, direct, budget, (allL, allE))
+        L, E, C, k = res
         kept += k
         allL, allE = np.r_[allL, L], np.r_[allE, E]
         allO += [tuple(o)] * len(L)

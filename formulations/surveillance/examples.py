@@ -11,14 +11,18 @@ landmarks are analogues: generated here, and named so.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
+
+from solvers import solve
 
 from ..geometry.polygon_map import PolygonMap
 from .covariance import LandmarkMap, NoiseModel
 from .model import SurveillanceTour
 
 __all__ = ["a7_square", "charles_square_analogue", "a8_rectangle", "a8_park_analogue", "suite_examples",
-           "A7_NOISE", "A8_MMP5_NOISE", "A8_P3AT_NOISE"]
+           "method_runs", "summarise_runs", "METHODS", "A7_NOISE", "A8_MMP5_NOISE", "A8_P3AT_NOISE"]
 
 #: A7 §V outdoor parameters, with A7's printed S = diag(s² η², τ²)
 A7_NOISE = NoiseModel(odometry=0.1, heading=0.1, landmark_distance=20.0, odometry_power=2)
@@ -104,4 +108,39 @@ def suite_examples(quick: bool) -> list[tuple[str, object]]:
     if not quick:
         out.append(("surveillance-charles-analogue", charles_square_analogue()))
         out.append(("surveillance-park-analogue", a8_park_analogue()))
+    return out
+
+
+#: the four path variants of A7 §V
+METHODS = ("simple", "single-perim", "dadapt-ring", "dadapt-perim")
+
+
+def method_runs(problem, methods=METHODS, runs: int = 50, seed: int = 0, front=None, **options) -> list[dict]:
+    """Run every method ``runs`` times (seeds ``seed, seed+1, …``; A7 averages 50 solutions) and
+    return one row per run: ``L``, ``E_max``, solve seconds and, given an exact ``front``, the
+    ``E_max`` excess over the front at equal or shorter length (:meth:`ParetoFront.excess`)."""
+    rows = []
+    for m in methods:
+        for k in range(runs):
+            t0 = time.perf_counter()
+            r = solve(problem, m, seed=seed + k, **options)
+            sec = time.perf_counter() - t0
+            sol = r.solution
+            rows.append(dict(method=m, run=k, L=sol.length, E_max=sol.e_max, seconds=sec,
+                             excess=np.nan if front is None else front.excess(sol.length, sol.e_max),
+                             route=sol))
+    return rows
+
+
+def summarise_runs(rows) -> list[dict]:
+    """Per method: mean ``L`` and ``E_max`` (A7's averages), the best run by ``E_max`` (``E_best``)
+    with its ``L`` and front excess, mean milliseconds."""
+    out = []
+    for m in dict.fromkeys(r["method"] for r in rows):
+        rs = [r for r in rows if r["method"] == m]
+        b = min(rs, key=lambda r: r["E_max"])
+        out.append(dict(method=m, runs=len(rs), L_mean=float(np.mean([r["L"] for r in rs])),
+                        E_mean=float(np.mean([r["E_max"] for r in rs])), E_best=b["E_max"], L_best=b["L"],
+                        excess_mean=float(np.mean([r["excess"] for r in rs])), excess_best=b["excess"],
+                        ms_mean=1e3 * float(np.mean([r["seconds"] for r in rs])), best_route=b["route"]))
     return out

@@ -127,8 +127,9 @@ class ParetoFront:
     def excess(self, length: float, error: float) -> float:
         """Distance of a point to the front: ``error`` minus the front's least ``E_max`` at equal or
         shorter length (negative: the point is better than the front, possible for routes outside
-        the front's route class; inf when the front has nothing that short)."""
-        return error - self.best_error_within(length)
+        the front's route class; NaN when the point is shorter than every front route)."""
+        best = self.best_error_within(length)
+        return float(error - best) if np.isfinite(best) else np.nan
 
     def plot(self, ax=None, points: dict | None = None):
         """Draw the front as a staircase and, optionally, ``points = {label: [(L, E), ...]}``."""
