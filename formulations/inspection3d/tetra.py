@@ -312,13 +312,15 @@ def tetgen_available() -> bool:
     return True
 
 
-def tetgen_mesh(scene: Scene, max_volume: float, voxel_size=1.0, min_ratio: float = 1.5) -> TetMesh:
+def tetgen_mesh(scene: Scene, max_volume: float, voxel_size=1.0, min_ratio: float = 1.5,
+                min_dihedral: float = 10.0) -> TetMesh:
     """A quality tetrahedral mesh by TetGen (optional ``tetgen`` package, AGPL-3.0) of the free space.
 
     The boundary of the free space is taken from the boundary faces of :func:`voxel_mesh` at
     ``voxel_size`` (a closed manifold surface that matches the scene's faces where they lie on voxel
     faces, as in :func:`~formulations.inspection3d.scene.city_scene`); TetGen meshes its inside with
-    radius-edge ratio ≤ ``min_ratio`` and volumes ≤ ``max_volume`` (switches ``pq…a…``).  Steiner points
+    radius-edge ratio ≤ ``min_ratio``, dihedral angles ≥ ``min_dihedral`` degrees (against slivers) and
+    volumes ≤ ``max_volume`` (switches ``pq…a…``).  Steiner points
     split the boundary faces but keep them in their planes, so the scene's object triangles stay
     unions of boundary faces.
 
@@ -338,5 +340,5 @@ def tetgen_mesh(scene: Scene, max_volume: float, voxel_size=1.0, min_ratio: floa
     used, inverse = np.unique(faces, return_inverse=True)
     gen = tetgen.TetGen(base.points[used], inverse.reshape(-1, 3).astype(np.int32))
     nodes, elems = gen.tetrahedralize(plc=True, quality=True, minratio=float(min_ratio),
-                                      maxvolume=float(max_volume), quiet=True)[:2]
+                                      mindihedral=float(min_dihedral), maxvolume=float(max_volume), quiet=True)[:2]
     return TetMesh(np.asarray(nodes, float), np.asarray(elems, np.int64)[:, :4])

@@ -105,6 +105,7 @@ def test_tetgen_mesh_when_installed(small):
     s, _ = small
     m = tetgen_mesh(s, max_volume=0.2, voxel_size=1.0)
     assert np.isclose(m.volumes.sum(), _free_volume(s))
+    assert m.quality().min() > 0.05                      # no slivers (min dihedral angle 10 degrees)
     assert not points_inside(m.centroids, s.triangle_points).any()
     cs = covering_spaces(m, s, 3.0)
     assert min(cs.sizes) > 0
