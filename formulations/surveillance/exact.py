@@ -46,7 +46,7 @@ from solvers import Result, Status
 from .covariance import apply_transfer, localisation_error, loewner_leq
 from .solution import ParetoFront
 
-__all__ = ["stage_transfers", "order_front", "pareto_front", "method_exact", "dominated"]
+__all__ = ["stage_transfers", "order_front", "pareto_front", "method_exact", "dominated", "SearchDeadline"]
 
 
 def stage_transfers(problem, prev: int, goal: int, direct: bool = False):
@@ -73,7 +73,11 @@ def stage_transfers(problem, prev: int, goal: int, direct: bool = False):
     return out
 
 
-def dominated(L, E, A=None, chunk: int = 256, max_dominators: int = 1500) -> np.ndarray:
+class SearchDeadline(Exception):
+    """The wall-clock deadline of a front search passed (caught by :func:`order_front`)."""
+
+
+def dominated(L, E, A=None, chunk: int = 256, max_dominators: int = 1500, deadline: float | None = None) -> np.ndarray:
     """Mask of labels dominated by another (``L``, ``E`` ≤ and, when ``A`` is given, ``A ⪯`` in the
     Loewner order); of labels equal in everything the first is kept.
 
@@ -110,6 +114,8 @@ def dominated(L, E, A=None, chunk: int = 256, max_dominators: int = 1500) -> np.
     tol = 1e-12 * (1.0 + np.abs(a) + np.abs(c))
     Lc, Ec, ac, bc, cc = L[cand], E[cand], a[cand], b[cand], c[cand]
     for s in range(0, n, chunk):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise SearchDeadline
         i = idx[s:s + chunk]
         le = (Lc[None, :] <= L[i, None]) & (Ec[None, :] <= E[i, None])
         eq = (Lc[None, :] == L[i, None]) & (Ec[None, :] == E[i, None])
@@ -190,7 +196,10 @@ def order_front(problem, order, direct: bool = False, budget: float | None = Non
             L, E, A, hist = L[keep], E[keep], A[keep], hist[keep]
         if len(L) == 0:
             break
-        d = dominated(L, E, None if last else A)
+        try:
+            d = dominated(L, E, None if last else A, deadline=deadline)
+        except SearchDeadline:
+            return None
         L, E, A, hist = L[~d], E[~d], A[~d], hist[~d]
         kept += len(L)
     o = np.argsort(L, kind="stable")

@@ -188,3 +188,22 @@ def test_replay_matches_the_covariances_and_the_closed_path_limit():
     assert np.sqrt((many.errors[:, p.start] ** 2).mean()) == pytest.approx(np.sqrt(np.trace(lim.C)), rel=0.03)
     with pytest.raises(ValueError, match="success_radius"):
         replay(p, r.solution, success_radius=0)
+
+
+def test_a7_square_trade_off_at_the_19_m_perimeter():
+    # A7 §V-A: > 2x lower E_max at about +30 % length; lowest E_max 1.94 m at 19 m (the side of 50 m is
+    # inferred from that optimum, so only the ratio claims are independent)
+    p = a7_square(19.0, 48)
+    simple, single = p.solve("simple"), p.solve("single-perim", seed=0)
+    assert simple.solution.e_max / single.solution.e_max > 2
+    assert 1.25 <= single.solution.length / simple.solution.length <= 1.35
+    assert single.solution.e_max == pytest.approx(1.94, abs=0.01)
+
+
+def test_exact_front_search_stops_at_its_time_limit():
+    import time
+    p = random_problem(3, n=7, k=12)
+    t0 = time.perf_counter()
+    f = pareto_front(p, time_limit=1.0)
+    assert time.perf_counter() - t0 < 1.0 * 1.1 + 1 + 1.0   # one stage's transfers may finish first
+    assert not f.complete or len(f) > 0
