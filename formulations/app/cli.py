@@ -66,8 +66,10 @@ def summarise(value, width: int = 100) -> str:
             v = getattr(value, name, None)
             if isinstance(v, np.ndarray):
                 parts.append(f"{name}: array {v.shape}")
-            elif isinstance(v, (list, tuple)) and len(v) > 6:
-                parts.append(f"{name}: {type(v).__name__} of {len(v)}")
+            elif isinstance(v, (list, tuple)):
+                parts.append(f"{name}: {len(v)} item{'s' if len(v) != 1 else ''}")
+            elif v is not None and hasattr(v, "__dataclass_fields__"):
+                parts.append(f"{name}: {type(v).__name__}")
             elif isinstance(v, (int, float, str, bool)) or v is None:
                 parts.append(f"{name}={v!r}")
         return f"{type(value).__name__}({', '.join(parts)})"[: 3 * width]
