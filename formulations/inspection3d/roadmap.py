@@ -139,7 +139,8 @@ def build_roadmap(mesh: TetMesh, scene: Scene, neighbours: int = 8, radius: floa
         ok = (dst < n) & (dst != src)
         pairs.append(np.stack([src[ok], dst[ok]], 1))
     pairs = np.sort(np.concatenate(pairs), axis=1)
-    key = np.unique(pairs[:, 0] * n + pairs[:, 1])
+    key = np.sort(pairs[:, 0] * n + pairs[:, 1])
+    key = key[np.concatenate([[True], key[1:] != key[:-1]])]
     pairs = np.stack([key // n, key % n], 1)
     p, q = cent[pairs[:, 0]], cent[pairs[:, 1]]
     tri = scene.triangle_points
