@@ -56,14 +56,14 @@ def mtsp(problem, *, time_limit=None, seed=None, threads=None, tour_method: str 
     return problem._result([[problem.goals[g] for g in r] for r in routes], "mtsp (SMACOF + K-means + TSP)")
 
 
-def ortools(problem, *, time_limit=None, seed=None, threads=None, **options):
+def ortools(problem, *, time_limit=None, seed=None, threads=None, verbose: bool = False, **options):
     """OR-Tools routing on the :class:`TourProblem` compile (a global span cost for min-max).
 
     Registered on the model so that ``"ortools"`` means routing here, not OR-Tools' MILP
     back-end on the :class:`LinearProgram` compile (``"ortools:SCIP"`` still reaches that one).
     """
     tp, decode = problem._compile_tour()
-    r = solve(tp, "ortools", time_limit=time_limit, seed=seed, threads=threads, **options)
+    r = solve(tp, "ortools", time_limit=time_limit, seed=seed, threads=threads, verbose=verbose, **options)
     if not r.status.has_solution:
         return Result(r.status, message=r.message)
     return Result(Status.FEASIBLE, solution=decode(r.solution), message=r.message, raw=r.raw)

@@ -98,13 +98,14 @@ def local_search(problem, *, time_limit=None, seed=None, threads=None, iteration
                   message=f"greedy + redundancy removal, {done} perturbed restarts")
 
 
-def lp_rounding(problem, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs") -> Result:
+def lp_rounding(problem, *, time_limit=None, seed=None, threads=None, lp_method: str = "highs",
+                verbose: bool = False) -> Result:
     """LP relaxation (bound) on an LP back-end; its support, redundancy-pruned, is a feasible cover."""
     bad = problem._infeasible_result()
     if bad is not None:
         return bad
     lp, _ = problem.compile(LinearProgram)
-    r = solve(lp.relaxation(), lp_method, time_limit=time_limit, threads=threads)
+    r = solve(lp.relaxation(), lp_method, time_limit=time_limit, threads=threads, verbose=verbose)
     if r.status is not Status.OPTIMAL:
         return Result(r.status if r.status is not Status.FEASIBLE else Status.NO_SOLUTION,
                       message=f"LP relaxation: {r.message}")

@@ -16,7 +16,7 @@ from ..tspn.model import TSPN
 
 
 def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_method: str = "highs-bc",
-                      placement: str = "ka", **options):
+                      placement: str = "ka", verbose: bool = False, **options):
     """A2's reference: sensing locations for range d, then the optimal TSP through them.
 
     ``placement="ka"`` (default) is Kazazakis & Argyros's placement as A2 uses it, one location
@@ -35,7 +35,7 @@ def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_m
     if len(goals) == 1:
         return problem._finish(goals[:1], goals, "decoupled: one sensing location (no TSP needed)")
     tsp = MultiGoalTour(problem.map, goals, start=0 if start is not None else None)
-    r = solve(tsp, tsp_method, time_limit=time_limit, seed=seed, threads=threads, **options)
+    r = solve(tsp, tsp_method, time_limit=time_limit, seed=seed, threads=threads, verbose=verbose, **options)
     if not r.status.has_solution:
         return Result(Status.NO_SOLUTION if r.status is not Status.ERROR else Status.ERROR,
                       message=f"decoupled: the TSP through {len(goals)} sensing locations ended "
@@ -50,7 +50,7 @@ def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_m
 
 
 def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_edge=None, shrink: float = 0.9,
-                       resolution=None, tspn_method: str = "gtsp-lkh", **options):
+                       resolution=None, tspn_method: str = "gtsp-lkh", verbose: bool = False, **options):
     """A4's reduction: a convex cover set of diameter d as TSPN goals, solved by the TSPN method
     ``tspn_method`` (default: the sampled GTSP by LKH)."""
     cover = problem.cover_set(max_edge)
@@ -67,7 +67,8 @@ def method_cover_tspn(problem, *, time_limit=None, seed=None, threads=None, max_
     if tspn_method == "gtsp-lkh":
         options.setdefault("runs", 1)         # LKH's RUNS and MAX_TRIALS: one run of 100 trials keeps
         options.setdefault("max_trials", 100)  # the Noon–Bean ATSP of ~10^3 nodes at seconds
-    r = solve(p, tspn_method, time_limit=time_limit, seed=seed, threads=threads, resolution=resolution, **options)
+    r = solve(p, tspn_method, time_limit=time_limit, seed=seed, threads=threads, resolution=resolution,
+              verbose=verbose, **options)
     if not r.status.has_solution:
         return Result(r.status, message=f"cover-tspn: the TSPN of {len(regions)} cover polygons ended "
                                         f"{r.status.name}: {r.message}", raw=r)
