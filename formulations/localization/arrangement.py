@@ -221,6 +221,8 @@ def reference_points(map: PolygonMap, hypotheses: np.ndarray, arrangement: Overl
         ok = np.isfinite(dist)
         rows, best, dist = rows[ok], best[ok], dist[ok]
         near_part = shapely.intersection(C[rows], vis[best])
+        bad = shapely.is_empty(near_part)          # a sliver cell covered by V(a) whose intersection vanished
+        near_part[bad] = C[rows][bad]
         q = np.asarray([np.asarray(ln.coords)[1] for ln in shapely.shortest_line(apts[best], near_part)])
         shrunk = shapely.buffer(C[rows], -delta)
         probe = q.copy()
