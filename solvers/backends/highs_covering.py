@@ -331,6 +331,16 @@ class _CoverSearch:
             u = np.roll(t, -1)
             core.append(edge_index(n, np.minimum(t, u), np.maximum(t, u)))
         self.lp = CoveringLP(self.model, h, np.unique(np.concatenate(core)))
+        deadline = self.deadline
+        if deadline is not None:
+            # HiGHS's own time limit is checked coarsely in parts of the MIP (a 200-node run overran a
+            # 120 s limit by 22 s on a loaded machine): interrupt it from its callbacks as well
+            def on_interrupt(event):
+                if time.perf_counter() > deadline:
+                    event.data_in.user_interrupt = True
+
+            h.cbMipInterrupt.subscribe(on_interrupt)
+            h.cbSimplexInterrupt.subscribe(on_interrupt)
 
     def add_cuts(self, cuts, kind: str) -> None:
         """Add :class:`Cut` objects, or (``kind == "link"``) rows on present columns."""
@@ -353,7 +363,7 @@ class _CoverSearch:
     def run_highs(self) -> None:
         h = self.lp.h
         if self.deadline is not None:  # a margin: HiGHS's MIP presolve checks its clock coarsely
-            h.setOptionValue("time_limit", float(h.getRunTime() + max(0.9 * self.remaining(), 1e-3)))
+            h.setOptionValue("time_limit", float(h.getRunTime() + max(0.8 * self.remaining(), 1e-3)))
         t0 = time.perf_counter()
         h.run()
         self.timing["highs"] = self.timing.get("highs", 0.0) + time.perf_counter() - t0
@@ -479,7 +489,9 @@ class _CoverSearch:
         if done is not None:
             return done
         root_rounds = self.metrics.get("root_rounds", 0)
-        if self.deadline is not None and self.remaining() < 0.05 * self.time_limit:
+        # HiGHS's MIP on a large model answers its interrupt only every few seconds: no MILP phase in
+        # the last fifth of the limit
+        if self.deadline is not None and self.remaining() < 0.2 * self.time_limit:
             return self.result(Status.FEASIBLE, bound_of(lb3), f"highs-cover: time limit after the root "
                                f"({root_rounds} LP rounds, {self.cuts_message()} cuts)", "time_limit")
         self.prepare_milp(rc, valid)
@@ -523,7 +535,7 @@ class _CoverSearch:
                 if self.proves(bound_of(lb3)):
                     return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
                 return self.result(Status.FEASIBLE, bound_of(lb3), msg,
-                                   "time_limit" if native == M.kTimeLimit else "limit")
+                                   "time_limit" if native == M.kTimeLimit or self.out_of_time() else "limit")
             if len(cycles) == 1:
                 # the MILP's optimum is one tour: the optimum of the tours of 3 or more nodes
                 return self.result(Status.OPTIMAL, self.ub, msg, "optimal")
