@@ -97,7 +97,7 @@ def speedup_table(quick: bool, cluster2) -> tuple[int, list[tuple[str, float, fl
             df = compare(insts, ["highs"], threads=1, progress=False, **kw)
             walls[label].append(time.perf_counter() - t0)
             work[label].append(float(df.seconds.sum()))
-            assert (df.status == "OPTIMAL").all(), df.status.value_counts()
+            assert (df.status == "optimal").all(), df.status.value_counts()
     return count, [(label, statistics.median(walls[label]), statistics.median(work[label])) for label, _ in configs]
 
 

@@ -72,12 +72,15 @@ class MultiGoalTourSolution:
         elif ax is None:
             _, ax = plt.subplots(figsize=(5, 5))
             ax.set_aspect("equal")
-        ax.plot(self.polyline[:, 0], self.polyline[:, 1], "-", color=color, lw=1.5, zorder=3)
-        ax.plot(self.goals[:, 0], self.goals[:, 1], "o", color="C3", ms=3, zorder=4)
+        ax.plot(self.polyline[:, 0], self.polyline[:, 1], "-", color=color, lw=1.5, zorder=3, label="tour")
+        ax.plot(self.goals[:, 0], self.goals[:, 1], "o", color="C3", ms=3, zorder=4, label="goals")
         if show_ring and self.ring is not None:
             r = np.vstack([self.ring, self.ring[:1]])
             ax.plot(r[:, 0], r[:, 1], ".-", color="C2", ms=2, lw=0.6, zorder=5)
-        ax.set_title(f"tour length {self.length:.2f}")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(fontsize=8, loc="best")
+        ax.set_title(f"multi-goal tour: length {self.length:.4g} m")
         return ax
 
 

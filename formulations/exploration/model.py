@@ -144,31 +144,33 @@ class ExplorationMission(Model):
                    "decisions": run.decisions, "decision_s": run.decision_seconds,
                    "simulation_s": run.simulation_seconds, "complete": bool(run.complete)}
         if not run.complete:
-            return Result(Status.NO_SOLUTION, message=f"{strategy}: {run.message}", metrics=metrics, raw=run)
+            stopped = "time limit" in run.message
+            return Result(Status.NO_SOLUTION, message=f"{strategy}: {run.message}", metrics=metrics, raw=run,
+                          termination="time_limit" if stopped else "iteration_limit")
         return Result(Status.FEASIBLE, solution=run, message=f"{strategy}: {run.message}", metrics=metrics)
 
     @method("greedy", kind="heuristic")
     def _greedy(self, *, time_limit=None, seed=None, threads=None, tour_method: str = "auto"):
         """Nearest frontier cell (one robot, Yamauchi) or robots in random order taking their nearest
         representative (teams, A10)."""
-        return self._run_strategy("greedy", seed, {"tour_method": tour_method})
+        return self._run_strategy("greedy", seed, {"tour_method": tour_method, "time_limit": time_limit})
 
     @method("tsp-cost", kind="heuristic", applies=lambda p: p.robots == 1)
     def _tsp_cost(self, *, time_limit=None, seed=None, threads=None, tour_method: str = "auto"):
         """A9: the first goal of the shortest open path from the robot through all representatives."""
-        return self._run_strategy("tsp-cost", seed, {"tour_method": tour_method})
+        return self._run_strategy("tsp-cost", seed, {"tour_method": tour_method, "time_limit": time_limit})
 
     @method("iterative", kind="heuristic", applies=lambda p: p.robots > 1)
     def _iterative(self, *, time_limit=None, seed=None, threads=None):
         """A10: the iterative (BLE) assignment."""
-        return self._run_strategy("iterative", seed, {})
+        return self._run_strategy("iterative", seed, {"time_limit": time_limit})
 
     @method("hungarian", kind="heuristic", applies=lambda p: p.robots > 1)
     def _hungarian(self, *, time_limit=None, seed=None, threads=None):
         """A10: the Hungarian assignment of robots to representatives."""
-        return self._run_strategy("hungarian", seed, {})
+        return self._run_strategy("hungarian", seed, {"time_limit": time_limit})
 
     @method("mtsp", kind="heuristic", applies=lambda p: p.robots > 1)
     def _mtsp(self, *, time_limit=None, seed=None, threads=None, tour_method: str = "auto"):
         """A10: cluster-first route-second multiple TSP."""
-        return self._run_strategy("mtsp", seed, {"tour_method": tour_method})
+        return self._run_strategy("mtsp", seed, {"tour_method": tour_method, "time_limit": time_limit})

@@ -3,12 +3,15 @@ refinement, the exact branch-and-bound, and A4's SOM rules (:mod:`formulations.s
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from solvers import Result, Status, solve
 from solvers.forms import TourProblem
 
-from ..common.regions import sample_region
+from ..common.validation import check_memory
+from ..common.regions import Disk, sample_region
 from ..geometry.visibility_graph import VisibilityGraph
 from ..som.regions import som_regions
 from .bnb import branch_and_bound
@@ -19,6 +22,9 @@ def gtsp(problem, backend: str, time_limit, seed, threads, resolution, interior,
     if resolution is None:
         ext = np.ptp(np.vstack([problem.centroids()] + ([problem.start_point[None]] if problem.start else [])), axis=0)
         resolution = max(float(ext.max()), 1e-9) / 25.0
+    estimate = sum(2 * math.pi * r.radius / resolution if isinstance(r, Disk) else r.length / resolution
+                   for r in problem.regions)  # border samples; interior ones only add to it
+    check_memory(f"TSPN {backend} (region samples)", int(estimate), 8.0 * estimate ** 2)
     samples = []
     for i, r in enumerate(problem.regions):
         s = sample_region(r, resolution, interior=interior)

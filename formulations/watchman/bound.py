@@ -66,7 +66,7 @@ def lower_bound(problem, n_witnesses: int = 12, *, candidates=None, time_limit: 
     """
 
 
-    check_int("n_witnesses", n_witnesses, minimum=1)
+    n_witnesses = check_int("n_witnesses", n_witnesses, minimum=1)
     d = problem.visibility_range
     if candidates is None:
         cand = np.vstack([problem.mesh().centroids, problem.map.random_free_points(200, seed=seed)])

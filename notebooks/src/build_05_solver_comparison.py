@@ -108,7 +108,7 @@ md("""## What failed, and why
 
 A run that errs, hangs past its limit or crashes its worker is a row with status `ERROR` and the reason —
 it never stops the sweep and is never counted as solved.""")
-code("""errors = df[df.status.isin(["ERROR", "NO_SOLUTION"])]
+code("""errors = df[df.status.isin(["error", "no_solution"])]
 errors[["instance", "method", "status", "message"]] if len(errors) else "no failed runs\"""")
 
 nb = nbf.v4.new_notebook()

@@ -285,7 +285,7 @@ def test_cli_solve(tmp_path, capsys):
     path.write_text(model_to_json(REFERENCE[-1][1]))
     assert main(["solve", str(path), "--method", "greedy", "--plot", str(tmp_path / "s.png")]) == 0
     out = capsys.readouterr().out
-    assert "OPTIMAL" in out and "objective 6.0" in out
+    assert "optimal" in out and "objective 6.0" in out
     assert (tmp_path / "s.png").stat().st_size > 1000
     assert main(["methods", str(path)]) == 0
     assert "greedy" in capsys.readouterr().out

@@ -16,9 +16,8 @@ import pytest  # noqa: E402
 from formulations.app.suites import load_suite  # noqa: E402
 from solvers import solve  # noqa: E402
 
-#: one fast method per family of the ``models`` suite (MultiGoalTour's solution lives in
-#: formulations/multigoal.py, outside this change: see the issue-14 report)
-FAST = {"KDisjointPaths": "greedy", "LandmarkSelection": "sweep", "RobustLandmarkPlacement": "greedy",
+#: one fast method per family of the ``models`` suite
+FAST = {"MultiGoalTour": "2opt", "KDisjointPaths": "greedy", "LandmarkSelection": "sweep", "RobustLandmarkPlacement": "greedy",
         "SetCoverPlacement": "greedy", "MultiRobotAssignment": "greedy",
         "TSPN": "som-interior", "WatchmanRoute": "decoupled", "ExplorationMission": "greedy"}
 

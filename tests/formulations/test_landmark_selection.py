@@ -244,7 +244,7 @@ def test_bad_scenes_are_rejected():
         LandmarkSelection.from_scene([[0, 0], [10, 0]], [[(4, 4), (6, 4), (6, 6), (4, 6)]], [[5, 5]], k=1)
     with pytest.raises(ValueError, match="degenerate"):
         LandmarkSelection.from_scene([[1, 1], [1, 1]], [], [[5, 5]], k=1)
-    with pytest.raises(TypeError, match="combination takes no options"):
+    with pytest.raises(TypeError, match="unknown option.*bogus"):
         random_instance(0).solve("combination", bogus=1)
 
 

@@ -32,7 +32,7 @@ def test_table_gaps_and_kinds_inline():
     probs["pick_known"] = Instance("pick_known", PickOne((4.0, 2.0, 9.0)), known_optimum=2.0)
     df = compare(probs, ["highs", "cheapest", "first"], executor="inline", progress=False)
     assert len(df) == 4 * 3 and not df.duplicated(["instance", "method", "seed"]).any()
-    assert set(df.status) <= {"OPTIMAL", "FEASIBLE"}
+    assert set(df.status) <= {"optimal", "feasible"}
     for name, g in df.groupby("instance"):
         best = min(probs[name].costs) if name != "pick_known" else 2.0
         assert g[g.method == "highs"].objective.item() == best
@@ -51,9 +51,9 @@ def test_table_gaps_and_kinds_inline():
 def test_failing_verify_is_an_error_row_not_a_result():
     df = compare(picks(2), ["cheat", "cheapest"], executor="inline", progress=False)
     cheat = df[df.method == "cheat"]
-    assert (cheat.status == "ERROR").all() and cheat.objective.isna().all()
+    assert (cheat.status == "error").all() and cheat.objective.isna().all()
     assert cheat.message.str.contains("verify").all() and cheat.message.str.contains("not an item index").all()
-    assert (df[df.method == "cheapest"].status == "OPTIMAL").all()
+    assert (df[df.method == "cheapest"].status == "optimal").all()
 
 
 def test_a_method_that_refuses_an_instance_is_a_note_not_an_error(tmp_path):
@@ -87,9 +87,9 @@ def test_forms_and_method_options_and_all_methods():
 
     for name, p in probs.items():  # "all": every back-end that takes the form, installed or not
         assert set(df[df.instance == name].method) == set(applicable_methods(p))
-    assert set(df.status) <= {"OPTIMAL", "ERROR"}
-    assert (df[df.status == "ERROR"].message.str.contains("BackendUnavailable|not installed|needs")).all()
-    assert (df[df.status == "OPTIMAL"].objective == 7.0).all()  # unit capacities: 0-1-2 (cost 2) and 0-2 (5)
+    assert set(df.status) <= {"optimal", "error"}
+    assert (df[df.status == "error"].message.str.contains("BackendUnavailable|not installed|needs")).all()
+    assert (df[df.status == "optimal"].objective == 7.0).all()  # unit capacities: 0-1-2 (cost 2) and 0-2 (5)
     opt = compare(small_forms(), [("highs", {"threads": 1})], executor="inline", progress=False)
     assert opt.method.iloc[0].startswith("highs") and '"threads": 1' in opt.options.iloc[0]
     labelled = compare(small_forms(), {"HiGHS 1 thread": ("highs", {"threads": 1}), "HiGHS": "highs"},
@@ -98,7 +98,7 @@ def test_forms_and_method_options_and_all_methods():
     assert labelled.objective.tolist() == [-5.0, -5.0] and labelled.key.is_unique
     tour = TourProblem([[0, 2, 9, 10], [1, 0, 6, 4], [15, 7, 0, 8], [6, 3, 12, 0]])
     exact = compare({"tour": tour}, ["highs"], executor="inline", progress=False)
-    assert exact.status.item() == "OPTIMAL" and exact.objective.item() == 21.0  # 0-2-3-1-0, by enumeration
+    assert exact.status.item() == "optimal" and exact.objective.item() == 21.0  # 0-2-3-1-0, by enumeration
 
 
 def test_isolation_hang_segfault_exit_become_error_rows_and_the_sweep_goes_on(tmp_path):
@@ -109,22 +109,22 @@ def test_isolation_hang_segfault_exit_become_error_rows_and_the_sweep_goes_on(tm
     assert time.monotonic() - t0 < 60
     by = {(r.instance, r.method): r for r in df.itertuples()}
     for name in probs:
-        assert by[name, "cheapest"].status == "OPTIMAL"
+        assert by[name, "cheapest"].status == "optimal"
         hang = by[name, "hang"]
-        assert hang.status == "ERROR" and "killed after" in hang.message and "time limit 0.5" in hang.message
+        assert hang.status == "error" and "killed after" in hang.message and "time limit 0.5" in hang.message
         assert "stuck in" in hang.message and "_hang" in hang.message  # where it hung, from faulthandler
         seg = by[name, "segfault"]
-        assert seg.status == "ERROR" and "SIGSEGV" in seg.message and "died" in seg.message
+        assert seg.status == "error" and "SIGSEGV" in seg.message and "died" in seg.message
         ex = by[name, "exit"]
-        assert ex.status == "ERROR" and "exited with code 3" in ex.message
+        assert ex.status == "error" and "exited with code 3" in ex.message
     assert len(ResultStore(tmp_path / "iso.sqlite")) == 4
 
 
 def test_memory_limit_turns_a_memory_hog_into_an_error_row():
     df = compare(picks(1), ["hog", "cheapest"], memory_limit_mb=512, workers=1, progress=False)
     hog = df[df.method == "hog"].iloc[0]
-    assert hog.status == "ERROR" and any(w in hog.message for w in ("MemoryError", "out of memory", "died"))
-    assert df[df.method == "cheapest"].status.item() == "OPTIMAL"
+    assert hog.status == "error" and any(w in hog.message for w in ("MemoryError", "out of memory", "died"))
+    assert df[df.method == "cheapest"].status.item() == "optimal"
     assert df.peak_memory_mb.notna().all()
 
 
@@ -149,7 +149,7 @@ def test_store_resume_skips_finished_rows_and_exports(tmp_path):
         assert len(st) == 6 and st.integrity_ok()
         assert st.meta()["machine"]["cores"] == os.cpu_count()
         csv = pd.read_csv(st.to_csv(tmp_path / "runs.csv"))
-        assert len(csv) == 6 and set(csv.status) == {"OPTIMAL", "FEASIBLE"}
+        assert len(csv) == 6 and set(csv.status) == {"optimal", "feasible"}
         try:
             import pyarrow  # noqa: F401
         except ImportError:

@@ -29,7 +29,7 @@ def test_dask_local_cluster_gives_the_local_table(cluster, tmp_path):
     with distributed.Client(cluster) as client:
         dask = compare(probs, methods, executor=client, store=path, progress=False)
     pd.testing.assert_frame_equal(local[STABLE], dask[STABLE])
-    assert (dask[dask.method == "cheat"].status == "ERROR").all()
+    assert (dask[dask.method == "cheat"].status == "error").all()
     with ResultStore(path) as st:  # results land in the store
         assert len(st) == len(local)
     again = compare(probs, methods, executor=cluster.scheduler_address, store=path, progress=False)
@@ -39,5 +39,5 @@ def test_dask_local_cluster_gives_the_local_table(cluster, tmp_path):
 def test_dask_isolates_a_crashing_method(cluster):
     df = compare(picks(1), ["segfault", "cheapest"], executor=cluster, progress=False)
     by = dict(zip(df.method, df.itertuples()))
-    assert by["segfault"].status == "ERROR" and "SIGSEGV" in by["segfault"].message
-    assert by["cheapest"].status == "OPTIMAL"
+    assert by["segfault"].status == "error" and "SIGSEGV" in by["segfault"].message
+    assert by["cheapest"].status == "optimal"

@@ -47,7 +47,7 @@ def test_resume_after_sigkill_of_the_parent(tmp_path):
 
     df = compare(picks(8, delay=0.25), ["cheapest", "first"], store=path, workers=2, progress=False)
     assert len(df) == 16 and not df.duplicated(["instance", "method", "seed"]).any()
-    assert set(df.status) == {"OPTIMAL", "FEASIBLE"}
+    assert set(df.status) == {"optimal", "feasible"}
     with ResultStore(path) as st:
         after = st.rows()
         assert len(after) == 16 and after.key.is_unique and st.integrity_ok()

@@ -16,7 +16,7 @@ def test_forms_suite_is_seeded_and_every_answer_verifies():
     assert [i.name for i in a] == [i.name for i in b]
     assert (a[0].problem.A != b[0].problem.A).nnz == 0  # same seed, same instance
     df = compare(a, ["highs", "ssp", "2opt"], executor="inline", progress=False, time_limit=20)
-    assert set(df.status) <= {"OPTIMAL", "FEASIBLE"}
+    assert set(df.status) <= {"optimal", "feasible"}
     tours = df[df.instance.str.startswith("tour")]
     for name, g in tours.groupby("instance"):  # the heuristic never beats the proven optimum
         opt = g[g.method == "highs"].objective.item()
@@ -64,11 +64,11 @@ def test_models_suite_builds_every_family_and_each_runs():
         own = {n: k for n, k in applicable_methods(inst.problem).items() if n in inst.problem.model_methods}
         methods |= {next((n for n, k in own.items() if k == kind), None) for kind in ("exact", "heuristic")}
     df = compare(suite, sorted(methods - {None}), time_limit=0.5, executor="inline", threads=1, progress=False)
-    ran = df[df.status != "ERROR"]  # answered, or stopped by its (short) time limit
+    ran = df[df.status != "error"]  # answered, or stopped by its (short) time limit
     missing = {i.name for i in suite} - set(ran.instance)
     assert not missing, df[df.instance.isin(missing)][["instance", "method", "status", "message"]]
     assert (df.gap_to_best.dropna() >= -1e-9).all()  # no verified answer beats a proven optimum
-    assert df.status.isin(["OPTIMAL", "FEASIBLE"]).sum() >= len(suite) - 1
+    assert df.status.isin(["optimal", "feasible"]).sum() >= len(suite) - 1
 
 
 def test_orlib_scp_4_reaches_the_published_optima(shared_instances):
@@ -78,7 +78,7 @@ def test_orlib_scp_4_reaches_the_published_optima(shared_instances):
     assert suite[0].known_optimum == known_values("setcover")["scp41"] == 429
     df = compare(suite, ["highs", "greedy"], time_limit=60, threads=1, progress=False)
     by = dict(zip(df.method, df.itertuples()))
-    assert by["highs"].status == "OPTIMAL" and by["highs"].gap_to_known == 0
+    assert by["highs"].status == "optimal" and by["highs"].gap_to_known == 0
     assert by["greedy"].objective >= 429 and by["greedy"].gap_to_known == by["greedy"].gap_to_best
 
 
@@ -93,5 +93,5 @@ def test_tsplib_small_carries_the_published_optima(shared_instances):
     exact = next(m for m in ("highs-bc", "gtsp", "highs") if kinds.get(m) == "exact")
     df = compare(suite, [exact, "2opt"], time_limit=60, executor="inline", progress=False)
     by = dict(zip(df.method, df.itertuples()))
-    assert by[exact].status == "OPTIMAL" and by[exact].objective == 3323 and by[exact].gap_to_known == 0
+    assert by[exact].status == "optimal" and by[exact].objective == 3323 and by[exact].gap_to_known == 0
     assert by["2opt"].objective >= 3323

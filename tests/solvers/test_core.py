@@ -79,7 +79,7 @@ def test_relative_gap_and_result_gap():
 def test_ensure_optimal():
     ok = Result(Status.OPTIMAL, objective=1.0, bound=1.0)
     assert ok.ensure_optimal() is ok
-    with pytest.raises(SolverError, match="INFEASIBLE"):
+    with pytest.raises(SolverError, match="(?i)infeasible"):
         Result(Status.INFEASIBLE, method="highs").ensure_optimal()
 
 
