@@ -16,7 +16,15 @@ from .solution import TOLERANCE, robust_subsets
 
 
 def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = True, batch: int = 16) -> Result:
-    """Algorithm 1 with lazy evaluations on F(k, ε, A) of eqs. 7-12; bound from Wolsey (eq. 14)."""
+    """Algorithm 1 with lazy evaluations on F(k, ε, A) of eqs. 7-12; bound from Wolsey (eq. 14).
+
+    Lazy evaluation takes a candidate's last gain as an upper bound on its gain now, which holds only if
+    F is submodular.  When a re-evaluated gain exceeds its stale bound, the step falls back to evaluating
+    every candidate (the plain greedy step), the message says how often, and no Wolsey bound is returned
+    (it assumes submodularity too; :func:`formulations.landmark_placement.submodularity_violations`
+    measures how often it fails).  ``raw`` holds both forms of the bound: the scale-free one returned as
+    ``bound`` and the paper's eq. (14), ``|A| / (1 + ln max_L F({L}))``, which presumes integer-valued F.
+    """
     bad = problem._infeasible()
     if bad is not None:
         return bad
@@ -29,6 +37,7 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = Tr
     # heap of (-stale gain, index); gains start at +inf (never evaluated)
     heap = [(-math.inf, j) for j in range(n)]
     heapq.heapify(heap)
+    fallbacks = 0
     while not obj.feasible(A):
         if time_limit is not None and time.perf_counter() - t0 > time_limit:
             return Result(Status.NO_SOLUTION, termination="time_limit",
@@ -51,12 +60,24 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = Tr
                 # never-evaluated candidates (bound +inf) are evaluated together in one batch
                 # (at most 256 at a time, so a time limit is checked between batches)
                 width = min(len(heap), 256) if heap[0][0] == -math.inf else max(1, batch)
+                stale = []
                 while heap and len(take) < width and heap[0][1] not in fresh:
-                    take.append(heapq.heappop(heap)[1])
+                    bound_j, j_ = heapq.heappop(heap)
+                    take.append(j_)
+                    stale.append(-bound_j)
                 vals = obj.values_with(A, take)
+                grew = any(v - FA > s + TOLERANCE * max(1.0, abs(s)) for v, s in zip(vals, stale) if math.isfinite(s))
                 for v, j in zip(vals, take):
                     heapq.heappush(heap, (-(v - FA), j))
                 fresh.update(take)
+                if grew:  # a gain grew: F is not submodular here, the stale bounds are not bounds
+                    fallbacks += 1
+                    cand = [j_ for _, j_ in heap]
+                    every = obj.values_with(A, cand)
+                    heap = [(-(v - FA), j_) for v, j_ in zip(every, cand)]
+                    heapq.heapify(heap)
+                    best = heapq.heappop(heap)
+                    break
             if best is None:
                 break
             gain, j = -best[0], best[1]
@@ -75,12 +96,19 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = Tr
     if not obj.feasible(A):
         return Result(Status.INFEASIBLE, message="greedy used every candidate without meeting the bound")
     lower = problem._wolsey_bound(len(A), gains)
-    return Result(Status.FEASIBLE, solution=problem.landmark_set(A), bound=lower,
+    singletons = obj.values_with([], list(range(n))) - obj.value([])
+    top = float(np.max(singletons)) if n else 0.0
+    paper = float(math.ceil(len(A) / (1.0 + math.log(top)) - 1e-9)) if top >= 1.0 else None
+    note = (f"; lazy evaluations fell back to a full step {fallbacks} time(s): F is not submodular here, so "
+            "no Wolsey bound is claimed" if fallbacks else f"; Wolsey bound (valid if F is submodular) {lower}")
+    return Result(Status.FEASIBLE, solution=problem.landmark_set(A), bound=None if fallbacks else lower,
                   message=f"greedy ({'lazy' if lazy else 'plain'}): {len(A)} landmarks, "
                           f"{obj.set_evaluations} objective evaluations, {obj.trace_evaluations} covariance "
-                          f"recursions; Wolsey bound (valid if F is submodular) {lower}",
+                          f"recursions{note}",
                   raw={"order": A, "gains": gains, "objective_evaluations": obj.set_evaluations,
-                       "covariance_recursions": obj.trace_evaluations})
+                       "covariance_recursions": obj.trace_evaluations, "lazy_fallbacks": fallbacks,
+                       "wolsey_scale_free": lower, "wolsey_eq14": paper, "max_singleton_gain": top},
+                  metrics={"lazy_fallbacks": fallbacks, "objective_evaluations": obj.set_evaluations})
 
 
 def wolsey_bound(problem, size: int, gains: list[float]) -> float:

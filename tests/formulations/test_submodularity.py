@@ -58,3 +58,15 @@ def test_bad_arguments():
         submodularity_violations(_SetFunction(5, math.sqrt), chains=0)
     with pytest.raises(ValueError, match="2 candidates"):
         submodularity_violations(_SetFunction(1, math.sqrt))
+
+
+def test_lazy_greedy_falls_back_where_gains_grow_and_then_claims_no_wolsey_bound():
+    p = random_trajectory_scene(1, spacing=3.0, k=1)
+    lazy, plain = p.solve("greedy"), p.solve("greedy", lazy=False)
+    assert lazy.verdict.feasible and plain.verdict.feasible
+    assert lazy.raw["lazy_fallbacks"] >= 1 and lazy.bound is None and "not submodular" in lazy.message
+    assert lazy.objective == plain.objective  # the fallback makes each such step a plain greedy step
+    q = random_trajectory_scene(1, spacing=3.0, k=0)
+    r = q.solve("greedy")
+    assert r.raw["lazy_fallbacks"] == 0 and r.bound is not None and r.bound <= r.objective
+    assert r.raw["wolsey_eq14"] is None or r.raw["wolsey_eq14"] >= 0
