@@ -120,7 +120,7 @@ def optimal_tree(problem, probes=None, deadline: float | None = None):
 
 
 def method_exact(problem, *, time_limit=None, seed=None, threads=None, verbose=False, tour_method: str | None = None,
-                 probe_set: str = "Q", max_k: int = 6):
+                 probe_set: str = "Q", max_k: int = 6, ratios: bool = True):
     """The optimal localizing decision tree over ``Q`` (``probe_set="Q"``) or ``Q'`` (``"Q'"``) for ``k <= max_k``.
 
     OPTIMAL means optimal among the trees that probe at the chosen reference points; ``tour_method``
@@ -144,4 +144,4 @@ def method_exact(problem, *, time_limit=None, seed=None, threads=None, verbose=F
     tree.metrics["probe_set"] = probe_set
     n = len(problem.reference_points) if probes is None else len(probes)
     return tours.finish(problem, tree, t0, f"exact search over |{probe_set}| = {n} probes, {states} states",
-                        Status.OPTIMAL, tree.weighted_height, tour_method)
+                        Status.OPTIMAL, tree.weighted_height, tour_method, ratios)

@@ -96,7 +96,7 @@ def _mdl_chooser(problem, allowed: np.ndarray):
     return choose
 
 
-def method_mdl(problem, *, time_limit=None, seed=None, threads=None, verbose=False, tour_method: str | None = None):
+def method_mdl(problem, *, time_limit=None, seed=None, threads=None, verbose=False, tour_method: str | None = None, ratios: bool = True):
     """Strategy MDL (§5.1) over all reference points ``Q``; ``tour_method`` solves the verification
     tours for the reported ratios (None: the exact enumeration of :mod:`.exact`)."""
     t0 = time.perf_counter()
@@ -104,10 +104,10 @@ def method_mdl(problem, *, time_limit=None, seed=None, threads=None, verbose=Fal
         return trivial_result(problem, "mdl", t0, tour_method)
     Q = problem.reference_points
     tree = build_return_tree(problem, _mdl_chooser(problem, np.ones(len(Q), dtype=bool)), "mdl")
-    return finish(problem, tree, t0, f"MDL over |Q| = {len(Q)} reference points", tour_method=tour_method)
+    return finish(problem, tree, t0, f"MDL over |Q| = {len(Q)} reference points", tour_method=tour_method, ratios=ratios)
 
 
-def method_mdlr(problem, *, time_limit=None, seed=None, threads=None, verbose=False, tour_method: str | None = None):
+def method_mdlr(problem, *, time_limit=None, seed=None, threads=None, verbose=False, tour_method: str | None = None, ratios: bool = True):
     """Strategy MDLR (§5.4) over the reduced set ``Q'`` (``|Q'| <= k(k-1)``)."""
     t0 = time.perf_counter()
     if problem.k == 1:
@@ -118,11 +118,11 @@ def method_mdlr(problem, *, time_limit=None, seed=None, threads=None, verbose=Fa
     tree = build_return_tree(problem, _mdl_chooser(problem, allowed), "mdlr")
     tree.metrics["Q_reduced"] = int(allowed.sum())
     return finish(problem, tree, t0, f"MDLR over |Q'| = {int(allowed.sum())} of |Q| = {len(Q)} reference points",
-                  tour_method=tour_method)
+                  tour_method=tour_method, ratios=ratios)
 
 
 def method_information_per_metre(problem, *, time_limit=None, seed=None, threads=None, verbose=False,
-                                 tour_method: str | None = None):
+                                 tour_method: str | None = None, ratios: bool = True):
     """Our strategy: the reference point with most expected hypotheses eliminated per metre of round trip
     (paths inside every active translate)."""
     t0 = time.perf_counter()
@@ -149,7 +149,7 @@ def method_information_per_metre(problem, *, time_limit=None, seed=None, threads
         return int(idx[best]), geo.path(np.zeros(2), Q.probe[idx[best]])
 
     tree = build_return_tree(problem, choose, "information-per-metre")
-    return finish(problem, tree, t0, "information per metre of round trip over Q", tour_method=tour_method)
+    return finish(problem, tree, t0, "information per metre of round trip over Q", tour_method=tour_method, ratios=ratios)
 
 
 def build_incremental_tree(problem, strategy: str = "nearest-informative") -> LocalizingDecisionTree:
@@ -186,11 +186,11 @@ def build_incremental_tree(problem, strategy: str = "nearest-informative") -> Lo
 
 
 def method_nearest_informative(problem, *, time_limit=None, seed=None, threads=None, verbose=False,
-                               tour_method: str | None = None):
+                               tour_method: str | None = None, ratios: bool = True):
     """The incremental strategy of §5: always the nearest informative probe from where the robot stands."""
     t0 = time.perf_counter()
     if problem.k == 1:
         return trivial_result(problem, "nearest-informative", t0, tour_method)
     tree = build_incremental_tree(problem)
     return finish(problem, tree, t0, "nearest informative reference point from the current position",
-                  tour_method=tour_method)
+                  tour_method=tour_method, ratios=ratios)

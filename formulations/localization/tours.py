@@ -180,9 +180,11 @@ def tour_metrics(problem, tree: LocalizingDecisionTree, tour_method: str | None 
 
 
 def finish(problem, tree: LocalizingDecisionTree, started: float, message: str, status=Status.FEASIBLE,
-           bound=None, tour_method: str | None = None) -> Result:
-    """Attach the measured ratios to the tree and wrap it in a Result."""
-    tree.metrics.update(tour_metrics(problem, tree, tour_method))
+           bound=None, tour_method: str | None = None, ratios: bool = True) -> Result:
+    """Attach the measured ratios to the tree (``ratios=False`` skips the verification tours, whose
+    exact solution dominates the time on large arrangements) and wrap it in a Result."""
+    if ratios:
+        tree.metrics.update(tour_metrics(problem, tree, tour_method))
     tree.metrics["seconds"] = time.perf_counter() - started
     return Result(status, objective=tree.weighted_height, bound=bound, solution=tree, message=message,
                   metrics={k: v for k, v in tree.metrics.items() if not isinstance(v, list)},
