@@ -20,8 +20,8 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = Tr
 
     Lazy evaluation takes a candidate's last gain as an upper bound on its gain now, which holds only if
     F is submodular.  When a re-evaluated gain exceeds its stale bound, the step falls back to evaluating
-    every candidate (the plain greedy step), the message says how often, and no Wolsey bound is returned
-    (it assumes submodularity too; :func:`formulations.landmark_placement.submodularity_violations`
+    every candidate (the plain greedy step), the message says how often, and the bound returned is only
+    ``k + 1`` instead of Wolsey's (which assumes submodularity too; :func:`formulations.landmark_placement.submodularity_violations`
     measures how often it fails).  ``raw`` holds both forms of the bound: the scale-free one returned as
     ``bound`` and the paper's eq. (14), ``|A| / (1 + ln max_L F({L}))``, which presumes integer-valued F.
     """
@@ -99,9 +99,11 @@ def greedy(problem, *, time_limit=None, seed=None, threads=None, lazy: bool = Tr
     singletons = obj.values_with([], list(range(n))) - obj.value([])
     top = float(np.max(singletons)) if n else 0.0
     paper = float(math.ceil(len(A) / (1.0 + math.log(top)) - 1e-9)) if top >= 1.0 else None
+    proven = float(problem.k + 1) if A else 0.0  # holds without submodularity: k + 1 landmarks at least
     note = (f"; lazy evaluations fell back to a full step {fallbacks} time(s): F is not submodular here, so "
-            "no Wolsey bound is claimed" if fallbacks else f"; Wolsey bound (valid if F is submodular) {lower}")
-    return Result(Status.FEASIBLE, solution=problem.landmark_set(A), bound=None if fallbacks else lower,
+            f"no Wolsey bound is claimed (bound {proven:g} = k + 1)" if fallbacks
+            else f"; Wolsey bound (valid if F is submodular) {lower}")
+    return Result(Status.FEASIBLE, solution=problem.landmark_set(A), bound=proven if fallbacks else lower,
                   message=f"greedy ({'lazy' if lazy else 'plain'}): {len(A)} landmarks, "
                           f"{obj.set_evaluations} objective evaluations, {obj.trace_evaluations} covariance "
                           f"recursions{note}",
