@@ -130,3 +130,16 @@ def test_pickle_plot_and_suite(problem, exact):
     names = [n for n, _ in suite_examples(True)]
     assert names and all(isinstance(m, Inspection3D) for _, m in suite_examples(True))
     assert {"graph-som", "highs-cover", "cover-local"} <= set(problem.methods())
+
+
+def test_tetgen_mesher_end_to_end_when_installed():
+    from formulations.inspection3d import tetgen_available
+    if not tetgen_available():
+        pytest.skip("tetgen (optional extra, AGPL) is not installed")
+    s = city_scene(size=(10, 10, 4), n_buildings=4, n_objects=5, seed=3)
+    p = Inspection3D(s, 3.0, mesher="tetgen", tetgen_max_volume=0.1, covering_samples=6)
+    assert min(p.covering.sizes) > 0
+    r = solve(p, "highs-cover", time_limit=60)
+    assert r.status is Status.OPTIMAL and r.verdict.feasible
+    som = solve(p, "graph-som", seed=0)
+    assert som.verdict.feasible and som.objective >= r.objective - 1e-6
