@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 import pytest
 
-from formulations.inspection3d import Inspection3D, InspectionPath, city_scene, suite_examples
+from formulations.inspection3d import Inspection3D, InspectionPath, city_scene, suite_examples, tetgen_available
 from formulations.inspection3d.examples import city_inspection
 from solvers import Status, solve
 from solvers.forms import CoveringTourProblem
@@ -133,7 +133,6 @@ def test_pickle_plot_and_suite(problem, exact):
 
 
 def test_tetgen_mesher_end_to_end_when_installed():
-    from formulations.inspection3d import tetgen_available
     if not tetgen_available():
         pytest.skip("tetgen (optional extra, AGPL) is not installed")
     s = city_scene(size=(10, 10, 4), n_buildings=4, n_objects=5, seed=3)
