@@ -62,7 +62,7 @@ def _perturbed(tour: list[int], depot, rng, d, M) -> list[int]:
 
 
 def solve_covering_local(cp: CoveringTourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
-                         restarts: int = 30, stall: int = 8, noise: float = 0.3, initial_tour=None,
+                         restarts: int = 40, stall: int = 16, noise: float = 0.3, initial_tour=None,
                          verbose: bool = False) -> Result:
     """A covering tour by greedy construction and local search with seeded restarts.
 
