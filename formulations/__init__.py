@@ -15,6 +15,7 @@ model                      problem                                              
 :class:`WatchmanRoute`     watchman route with restricted visibility range         003 A2
 :class:`MultiRobotAssignment` multi-robot goal assignment (mTSP)                   003 A10
 :class:`ExplorationMission` exploration by one robot or a team (simulated)        003 A9/A10
+:class:`Inspection3D`      3D multi-goal inspection with covering spaces           003 A5
 =========================  =====================================================  ===============
 
 Exploration (A9/A10) is the simulator :func:`explore`; the packages below this one are
@@ -26,7 +27,7 @@ Examples
 >>> F.KDisjointPaths.__name__
 'KDisjointPaths'
 >>> sorted(F.model_classes())[:3]
-['ExplorationMission', 'KDisjointPaths', 'LandmarkSelection']
+['ExplorationMission', 'Inspection3D', 'KDisjointPaths']
 """
 
 from solvers import Model
@@ -89,6 +90,8 @@ from .geometry import (
     visibility_polygon,
     window_intervals,
 )
+from .inspection3d import Inspection3D, InspectionPath, city_scene
+from .inspection3d import Scene as InspectionScene
 from .landmark_placement import (
     LandmarkSet,
     RobustLandmarkPlacement,
@@ -163,7 +166,7 @@ __all__ = [
     "two_rooms_grid", "RangeSensor", "frontier_cells", "frontier_components", "frontier_representatives",
     "representative_count", "free_space_graph", "geodesic_distances", "open_path_order", "open_path_length",
     "greedy_assignment", "iterative_assignment", "hungarian_assignment", "fix_assignment", "mtsp_routes",
-    "smacof", "model_classes",
+    "smacof", "model_classes", "Inspection3D", "InspectionPath", "InspectionScene", "city_scene",
 ]
 
 
