@@ -139,21 +139,29 @@ def _a8(runs):
     rows = []
     for lm in ("global", "points", "polygons"):
         p = a8_rectangle(lm)
-        summ = {s["method"]: s for s in summarise_runs(method_runs(p, ("simple", "dadapt-perim"), runs=min(runs, 20)))}
+        f = pareto_front(p, time_limit=120)
+        summ = {s["method"]: s for s in summarise_runs(method_runs(p, ("simple", "dadapt-perim"), runs=min(runs, 20),
+                                                                    front=f))}
         d, s = summ["dadapt-perim"], summ["simple"]
         rows.append(dict(model=lm, simple_E=s["E_best"], dadapt_E=d["E_best"], ratio=d["E_best"] / s["E_best"],
-                         L_ratio=d["L_best"] / s["L_best"]))
+                         L_ratio=d["L_best"] / s["L_best"], dadapt_excess=d["excess_best"],
+                         front_min=float(f.errors.min()), front_complete=str(f.complete)))
     park = a8_park_analogue()
+    pf = pareto_front(park, time_limit=120)
     ps = {s["method"]: s for s in summarise_runs(method_runs(park, ("simple", "single-perim", "dadapt-perim", "dadapt-ring"),
-                                                              runs=min(runs, 20)))}
-    prow = [dict(method=m, E_best=s["E_best"], L_best=s["L_best"], ms=s["ms_mean"]) for m, s in ps.items()]
+                                                              runs=min(runs, 20), front=pf))}
+    prow = [dict(method=m, E_best=s["E_best"], L_best=s["L_best"], excess_best=s["excess_best"],
+                 excess_mean=s["excess_mean"], ms=s["ms_mean"]) for m, s in ps.items()]
     return ["## 4. A8: landmark models on the MMP5 rectangle (3.750 × 4.375 m, ρ = 7, η = 0.05, τ = 0.01)", "",
-            table(rows, ["model", "simple_E", "dadapt_E", "ratio", "L_ratio"],
-                  {c: "{:.4f}" for c in ("simple_E", "dadapt_E", "ratio", "L_ratio")}), "",
+            table(rows, ["model", "simple_E", "dadapt_E", "ratio", "L_ratio", "dadapt_excess", "front_min", "front_complete"],
+                  {c: "{:.4f}" for c in ("simple_E", "dadapt_E", "ratio", "L_ratio", "dadapt_excess", "front_min")}), "",
             "Thesis (A8 §V-B): local models predict a lower E_max than the global one; expected E_max ratio "
             "about 0.7, length ratio about 1.3. Our landmarks (room walls 1.5 m outside the goals) are invented.", "",
             "### Park-map analogue (5 goals, A8's P3AT noise ρ = 15, τ = 0.001, ε = 0.05, d_p = 5 m)", "",
-            table(prow, ["method", "E_best", "L_best", "ms"], {"E_best": "{:.4f}", "L_best": "{:.2f}", "ms": "{:.1f}"}), ""]
+            table(prow, ["method", "E_best", "L_best", "excess_best", "excess_mean", "ms"],
+                  {"E_best": "{:.4f}", "L_best": "{:.2f}", "excess_best": "{:.4f}", "excess_mean": "{:.4f}", "ms": "{:.1f}"}),
+            f"Exact front over all orders in the map ({len(pf)} points, least E_max {pf.errors.min():.4f} m). "
+            "Thesis (A8 §V-A, real P3AT): dadapt's goals reached closer than simple's (0.58 vs 0.89 m).", ""]
 
 
 def _replay(quick):

@@ -144,18 +144,22 @@ as polygons).  A8's claim: the local models predict a lower `E_max` than the glo
 
 code(r"""lrows = []
 for lm in ("global", "points", "polygons"):
-    q = a8_rectangle(lm)
-    for s in summarise_runs(method_runs(q, ("simple", "dadapt-perim"), runs=3 if QUICK else 20)):
-        lrows.append(dict(model=lm, method=s["method"], E_best=s["E_best"], L_best=s["L_best"]))
+    q = a8_rectangle(lm, waypoints_per_goal=8 if QUICK else 24)
+    f = pareto_front(q, time_limit=120)
+    for s in summarise_runs(method_runs(q, ("simple", "dadapt-perim"), runs=3 if QUICK else 20, front=f)):
+        lrows.append(dict(model=lm, method=s["method"], E_best=s["E_best"], L_best=s["L_best"],
+                          excess_best=s["excess_best"], front_min=float(f.errors.min())))
 lt = pd.DataFrame(lrows)
 lt""")
 
-code(r"""park = a8_park_analogue()
-prs = summarise_runs(method_runs(park, ("simple", "single-perim", "dadapt-perim"), runs=2 if QUICK else 20))
+code(r"""park = a8_park_analogue(waypoints_per_goal=8 if QUICK else 16)
+pf = pareto_front(park, time_limit=120)
+prs = summarise_runs(method_runs(park, ("simple", "single-perim", "dadapt-perim"), runs=2 if QUICK else 20, front=pf))
 fig, axes = plt.subplots(1, 3, figsize=(18, 5))
 for ax, s in zip(axes, prs):
     s["best_route"].plot(ax=ax, scale=4)
 plt.tight_layout(); plt.show()
+pf.plot(points={s["method"]: [(s["L_best"], s["E_best"])] for s in prs}); plt.show()
 frame(prs)""")
 
 md(r"""## Simulated replay (the counterpart of A7's reliability table and A8's goal distances)
@@ -176,10 +180,31 @@ for m in ("simple", "single-perim", "dadapt-perim"):
 print("A7 Table II (real AR.Drone): simple 82.5 %, dadapt-perim 95.0 %")
 pd.DataFrame(rep)""")
 
-md(r"""## Summary
+md(r"""## Summary (numbers of the full run; `benchmarks/results/surveillance.md` holds the tables)
 
-See `benchmarks/results/surveillance.md` for the full tables.  The tables above hold the measured
-numbers beside the thesis's; where a claim does not hold here the table says so.""")
+* **A6, 0.15 m**: only ε read as a standard deviation comes near it — JFR's printed `S = diag(s²ε², τ²)` gives
+  sqrt(λ_max(C_∞)) = **0.160 m**; ε as a variance gives 5.59 m; A8's corrected `S` gives 0.100 m. The theorem
+  (line diverges, square and random polygons converge) holds and is a test.
+* **A7 square** (side inferred from the 19 m optimum, so that optimum is not independent): at 19 m the best
+  runs are 2.59× (single-perim, +30.5 % length), 2.18× (dadapt-ring, +26.8 %) and 2.13× (dadapt-perim) below
+  `simple`'s E_max — **"more than 2× lower at about +30 %" holds**; the lowest E_max is 1.938 m at 19 m (thesis
+  1.94 m). single-perim lies on the exact front (excess ≤ 0.002 m); dadapt's best runs are 0.10–0.16 m above
+  it at 19 m and worse than single-perim at every radius except 15 m — consistent with A7's own conclusion
+  that single-perim is better in most cases; "competitive" only near 15 m.
+* **Charles-Square analogue** (generated goals): best dadapt-ring E = 2.57 m at L = 699 m vs best single-perim
+  3.80 m at 712 m — the thesis's "about one metre lower" (2.85 vs 3.65 m) holds as a trend; unlike A7, our
+  dadapt-ring is also better on average (3.55 vs 3.88 m).
+* **A8 local vs global**: the local models predict a lower E_max than the global one for dadapt's best route
+  (0.100 / 0.106 vs 0.114 m) — **holds** with our invented wall landmarks; the dadapt/simple ratio is
+  0.85–0.94 (thesis about 0.7) at a length ratio of 1.03–1.08 (thesis about 1.3): a smaller effect.
+* **Park-map analogue**: dadapt improves E_max only 5 % over simple (0.378 vs 0.400 m); single-perim 0.263 m,
+  the exact front reaches 0.233 m. A8's benefit of dadapt in a park is weak here.
+* **Replay (simulated, trends only)**: A7 scenario-B analogue success 88.3 % → 96.5 % with dadapt-perim
+  (thesis, real AR.Drone: 82.5 % → 95.0 %) — same direction. MMP5 rectangle: mean goal distance 0.101 →
+  0.104 m, **no gain** (thesis, real MMP5: 16.6 → 12.8 cm) — does not reproduce in simulation. Park analogue:
+  0.277 → 0.268 m (−3 %; thesis, real P3AT: −35 %).
+* **Timings** (load ≈ 5 on 2 cores): dadapt-ring 0.69 s on 14 goals × 48 waypoints (target ≤ 2 s); the exact
+  front for 6 goals × 16 waypoints 1.1 s for one order and 42.5 s over all 120 orders (target ≤ 60 s).""")
 
 nb = nbf.v4.new_notebook()
 nb["cells"] = cells
