@@ -16,6 +16,7 @@ model                      problem                                              
 :class:`MultiRobotAssignment` multi-robot goal assignment (mTSP)                   003 A10
 :class:`ExplorationMission` exploration by one robot or a team (simulated)        003 A9/A10
 :class:`Inspection3D`      3D multi-goal inspection with covering spaces           003 A5
+:class:`RobotLocalization` localizing a robot with minimum travel (decision trees) 002
 =========================  =====================================================  ===============
 
 Exploration (A9/A10) is the simulator :func:`explore`; the packages below this one are
@@ -112,6 +113,7 @@ from .landmark_selection import (
     paper_example,
     sweep_schedule,
 )
+from .localization import LocalizingDecisionTree, RobotLocalization, VerificationTour
 from .multi_robot import SUBSET_DP_LIMIT, MultiRobotAssignment, TeamRoutes
 from .multigoal import MultiGoalTour, MultiGoalTourSolution, UnreachableGoals
 from .set_cover import SetCoverPlacement, SetCoverSolution, harmonic_number
@@ -167,6 +169,7 @@ __all__ = [
     "representative_count", "free_space_graph", "geodesic_distances", "open_path_order", "open_path_length",
     "greedy_assignment", "iterative_assignment", "hungarian_assignment", "fix_assignment", "mtsp_routes",
     "smacof", "model_classes", "Inspection3D", "InspectionPath", "InspectionScene", "city_scene",
+    "RobotLocalization", "LocalizingDecisionTree", "VerificationTour",
 ]
 
 
