@@ -87,9 +87,10 @@ def fmt(v, digits=2) -> str:
 
 
 def overlapping_table(sizes, time_limit) -> list[str]:
-    rows = ["| n | groups | depot | highs-cover status | length | bound | gap % | seconds | root LP rounds | "
-            "LP edges / all | cover-local length | cover-local % over optimum (bound) | cover-local seconds |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| n | groups | depot | nodes left out | highs-cover status | length | bound | gap % | seconds | "
+            "root LP rounds | LP edges / edges | cover-local length | cover-local % over optimum (bound) | "
+            "cover-local seconds |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for n in sizes:
         for depot in (True, False):
             cp = disk_instance(n, seed=n, depot=depot)
@@ -105,7 +106,8 @@ def overlapping_table(sizes, time_limit) -> list[str]:
             gap = exact.gap
             met = exact.metrics
             edges = f"{met.get('edges_used', '-')} / {met.get('edges', n * (n - 1) // 2)}"
-            rows.append(f"| {n} | {cp.num_groups} | {'node 0' if depot else 'none'} | {exact.status.name} | "
+            rows.append(f"| {n} | {cp.num_groups} | {'node 0' if depot else 'none'} | "
+                        f"{met.get('nodes_left_out', 0)} | {exact.status.name} | "
                         f"{length:.2f} | {fmt(exact.bound)} | {fmt(None if gap is None else 100 * gap)} | "
                         f"{t_exact:.2f} | {met.get('root_rounds', '-')} | {edges} | {loc:.2f} | {over} | "
                         f"{t_local:.2f} |")
@@ -176,7 +178,9 @@ def main() -> None:
         *over,
         "",
         "gap = (length - bound) / length; `cover-local` % over the proven optimum, or over the bound "
-        "(marked) where `highs-cover` stopped at the limit.",
+        "(marked) where `highs-cover` stopped at the limit.  Nodes left out: nodes of no group through "
+        "which the triangle inequality holds (no tour needs them); LP edges / edges: the edge columns the "
+        "cut-and-price root used, of all edges between the remaining nodes.",
         "",
         "## Anchors measured in the same run",
         "",
