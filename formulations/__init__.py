@@ -17,6 +17,7 @@ model                      problem                                              
 :class:`ExplorationMission` exploration by one robot or a team (simulated)        003 A9/A10
 :class:`Inspection3D`      3D multi-goal inspection with covering spaces           003 A5
 :class:`RobotLocalization` localizing a robot with minimum travel (decision trees) 002
+:class:`SurveillanceTour`  surveillance tour under SURFNav localisation uncertainty  003 A6–A8
 =========================  =====================================================  ===============
 
 Exploration (A9/A10) is the simulator :func:`explore`; the packages below this one are
@@ -118,6 +119,17 @@ from .multi_robot import SUBSET_DP_LIMIT, MultiRobotAssignment, TeamRoutes
 from .multigoal import MultiGoalTour, MultiGoalTourSolution, UnreachableGoals
 from .set_cover import SetCoverPlacement, SetCoverSolution, harmonic_number
 from .som import coadaptive_net, inspection_som, sme
+from .surveillance import (
+    DADAPT_PARAMETERS,
+    LandmarkMap,
+    NoiseModel,
+    ParetoFront,
+    SurveillanceRoute,
+    SurveillanceTour,
+    closed_path_limit,
+    pareto_front,
+    replay,
+)
 from .tspn import TSPN, Stop, TouringResult, TSPNTour, a4_goals, a4_potholes_2a, random_regions_in_map, touring_points
 from .uncertainty import (
     STATE_DIM,
@@ -170,6 +182,8 @@ __all__ = [
     "greedy_assignment", "iterative_assignment", "hungarian_assignment", "fix_assignment", "mtsp_routes",
     "smacof", "model_classes", "Inspection3D", "InspectionPath", "InspectionScene", "city_scene",
     "RobotLocalization", "LocalizingDecisionTree", "VerificationTour",
+    "SurveillanceTour", "SurveillanceRoute", "NoiseModel", "LandmarkMap", "ParetoFront", "DADAPT_PARAMETERS",
+    "closed_path_limit", "pareto_front", "replay",
 ]
 
 
