@@ -15,7 +15,16 @@ Examples
 
 from .compare import compare  # noqa: E402  (eager: a lazy attribute would be shadowed by the submodule)
 from .errors import BackendUnavailable, SolverError, UnsupportedForm, VerificationError
-from .forms import FlowNetwork, Form, LinearProgram, QuadraticProgram, Stop, TouringProblem, TourProblem
+from .forms import (
+                    CoveringTourProblem,
+                    FlowNetwork,
+                    Form,
+                    LinearProgram,
+                    QuadraticProgram,
+                    Stop,
+                    TouringProblem,
+                    TourProblem,
+)
 from .model import Model, method
 from .reductions.flow_lp import flow_to_lp
 from .registry import Backend, all_backends, backend_names, backends_for
@@ -24,7 +33,8 @@ from .solving import solve
 
 __all__ = [
     "BackendUnavailable", "SolverError", "UnsupportedForm", "VerificationError",
-    "Form", "LinearProgram", "FlowNetwork", "TourProblem", "QuadraticProgram", "TouringProblem", "Stop", "flow_to_lp",
+    "Form", "LinearProgram", "FlowNetwork", "TourProblem", "QuadraticProgram", "TouringProblem", "Stop",
+    "CoveringTourProblem", "flow_to_lp",
     "Model", "method", "Backend", "all_backends", "backend_names", "backends_for",
     "Result", "Status", "Verdict", "relative_gap", "solve", "compare",
 ]
