@@ -202,7 +202,7 @@ def method_dadapt_ring(problem, *, time_limit=None, seed=None, threads=None, nod
     """A7's ``dadapt-ring``: the SOM with double adaptation; the ring itself is the route."""
     if options:
         raise TypeError(f"unknown option(s) for dadapt-ring: {', '.join(sorted(options))}; "
-                        f"accepted: nodes_per_goal, max_epochs, sigma0")
+                        f"it accepts nodes_per_goal, max_epochs, sigma0")
     out = dadapt(problem, time_limit=time_limit, seed=seed, nodes_per_goal=nodes_per_goal,
                  max_epochs=max_epochs, sigma0=sigma0)
     return _finish(problem, *out, "ring")
@@ -214,7 +214,7 @@ def method_dadapt_perim(problem, *, time_limit=None, seed=None, threads=None, no
     first backward nodes (``perimeter_points="selected"``: the selected waypoints ``p_{g,*}`` instead)."""
     if options:
         raise TypeError(f"unknown option(s) for dadapt-perim: {', '.join(sorted(options))}; "
-                        f"accepted: nodes_per_goal, max_epochs, sigma0, perimeter_points")
+                        f"it accepts nodes_per_goal, max_epochs, sigma0, perimeter_points")
     if perimeter_points not in ("nodes", "selected"):
         raise ValueError(f"perimeter_points must be 'nodes' or 'selected', got {perimeter_points!r}")
     out = dadapt(problem, time_limit=time_limit, seed=seed, nodes_per_goal=nodes_per_goal,

@@ -253,7 +253,7 @@ def method_exact(problem, *, time_limit=None, seed=None, threads=None, order=Non
     or the fixed ``order``), read off :func:`pareto_front` (a monotone criterion is optimal at a
     front point)."""
     if options:
-        raise TypeError(f"unknown option(s) for exact: {', '.join(sorted(options))}; accepted: order, direct")
+        raise TypeError(f"unknown option(s) for exact: {', '.join(sorted(options))}; it accepts order, direct")
     front = pareto_front(problem, order=order, direct=direct, time_limit=time_limit)
     if len(front) == 0:
         return Result(Status.INFEASIBLE if front.complete else Status.NO_SOLUTION,

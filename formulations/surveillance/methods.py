@@ -35,7 +35,7 @@ def tsp_order(problem, tour_method: str = "highs-bc", time_limit=None, seed=None
 def method_simple(problem, *, time_limit=None, seed=None, threads=None, tour_method: str = "highs-bc", **options):
     """A7's ``simple``: the TSP through the goals, no waypoints (uncertainty ignored)."""
     if options:
-        raise TypeError(f"unknown option(s) for simple: {', '.join(sorted(options))}; accepted: tour_method")
+        raise TypeError(f"unknown option(s) for simple: {', '.join(sorted(options))}; it accepts tour_method")
     order, r = tsp_order(problem, tour_method, time_limit, seed, threads)
     if order is None:
         return Result(Status.NO_SOLUTION, message=f"simple: the TSP by {tour_method} ended {r.status.name}", raw=r)
@@ -68,7 +68,7 @@ def method_single_perim(problem, *, time_limit=None, seed=None, threads=None, to
     ``snap=True`` (always in a map) takes the nearest waypoint of ``P_g`` instead of the exact point."""
     if options:
         raise TypeError(f"unknown option(s) for single-perim: {', '.join(sorted(options))}; "
-                        f"accepted: tour_method, snap")
+                        f"it accepts tour_method, snap")
     order, r = tsp_order(problem, tour_method, time_limit, seed, threads)
     if order is None:
         return Result(Status.NO_SOLUTION, message=f"single-perim: the TSP by {tour_method} ended {r.status.name}", raw=r)

@@ -22,6 +22,8 @@ def gtsp(problem, backend: str, time_limit, seed, threads, resolution, interior,
     if resolution is None:
         ext = np.ptp(np.vstack([problem.centroids()] + ([problem.start_point[None]] if problem.start else [])), axis=0)
         resolution = max(float(ext.max()), 1e-9) / 25.0
+    if not (isinstance(resolution, (int, float)) and np.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution must be a positive number of metres, got {resolution!r}")
     estimate = sum(2 * math.pi * r.radius / resolution if isinstance(r, Disk) else r.length / resolution
                    for r in problem.regions)  # border samples; interior ones only add to it
     check_memory(f"TSPN {backend} (region samples)", int(estimate), 8.0 * estimate ** 2)

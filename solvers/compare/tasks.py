@@ -29,7 +29,7 @@ from functools import lru_cache
 from typing import Any
 
 from ..errors import UnsupportedForm, VerificationError
-from ..forms import FlowNetwork, Form, LinearProgram, TourProblem, objective_of
+from ..forms import CoveringTourProblem, FlowNetwork, Form, LinearProgram, TouringProblem, TourProblem, objective_of
 from ..model import Model
 from ..registry import all_backends, split_method
 from ..result import Status
@@ -131,6 +131,9 @@ def _verify_form(form, solution) -> tuple[bool, str]:
         if form.end is not None and not form.closed and order[-1] != form.end:
             return False, f"path ends at {order[-1]}, not at end = {form.end}"
         return True, ""
+    if isinstance(form, (CoveringTourProblem, TouringProblem)):
+        problems = form.violations(solution)
+        return (False, "; ".join(problems[:3])) if problems else (True, "")
     return True, "(form solution checked by objective only)"
 
 

@@ -98,7 +98,7 @@ def _point_mutation(value, kind: str, pos: int):
 def test_mutated_solutions_are_rejected(case, field_pick, pos, kind):
     name, p, sol, objective = SOLVED[case % len(SOLVED)]
     fields = [f for f in INDEX_FIELDS + POINT_FIELDS if getattr(sol, f, None) is not None
-              and len(getattr(sol, f)) > 0]
+              and not callable(getattr(sol, f)) and len(getattr(sol, f)) > 0]
     if not fields:
         return
     attr = fields[field_pick % len(fields)]
