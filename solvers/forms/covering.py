@@ -20,7 +20,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .base import Form
+from .base import Form, distance_matrix
 
 __all__ = ["CoveringTourProblem"]
 
@@ -136,21 +136,8 @@ class CoveringTourProblem(Form):
     form_name = "covering_tour"
 
     def __post_init__(self) -> None:
-        try:
-            d = np.array(self.distances, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise TypeError(f"distances must be a numeric square matrix: {exc}") from None
-        if d.ndim != 2 or d.shape[0] != d.shape[1] or d.shape[0] == 0:
-            raise ValueError(f"distances must be a non-empty square matrix, got shape {d.shape}")
+        d = distance_matrix("distances", self.distances)
         n = d.shape[0]
-        np.fill_diagonal(d, 0.0)
-        if not np.isfinite(d).all():
-            i, j = np.argwhere(~np.isfinite(d))[0]
-            raise ValueError(f"distances[{i}, {j}] = {d[i, j]} is not finite")
-        if (d < 0).any():
-            i, j = np.argwhere(d < 0)[0]
-            raise ValueError(f"distances[{i}, {j}] = {d[i, j]} is negative")
-        d.setflags(write=False)
         object.__setattr__(self, "distances", d)
         if self.groups is None or isinstance(self.groups, (str, bytes)):
             raise TypeError(f"groups must be a sequence of node-index arrays, got {self.groups!r}")

@@ -7,7 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .base import Form
+from .base import Form, distance_matrix
 
 __all__ = ["TourProblem"]
 
@@ -70,20 +70,10 @@ class TourProblem(Form):
     form_name = "tour"
 
     def __post_init__(self) -> None:
-        d = np.array(self.distances, dtype=float)
-        if d.ndim != 2 or d.shape[0] != d.shape[1]:
-            raise ValueError(f"distances must be a square matrix, got shape {d.shape}")
+        d = distance_matrix("distances", self.distances)
         n = d.shape[0]
         if n < 2:
             raise ValueError(f"a tour needs at least 2 nodes, got n = {n}")
-        np.fill_diagonal(d, 0.0)
-        if not np.isfinite(d).all():
-            i, j = np.argwhere(~np.isfinite(d))[0]
-            raise ValueError(f"distances[{i}, {j}] = {d[i, j]} is not finite")
-        if (d < 0).any():
-            i, j = np.argwhere(d < 0)[0]
-            raise ValueError(f"distances[{i}, {j}] = {d[i, j]} is negative")
-        d.setflags(write=False)
         object.__setattr__(self, "distances", d)
         for name in ("start", "end"):
             v = getattr(self, name)
