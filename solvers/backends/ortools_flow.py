@@ -35,7 +35,6 @@ Examples
 
 from __future__ import annotations
 
-import multiprocessing
 import time
 
 import numpy as np
@@ -50,6 +49,7 @@ from ._shared import (  # noqa: F401  (integer_flow_data: doctests)
     integer_flow_data,
     integer_scalable_flow_only,
     resolve_limit,
+    run_in_child,
     scaled_input,
     solve_without_columns,
 )
@@ -127,44 +127,11 @@ def _min_cost_flow(data: IntegerFlowData, num_nodes: int):
     return name, flows
 
 
-def _child(conn, data, num_nodes):  # pragma: no cover - runs in the forked child
-    try:
-        conn.send(("ok", _min_cost_flow(data, num_nodes)))
-    except BaseException as exc:
-        conn.send(("error", f"{type(exc).__name__}: {exc}"))
-    finally:
-        conn.close()
-
-
 def _run_with_deadline(data: IntegerFlowData, num_nodes: int, time_limit: float):
-    """Run :func:`_min_cost_flow` in a forked child; ``None`` when the limit passes first.
-
-    A daemonic process (a Dask worker, a ``multiprocessing.Pool`` worker) may not have children:
-    there the solve runs in-process and a run that overran the limit counts as not finished.
-    """
-    if multiprocessing.current_process().daemon:
-        t0 = time.perf_counter()
-        out = _min_cost_flow(data, num_nodes)
-        return out if time.perf_counter() - t0 <= time_limit else None
-    ctx = multiprocessing.get_context("fork")
-    receiver, sender = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(sender, data, num_nodes), daemon=True)
-    proc.start()
-    sender.close()
-    try:
-        if not receiver.poll(time_limit):
-            return None
-        kind, payload = receiver.recv()
-    except EOFError:
-        kind, payload = "error", f"the solver process died (exit code {proc.exitcode})"
-    finally:
-        if proc.is_alive():
-            proc.kill()
-        proc.join()
-        receiver.close()
-    if kind == "error":
-        raise RuntimeError(payload)
-    return payload
+    """Run :func:`_min_cost_flow` in a forked child killed at the limit (:func:`run_in_child`); ``None``
+    when the limit passes first."""
+    finished, out = run_in_child(_min_cost_flow, (data, num_nodes), time_limit)
+    return out if finished else None
 
 
 def solve_flow(net: FlowNetwork, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
