@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.windows import path_points
-from .undesirability import bearing_dilution_of_precision
+from .undesirability import bearing_dilution_of_precision, relative_angle_error_area
 
 
 # ====================================================================== §5 combination graph
@@ -75,7 +75,9 @@ def combination_shortest_path(model, undesirability=None, weight: float = 1.0,
     ``k - max_changes .. k`` (hash keys), which is exact because every join over-charges only
     (detection costs are non-negative) and the true intersection is among the joins.
 
-    ``undesirability`` is None (U ≡ 0), ``"dop"`` (mean :func:`bearing_dilution_of_precision` at
+    ``undesirability`` is None (U ≡ 0), ``"relative-angle"`` (mean Sutherland–Thompson area
+    :func:`relative_angle_error_area` for a 1° angular error, the measure of seed 000's [23], needs scene
+    geometry and k >= 2), ``"dop"`` (mean :func:`bearing_dilution_of_precision` at
     ``samples`` points of the interval; needs scene geometry), or a callable
     ``U(selections, start, end) -> array`` with ``selections`` an ``(C, k)`` array of landmark
     indices.  With ``threshold``, selections whose U exceeds it are dropped from an interval unless
@@ -88,10 +90,13 @@ def combination_shortest_path(model, undesirability=None, weight: float = 1.0,
     if not isinstance(max_changes, (int, np.integer)) or max_changes < 1:
         raise ValueError(f"max_changes must be a positive integer, got {max_changes!r}")
     max_changes = min(int(max_changes), k)
-    if undesirability is not None and undesirability != "dop" and not callable(undesirability):
-        raise ValueError(f"undesirability must be None, 'dop' or a callable, got {undesirability!r}")
-    if undesirability == "dop" and (model.landmark_positions is None or model.path is None):
-        raise ValueError("undesirability='dop' needs the scene geometry (build the model with from_scene)")
+    geometric = ("dop", "relative-angle")
+    if undesirability is not None and undesirability not in geometric and not callable(undesirability):
+        raise ValueError(f"undesirability must be None, 'dop', 'relative-angle' or a callable, got {undesirability!r}")
+    if undesirability in geometric and (model.landmark_positions is None or model.path is None):
+        raise ValueError(f"undesirability={undesirability!r} needs the scene geometry (build the model with from_scene)")
+    if undesirability == "relative-angle" and k < 2:
+        raise ValueError(f"undesirability='relative-angle' needs k >= 2 landmarks per selection, got k = {k}")
     if not np.isfinite(weight) or weight < 0:
         raise ValueError(f"undesirability_weight must be finite and non-negative, got {weight}")
     if not isinstance(samples, (int, np.integer)) or samples < 1:
@@ -110,12 +115,12 @@ def combination_shortest_path(model, undesirability=None, weight: float = 1.0,
     def U(sel: np.ndarray, r: int) -> np.ndarray:
         if undesirability is None:
             return np.zeros(sel.shape[0])
-        if undesirability == "dop":
-
+        if undesirability in geometric:
             s = x[r] + (np.arange(samples) + 0.5) / samples * (x[r + 1] - x[r])
             robot = path_points(model.path, s)                              # (s, 2)
             Lm = model.landmark_positions[sel]                               # (C, k, 2)
-            return bearing_dilution_of_precision(Lm[:, None], robot[None]).mean(axis=1)
+            measure = bearing_dilution_of_precision if undesirability == "dop" else relative_angle_error_area
+            return measure(Lm[:, None], robot[None]).mean(axis=1)
         val = np.asarray(undesirability(sel, float(x[r]), float(x[r + 1])), dtype=float).reshape(-1)
         if val.shape != (sel.shape[0],) or not np.isfinite(val).all():
             raise ValueError("undesirability must return one finite value per selection")

@@ -80,3 +80,16 @@ def test_bad_input_is_refused():
         relative_angle_error_area([[1, 0]], [0, 0])
     with pytest.raises(ValueError, match="angular_error"):
         relative_angle_error_area([[1, 0], [0, 1]], [0, 0], angular_error=0)
+
+
+def test_combination_with_the_relative_angle_measure_pays_its_mean_along_each_interval():
+    from formulations.landmark_selection import paper_example
+
+    p = paper_example()
+    plain = p.solve("combination")
+    r = p.solve("combination", undesirability="relative-angle", undesirability_weight=1.0)
+    assert r.verdict.feasible and plain.verdict.feasible
+    # the costs verify() recomputes do not include U: weighting U can only make the cost worse or equal
+    assert r.objective >= plain.objective - 1e-9
+    with pytest.raises(ValueError, match="relative-angle"):
+        p.solve("combination", undesirability="relative-angel")
