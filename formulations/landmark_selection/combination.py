@@ -92,9 +92,11 @@ def combination_shortest_path(model, undesirability=None, weight: float = 1.0,
     max_changes = min(int(max_changes), k)
     geometric = ("dop", "relative-angle")
     if undesirability is not None and undesirability not in geometric and not callable(undesirability):
-        raise ValueError(f"undesirability must be None, 'dop', 'relative-angle' or a callable, got {undesirability!r}")
+        raise ValueError("undesirability must be None, 'dop', 'relative-angle' or a callable, "
+                         f"got {undesirability!r}")
     if undesirability in geometric and (model.landmark_positions is None or model.path is None):
-        raise ValueError(f"undesirability={undesirability!r} needs the scene geometry (build the model with from_scene)")
+        raise ValueError(f"undesirability={undesirability!r} needs the scene geometry "
+                         "(build the model with from_scene)")
     if undesirability == "relative-angle" and k < 2:
         raise ValueError(f"undesirability='relative-angle' needs k >= 2 landmarks per selection, got k = {k}")
     if not np.isfinite(weight) or weight < 0:
