@@ -32,7 +32,8 @@ def _no_hang(problem, methods, name):
     assert killed.empty, f"{name}: hung: {killed[['method', 'status', 'message']].to_dict('records')}"
     assert set(df.status.str.lower()) <= {"optimal", "feasible", "infeasible", "no_solution", "skipped",
                                           "error"}, df.status.tolist()
-    errors = df[df.status.str.lower() == "error"]
+    errors = df[(df.status.str.lower() == "error")
+                & ~df.message.fillna("").str.contains("too large for this method")]  # a clear early refusal is fine
     assert errors.empty, f"{name}: {errors[['method', 'message']].to_dict('records')}"
     return wall
 
@@ -53,9 +54,7 @@ def test_multigoal_goals_on_obstacle_vertices_do_not_hang(pick, extra):
     _no_hang(p, ["2opt", "som", "highs-bc"], "multigoal-corners")
 
 
-@pytest.mark.parametrize("radius", [1e-9, pytest.param(1e9, marks=pytest.mark.xfail(
-    reason="gtsp samples the disk boundary at extent/25: 1.6e10 samples, a 126 GiB MemoryError "
-           "(formulations/tspn/methods.py, issue 14's owner: refuse with a size check)", strict=False))])
+@pytest.mark.parametrize("radius", [1e-9, 1e9])  # 1e9: gtsp refuses 1.6e10 samples before allocating them
 def test_tspn_degenerate_disks_do_not_hang(radius):
     rng = np.random.default_rng(0)
     regions = [F.Disk(tuple(c), radius) for c in rng.random((6, 2)) * 10]
