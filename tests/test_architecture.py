@@ -26,10 +26,7 @@ MAX_FILE_LINES = 600
 MAX_CLASS_LINES = 300
 
 #: files allowed over MAX_FILE_LINES, with the reason
-FILE_ALLOW = {
-    "instances/tsplib.py": "one reader of the whole TSPLIB format (every edge-weight type and format, tours, "
-                           "writers): splitting it would scatter one file format over several modules",
-}
+FILE_ALLOW: dict[str, str] = {}
 
 #: classes allowed over MAX_CLASS_LINES, with the reason
 CLASS_ALLOW = {
