@@ -137,12 +137,6 @@ class MultiGoalTour(Model):
     start: int | None = None
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    def __getstate__(self) -> dict:
-        """Pickle the data, not the cache of derived geometry (rebuilt on first use after loading)."""
-        state = dict(self.__dict__)
-        state["_cache"] = {}
-        return state
-
     def __post_init__(self) -> None:
         if self.map is not None and not isinstance(self.map, PolygonMap):
             raise TypeError(f"map must be a PolygonMap or None, got {type(self.map).__name__}")

@@ -96,6 +96,14 @@ class Model:
         return Verdict(False, None, ("this model does not check certificates",))
 
     # --- provided -------------------------------------------------------------------------
+    def __getstate__(self) -> dict:
+        """Pickle the data, never a model's ``_cache`` of derived data (rebuilt on first use after loading):
+        models pickle at any time, before or after solving."""
+        state = dict(self.__dict__)
+        if "_cache" in state:
+            state["_cache"] = {}
+        return state
+
     def methods(self, details: bool = False) -> dict:
         """``{name: kind}`` of every method that applies to this instance and is installed: the model's
         own methods whose ``applies`` holds, and the back-ends of every form it compiles to that accept

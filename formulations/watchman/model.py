@@ -136,12 +136,6 @@ class WatchmanRoute(Model):
     coverage_spacing: float | None = None
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    def __getstate__(self) -> dict:
-        """Pickle the data, not the cache of derived geometry (rebuilt on first use after loading)."""
-        state = dict(self.__dict__)
-        state["_cache"] = {}
-        return state
-
     def __post_init__(self) -> None:
         if not isinstance(self.map, PolygonMap):
             raise TypeError(f"map must be a PolygonMap, got {type(self.map).__name__}")
