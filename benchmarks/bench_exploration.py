@@ -45,6 +45,7 @@ from formulations.exploration.experiments import (a9_sweep, a9_table, a10_sweep,
                                                   performance_table)
 from formulations.exploration.campaign import (a9_claims, a9_pooled_table, a9_stage_table, a10_claims,  # noqa: E402
                                                a10_stage_table, protocol_jobs, read_campaign, run_campaign)
+from formulations.exploration.smax_study import a10_smax_claims, a10_smax_jobs, a10_smax_table  # noqa: E402
 from instances import shared_instances_dir  # noqa: E402
 from instances.grid_maps import office_map, read_moving_ai_map  # noqa: E402
 
@@ -166,8 +167,10 @@ def stage_campaign(args, inst) -> int:
             now = dt.datetime.now(dt.timezone.utc)
             hh, mm = (int(v) for v in args.until.split(":"))
             deadline = now.replace(hour=hh, minute=mm, second=0, microsecond=0).timestamp()
-        done = run_campaign(protocol_jobs(a9_runs, a10_runs), args.stage, folder, workers=args.workers,
-                            deadline=deadline)
+        jobs = protocol_jobs(a9_runs, a10_runs)
+        if not args.quick:  # A10's s_max study after the main comparison (its s_max = 7 jobs are the same)
+            jobs += a10_smax_jobs(runs=a10_runs)
+        done = run_campaign(jobs, args.stage, folder, workers=args.workers, deadline=deadline)
         print(f"{done} runs done now")
     df = read_campaign(args.stage)
     a9 = df[df.study == "a9"]
@@ -206,8 +209,14 @@ def stage_campaign(args, inst) -> int:
            "perturbation. Marks: paired two-sided Wilcoxon signed-rank test at A10's p < 0.001 ('+' the first "
            "shorter, '−' longer, '=' not different); the thesis's Table II marks in brackets.", "",
            a10_stage_table(df), "", "Claims (digest §11):", "", a10_claims(df), "",
-           f"The s_max study of A10 (m = 7, ρ = 3 m, 14,280 trials) applies to this simulator (`replanning_period`) "
-           f"but was not run: no CPU time was left after the main comparison.", "",
+           "### A10's planning-period study (m = 7, ρ = 3 m; A10 §IV-A.1, Fig. 3)", "",
+           "s_max = the navigation steps executed between two assignments (`replanning_period`), in our 0.25 m "
+           "cells; A10's Fig. 3 has 17 values on jh (14,280 trials; the values and numbers are only in the "
+           "figure, so no number of the thesis stands beside ours). Same perturbed starts as the main "
+           "comparison (run k of every s_max starts alike; s_max = 7 is the main comparison's rows); each "
+           "strategy once per perturbation. Decision seconds = wall time of all assignments of a run "
+           "(Python, this machine; A10: C++ on a 3.2 GHz workstation).", "",
+           a10_smax_table(df), "", "Claims (A10 §IV-A.1):", "", a10_smax_claims(df), "",
            f"A9 rows: {len(a9)} runs; A10 rows: {len(a10)} runs.", ""]
     res = Path(args.out)
     old = res.read_text() if res.exists() else ""

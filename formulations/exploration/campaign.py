@@ -40,7 +40,7 @@ from .model import ExplorationMission
 
 __all__ = ["a9_jobs", "a10_jobs", "run_job", "run_campaign", "read_campaign", "a9_rows", "a9_stage_table",
            "a9_claims", "a9_pooled_table", "a10_rows", "a10_stage_table", "a10_claims", "job_key", "THESIS_A9_TABLES",
-           "THESIS_A10_TABLE", "THESIS_A10_SIGNS", "replanning_steps", "protocol_jobs", "COLUMNS"]
+           "THESIS_A10_TABLE", "THESIS_A10_SIGNS", "replanning_steps", "protocol_jobs", "sign_test", "COLUMNS"]
 
 #: A9 Tables II (cave) and III (autolab): (range m, pose) -> (greedy avg, greedy stdev, TSP avg, TSP stdev, ratio %)
 THESIS_A9_TABLES = {
@@ -353,7 +353,7 @@ def a9_claims(df, protocol_runs: int = 30) -> str:
     ])
 
 
-def _sign(a, b, alpha: float = 0.001) -> tuple[str, float]:
+def sign_test(a, b, alpha: float = 0.001) -> tuple[str, float]:
     """A10 Table II's mark for ``a`` against ``b`` (paired runs): ``+`` a shorter, ``-`` longer, ``=``
     not different at ``alpha`` (two-sided Wilcoxon signed-rank test), and the p-value."""
     from scipy import stats
@@ -383,7 +383,7 @@ def a10_rows(df, protocol_runs: int = 20) -> list[dict]:
         rec = dict(rho_m=rho, robots=m, runs=len(piv), thesis=ref, thesis_signs=THESIS_A10_SIGNS[(rho, m)])
         if len(piv) >= 2:
             rec["stats"] = {s: (*confidence_interval(piv[s]), float(piv[s].std(ddof=1))) for s in TEAM_STRATEGIES}
-            rec["signs"] = tuple(_sign(piv[a], piv[b]) for a, b in (("iterative", "greedy"), ("hungarian", "iterative"),
+            rec["signs"] = tuple(sign_test(piv[a], piv[b]) for a, b in (("iterative", "greedy"), ("hungarian", "iterative"),
                                                                     ("mtsp", "hungarian")))
             rec["best"] = min(TEAM_STRATEGIES, key=lambda s: rec["stats"][s][0])
         out.append(rec)

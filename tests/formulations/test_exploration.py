@@ -368,3 +368,34 @@ def test_default_sensor_keeps_the_earlier_runs_per_seed():
     for (strategy, m), (steps, dist) in recorded.items():
         run = explore(g, [(9, 2), (9, 4)][:m], strategy, sensor_range=5, replanning_period=2, seed=3)
         assert run.steps == steps and np.allclose(run.distances, dist, atol=1e-6)
+
+
+def test_smax_study_rows_and_claims_follow_the_measurements():
+    """Synthetic s_max rows: L growing with s_max and MTSP 10 % below the others make both claims hold;
+    a Hungarian as short as MTSP at one s_max breaks claim 2 and the table says where."""
+    import pandas as pd
+
+    from formulations.exploration.smax_study import a10_smax_claims, a10_smax_jobs, a10_smax_rows, a10_smax_table
+
+    jobs = a10_smax_jobs((1, 3, 7), runs=2)
+    assert [(j["run"], j["smax"]) for j in jobs][:5] == [(0, 1)] * 4 + [(0, 3)]
+    rng = np.random.default_rng(1)
+    rows = []
+    for smax in (1, 3, 7, 10):
+        for k in range(20):
+            base = 50 + 2 * smax + rng.normal(0, 1)
+            for strategy, f in (("greedy", 1.3), ("iterative", 1.05), ("hungarian", 1.0 if smax != 10 else 0.85),
+                                ("mtsp", 0.9)):
+                rows.append(dict(study="a10", rho_m=3.0, robots=7, smax=smax, run=k, strategy=strategy,
+                                 L_m=base * f, decision_s=0.1, status="FEASIBLE"))
+    df = pd.DataFrame(rows)
+    recs = {r["smax"]: r for r in a10_smax_rows(df)}
+    assert recs[1]["best"] == "mtsp" and recs[1]["mtsp_vs_hungarian"][0] == "+"
+    assert recs[10]["best"] == "hungarian" and recs[10]["mtsp_vs_hungarian"][0] == "-"
+    claims = a10_smax_claims(df)
+    # Hungarian's L falls at s_max = 10: the trend holds for the other three only
+    assert "— holds for greedy, iterative, mtsp (3 of 4" in claims
+    assert "at 3 of 4 values" in claims and "does not hold on the means (best elsewhere: hungarian at 10)" in claims
+    assert "| 10 | 2.50 | 20 |" in a10_smax_table(df)
+    three = a10_smax_claims(df[df.smax < 10])
+    assert "— holds (4 of 4" in three and "— holds on the means." in three
