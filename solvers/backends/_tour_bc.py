@@ -7,7 +7,9 @@ Separation, in order, each round: violated cuts of the pool; subtour cuts of tou
 (:func:`solvers.tours.combs.segment_cuts`) and of the support's components; exact subtour cuts by
 minimum cut (Stoer–Wagner on the support with its ``x_e = 1`` paths shrunk,
 :func:`solvers.tours.violated_subtours`); then blossoms (Padberg–Hong's odd components and
-Grötschel–Holland's thresholds) and combs with tight-set teeth (:func:`solvers.tours.combs.violated_combs`).
+Grötschel–Holland's thresholds) and combs with tight-set teeth (:func:`solvers.tours.combs.violated_combs`);
+when those find nothing, the exact blossom separation of Padberg–Rao in Letchford–Reinelt–Theis's
+form (:func:`solvers.tours.blossoms.exact_blossoms`, a Gomory–Hu tree of the support).
 Every family used is counted in ``Result.metrics["cut_families"]``; the bound is an LP optimum over
 *all* edges (no negative reduced cost left) or, when the run stops early, the Lagrangian bound of the
 last duals, valid over all edges (``Result.metrics["bound_kind"]``).
@@ -27,9 +29,15 @@ import time
 import numpy as np
 
 from ..tours import tour_from_edges, violated_blossoms, violated_blossoms_by_threshold, violated_subtours
+from ..tours.blossoms import exact_blossoms
 from ..tours.combs import segment_cuts, segment_handles, segment_values, tooth_candidates, violated_combs
 from ._tour_cuts import mip_search
 from ._tour_lp import CutLP, SetCut, cut_coefficients
+
+
+#: exact blossom separation at tree nodes too (it always runs at the root).  Off: on gr229 / pr299 /
+#: rd400 / si175 at 60 s (load ~4.7) root-only proved 3 of 4 (rd400 0.079 %), every node 1 of 4, none 2 of 4.
+TREE_EXACT = False
 
 
 def candidate_pairs(C, k, tours):
@@ -47,8 +55,9 @@ def candidate_pairs(C, k, tours):
     return np.concatenate(pairs)
 
 
-def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400):
-    """Violated cuts at ``x`` (see the module doc), cheapest families first."""
+def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True):
+    """Violated cuts at ``x`` (see the module doc), cheapest families first; ``exact`` adds the exact
+    blossom separation when the heuristics find nothing."""
     N, u, v = lp.N, lp.u, lp.v
     cuts = lp.violated_in_pool(x)
     if cuts:
@@ -74,11 +83,14 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400):
             if c.key not in seen:
                 seen.add(c.key)
                 cuts.append(c)
+    if not cuts and exact:
+        for H, teeth, rhs in exact_blossoms(N, u, v, x, tol):
+            cuts.append(SetCut([np.flatnonzero(H)] + [np.array([u[e], v[e]]) for e in teeth], rhs, "blossom-exact"))
     return cuts
 
 
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
-             combs=True, handles=400):
+             combs=True, handles=400, exact=True):
     """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
     ``"ok"``, ``"pruned"``, ``"infeasible"`` or ``"time"``."""
     hist = []
@@ -97,7 +109,7 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
         hist.append(obj)
         if len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj)):
             return "ok", x, obj
-        cuts = separate(lp, x, order, combs, handles=handles)
+        cuts = separate(lp, x, order, combs, handles=handles, exact=exact)
         if not cuts:
             return "ok", x, obj
         lp.add_cuts(cuts)
@@ -184,7 +196,7 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             lp.h.changeColsBounds(idx.size, idx, lo, hi)
         current = want
         state, x, obj = cut_loop(lp, remaining, order, cutoff(), max_rounds=30, tail_rounds=3, tail_eps=1e-5,
-                                   handles=100)
+                                   handles=100, exact=TREE_EXACT)
         if state == "time":
             heapq.heappush(heap, (node_lb, 0, fixes))
             break

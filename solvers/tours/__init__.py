@@ -5,6 +5,7 @@
   for asymmetric matrices), :func:`polish` for any :class:`~solvers.forms.TourProblem`;
 * :mod:`~solvers.tours.routes`: inter-route moves for several routes (relocate, exchange, 2-opt*);
 * :mod:`~solvers.tours.cuts`: tours from edge sets, subtour and blossom separation;
+* :mod:`~solvers.tours.blossoms`: exact blossom separation (Padberg–Rao on a Gomory–Hu tree);
 * :mod:`~solvers.tours.gtsp`: cluster-order helpers of the generalised TSP.
 
 The bridges between tour forms (open → closed, tour → MTZ MILP, GTSP → TSP) are in
