@@ -369,8 +369,11 @@ def a4_format(states: list[dict]) -> str:
 
 
 def _footer(text: str) -> str:
-    lines = [x for x in text.splitlines() if x.startswith("Total ")]
-    return lines[-1] if lines else "(none)"
+    """The full run's footer ("Total ... s wall clock ..."), also when an earlier assembly quoted it."""
+    import re
+
+    found = re.findall(r"Total \d+ s wall clock[^\n]*?(?:\.(?= |$)|$)", text, flags=re.M)
+    return found[-1] if found else "(none)"
 
 
 def main(argv=None):
@@ -396,9 +399,12 @@ def main(argv=None):
         head, _, _ = text.partition("### A4 on potholes")
         dates = sorted(st["date"] for st in states)
         loads = "; ".join(f"{st['name']} {st['load_start']} -> {st['load_end']}" for st in states)
+        short = [st["name"] for st in states if len(st["got"][A4_RULES[0]][0]) < A4_RUNS]
+        stopped = f", {', '.join(short)} stopped where the deadline fell (the `runs` column)" if short else \
+            f", every problem at A4's {A4_RUNS} runs per rule"
         RESULTS.write_text(head + a4_format(states) + "\n\n"
                            f"A4 section: run {dates[0]} .. {dates[-1]}, one process per problem under `nice -n 10` on the "
-                           f"shared 2-core machine, stopped where the deadline fell (the `runs` column); load averages "
+                           f"shared 2-core machine{stopped}; load averages "
                            f"(1, 5, 15 min) at the start and end per problem: {loads}.  The sections above it come from "
                            f"the earlier full run whose footer was: {_footer(text)}\n")
         print(RESULTS.read_text())
