@@ -30,13 +30,12 @@ Methods (all take ``seed``; see :meth:`WatchmanRoute.methods`):
     ``simplify``, ``max_epochs``, ``patch``; see :func:`wrp_som`).  ``coverage="cover-set"`` is
     A2's coverage rule verbatim.  The default ``"reach"`` is **this project's own rule, not A2's**
     (:func:`~formulations.som.wrp_coverage.reach_pairs`: sound, and much less conservative).
-    Measured on potholes (``benchmarks/results/watchman.md``; 20 runs per problem as A2 at
-    d = inf and 5 m, 17 at 3 m, 8 at 2 m): with A2's own rule the routes are shorter than the
-    decoupled reference at d = inf and 5 m (PDM −37.9 %, −19.9 %) but *longer* at d = 3 and 2 m
-    (+2.8 %, +14.5 %; +13.8 % on the generated hall at 3 m) — the opposite sign to A2 Table 4,
-    whose SOM is shorter than the reference at every d ≥ 1.5 m on two or three of its maps: not
-    reproduced.  With ``"reach"`` they are shorter at every d measured (−48.0, −39.8, −27.8,
-    −17.1 %).
+    Measured on potholes (``benchmarks/results/watchman.md``; 20 runs per problem as A2): with
+    A2's own rule the routes are shorter than the decoupled reference at d = inf and 5 m (PDM
+    −37.9 %, −19.9 %) but *longer* at d = 3 and 2 m (+2.7 %, +13.7 %; +13.8 % on the generated
+    hall at 3 m) — the opposite sign to A2 Table 4, whose SOM is shorter than the reference at
+    every d ≥ 1.5 m on two or three of its maps: not reproduced.  With ``"reach"`` they are
+    shorter at every d measured (−48.0, −39.8, −28.0, −16.9 %).
 
 Time limits: every method keeps ``time_limit`` for the whole call by stages (see
 :mod:`.methods`); an answer the limit cut has termination ``"time_limit"`` and says so, and is a
