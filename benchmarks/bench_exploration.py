@@ -175,7 +175,8 @@ def stage_campaign(args, inst) -> int:
     df = read_campaign(args.stage)
     a9 = df[df.study == "a9"]
     a10 = df[df.study == "a10"]
-    out = [f"# Exploration benchmark ({'quick' if args.quick else 'full'} protocol, cut to what fitted)", "",
+    short = len(a9) < 60 * a9_runs or len(a10[a10.smax == 7]) < 48 * a10_runs
+    out = [f"# Exploration benchmark ({'quick' if args.quick else 'full'} protocol{', cut to what fitted' if short else ''})", "",
            f"Written {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC; load average while the runs ran "
            f"{df.load1.min():.1f}–{df.load1.max():.1f} (2 cores shared by several agents; runs at `nice -n 15`); "
            f"{len(df)} runs, {df.wall_s.sum() / 3600:.1f} h of run wall time. Rows: `{Path(args.stage).name}` "
@@ -215,7 +216,8 @@ def stage_campaign(args, inst) -> int:
            "figure, so no number of the thesis stands beside ours). Same perturbed starts as the main "
            "comparison (run k of every s_max starts alike; s_max = 7 is the main comparison's rows); each "
            "strategy once per perturbation. Decision seconds = wall time of all assignments of a run "
-           "(Python, this machine; A10: C++ on a 3.2 GHz workstation).", "",
+           "(Python, this machine; A10: C++ on a 3.2 GHz workstation); `load` = the mean 1-min load average "
+           "while that row's runs ran (the s_max = 7 rows ran with the main comparison, under heavier load).", "",
            a10_smax_table(df), "", "Claims (A10 §IV-A.1):", "", a10_smax_claims(df), "",
            f"A9 rows: {len(a9)} runs; A10 rows: {len(a10)} runs.", ""]
     res = Path(args.out)

@@ -57,7 +57,7 @@ def a10_smax_rows(df, robots: int = 7, rho_m: float = 3.0) -> list[dict]:
         cut = sub[sub.smax == smax]
         piv = cut.pivot_table(index="run", columns="strategy", values="L_m").reindex(columns=list(TEAM_STRATEGIES))
         piv = piv.dropna()
-        rec = dict(smax=smax, runs=len(piv))
+        rec = dict(smax=smax, runs=len(piv), load=float(cut.load1.mean()) if "load1" in cut else float("nan"))
         if len(piv) >= 2:
             dec = cut[cut.run.isin(piv.index)].groupby("strategy").decision_s.mean()
             rec["stats"] = {s: (*confidence_interval(piv[s]), float(piv[s].std(ddof=1))) for s in TEAM_STRATEGIES}
@@ -73,17 +73,17 @@ def a10_smax_table(df, protocol_runs: int = 20) -> str:
     strategy and MTSP vs Hungarian (A10's Fig. 3 gives curves only, so there is no number beside ours)."""
     head = " | ".join(f"{s} L ± CI (sd)" for s in TEAM_STRATEGIES)
     dec = " / ".join(s[0].upper() for s in TEAM_STRATEGIES)
-    lines = [f"| s_max (steps) | s_max (m) | runs | {head} | decision s per run ({dec}) | best | MTSP vs H (p) |",
-             "|---|---|---|" + "---|" * len(TEAM_STRATEGIES) + "---|---|---|"]
+    lines = [f"| s_max (steps) | s_max (m) | runs | {head} | decision s per run ({dec}) | load | best | MTSP vs H (p) |",
+             "|---|---|---|" + "---|" * len(TEAM_STRATEGIES) + "---|---|---|---|"]
     for r in a10_smax_rows(df):
         if "stats" not in r:
-            lines.append(f"| {r['smax']} | {0.25 * r['smax']:.2f} | {r['runs']} |" + " — |" * (len(TEAM_STRATEGIES) + 3))
+            lines.append(f"| {r['smax']} | {0.25 * r['smax']:.2f} | {r['runs']} |" + " — |" * (len(TEAM_STRATEGIES) + 4))
             continue
         cells = " | ".join(f"{mu:.1f} ± {h:.1f} ({sd:.1f})" for mu, h, sd in r["stats"].values())
         times = " / ".join(f"{v:.1f}" for v in r["decision_s"].values())
         mark, p = r["mtsp_vs_hungarian"]
         runs = f"{r['runs']}" + ("" if r["runs"] >= protocol_runs else f" of {protocol_runs}")
-        lines.append(f"| {r['smax']} | {0.25 * r['smax']:.2f} | {runs} | {cells} | {times} | {r['best']} | "
+        lines.append(f"| {r['smax']} | {0.25 * r['smax']:.2f} | {runs} | {cells} | {times} | {r['load']:.1f} | {r['best']} | "
                      f"{mark} ({p:.1e}) |")
     return "\n".join(lines)
 
