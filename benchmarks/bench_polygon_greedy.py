@@ -17,6 +17,7 @@ import argparse
 import time
 from pathlib import Path
 
+import numpy as np
 from shapely.geometry import Polygon, box
 
 from formulations import KDisjointPaths
@@ -45,7 +46,10 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--general-budget", type=float, default=120.0, help="largest n-step time for the anchor (s)")
+    ap.add_argument("--claims-only", action="store_true", help="rewrite the claims from the rows in the results file")
     args = ap.parse_args(argv)
+    if args.claims_only:
+        return claims_only()
     sizes = [100, 1000] if args.quick else [100, 1000, 3000, 10000, 30000, 100000]
     k = 3
     rows = []
@@ -94,9 +98,46 @@ def main(argv=None) -> None:
             "The funnel algorithm copies the chains when a funnel splits, so its time grows faster than "
             "n log n on these polygons (from a vertex near the centre most of the boundary is visible and the "
             "chains are long); the linear-time versions share the chains in finger trees."]
+    text += ["", claims(rows)]
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text("\n".join(text) + "\n")
     print("\n".join(text))
+
+
+def claims(rows: list[str]) -> str:
+    """Appendix B's claims against the table's rows (the markdown rows above: n, ..., seconds, optima)."""
+    cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows]
+    n = np.array([float(c[0].replace(",", "")) for c in cells])
+    t = np.array([float(c[4]) for c in cells])
+    big = n >= 1000
+    slope = float(np.polyfit(np.log(n[big]), np.log(t[big]), 1)[0]) if big.sum() >= 2 else float("nan")
+    nlogn = float(np.polyfit(np.log(n[big]), np.log(n[big] * np.log(n[big])), 1)[0]) if big.sum() >= 2 else float("nan")
+    ran = [c for c in cells if c[9] in ("yes", "**no**")]
+    same_w = sum(c[9] == "yes" for c in ran)
+    same_o = sum(c[10] == "yes" for c in ran)
+    verdict_t = ("holds (analogue: our polygons and machine)" if slope <= nlogn + 0.15 else
+                 f"not reproduced: our time grows as n^{slope:.2f} (n log n: n^{nlogn:.2f} over the same sizes)")
+    return "\n".join([
+        "## Appendix B's claims", "",
+        "| claim | seed | ours | verdict |", "|---|---|---|---|",
+        f"| Theorem B.5: GREEDY with polygon vertices as landmarks in O(n log n) | O(n log n) (no times published) | "
+        f"fitted exponent of the Appendix B seconds over n = {int(n[big].min()):,}..{int(n[big].max()):,}: "
+        f"{slope:.2f} | {verdict_t} (shared machine: the load varies between rows) |",
+        f"| Lemmas B.1–B.4: the windows of the useful vertices are the landmarks' visibility windows on SP(s, t) | "
+        f"proved | equal to §3's exact windows on {same_w} of {len(ran)} polygons run | "
+        f"{'holds' if same_w == len(ran) and ran else 'does not hold'} on the polygons run |",
+        f"| the resulting selection is optimal (GREEDY on the windows, Theorem B.5) | proved | same optimum as §3's "
+        f"route + GREEDY on {same_o} of {len(ran)} | {'holds' if same_o == len(ran) and ran else 'does not hold'} |",
+    ])
+
+
+def claims_only() -> None:
+    """Rewrite the claims section from the rows already in the results file (no re-run)."""
+    text = OUT.read_text()
+    body = text.split("\n## Appendix B's claims")[0].rstrip("\n")
+    rows = [x for x in body.splitlines() if x.startswith("| ") and x[2:3].isdigit()]
+    OUT.write_text(body + "\n\n" + claims(rows) + "\n")
+    print(OUT.read_text())
 
 
 if __name__ == "__main__":
