@@ -33,6 +33,8 @@ import shapely
 from matplotlib.tri import Triangulation
 
 from ..geometry.partition import ApproximatePaths
+from .jit import ENABLED
+from .kernels import RingKernels
 from .scalar_paths import ScalarPaths
 
 __all__ = ["FastPaths", "VisibilityFan"]
@@ -106,6 +108,8 @@ class FastPaths:
         self.sees = np.full((len(tri), NV + n), -1, dtype=np.int8)
         #: the same queries one node at a time, in Python floats (:mod:`formulations.som.scalar_paths`)
         self.scalar = ScalarPaths(self)
+        #: the compiled winner search and adaptation (:mod:`formulations.som.kernels`); None without numba
+        self.kernels = RingKernels(self) if ENABLED else None
 
     # ---- the oracle interface -----------------------------------------------------------------
     def locate(self, points) -> np.ndarray:

@@ -165,6 +165,8 @@ class Ring:
         else:
             self.cells = oracle.locate(self.nodes)
         self._euclidean = oracle.map is None
+        #: compiled kernels of the oracle (:mod:`formulations.som.kernels`), None: the numpy/Python path
+        self.kernels = getattr(oracle, "kernels", None) if self.stateful else None
 
     @property
     def m(self) -> int:
@@ -193,6 +195,11 @@ class Ring:
         ``informed``) seeds the best candidate; ``exhaustive`` (A1's ``geodesic``) computes the path
         length to every node instead.  Returns ``(node, path length)``.
         """
+        if self.kernels is not None:
+            out = self.kernels.select_winner(self.nodes, self.cells, self.tris, self.inside, int(g), excluded,
+                                             -1 if initial is None else int(initial), batch, bool(exhaustive))
+            if out is not None:
+                return out
         goal = self.oracle.goals[g]
         eu = np.sqrt(((self.nodes - goal) ** 2).sum(axis=1))
         if excluded is not None:
@@ -236,9 +243,23 @@ class Ring:
             return
         self.move(idx, g, np.minimum(gains[idx], 1.0))
 
-    def move(self, idx, g: int, fraction) -> None:
+    def moved_elsewhere(self) -> None:
+        """Nodes were moved in place by a kernel (:mod:`formulations.som.kernels`): forget cached hops."""
+        self._hops = None
+
+    def move(self, idx, g: int, fraction, compiled: bool = True) -> None:
         """Move nodes ``idx`` (distinct) towards goal ``g`` along their paths by ``fraction`` (in
-        (0, 1]) of their path lengths."""
+        (0, 1]) of their path lengths (``compiled=False``: not with the kernels)."""
+        if self.kernels is not None and compiled:
+            self._hops = None
+            idx = np.asarray(idx, dtype=np.int64)
+            fraction = np.asarray(fraction, dtype=float)
+            if fraction.shape != idx.shape:
+                fraction = np.full(idx.shape, fraction, dtype=float)
+            left = self.kernels.move(self.nodes, self.cells, self.tris, self.inside, idx, int(g), fraction)
+            if left.size == 0:
+                return
+            idx, fraction = idx[left], fraction[left]
         if self.stateful and len(idx) <= SMALL:
             sc = self.oracle.scalar
             known = {}

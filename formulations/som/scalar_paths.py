@@ -20,6 +20,8 @@ from bisect import bisect_right
 
 import numpy as np
 
+from .kernels import walk_path
+
 __all__ = ["ScalarPaths"]
 
 _INF = math.inf
@@ -160,29 +162,10 @@ class ScalarPaths:
     def move(self, x, y, cell, tri, ins, g, fraction, hop=None, length=None):
         """Move one node along its path to goal ``g`` by ``fraction`` of its length; returns
         ``(x, y, cell, triangle, inside)``."""
-        vg, nv = self.rows(g)
         if hop is None:
             hop, length = self.hop(x, y, cell, tri, ins, g)
-        remaining = fraction * length
-        cx, cy = x, y
-        h = hop
-        if remaining > 0:
-            while True:
-                if h >= 0:
-                    tx, ty = self.vx[h], self.vy[h]
-                else:
-                    tx, ty = self.gx[g], self.gy[g]
-                dx, dy = tx - cx, ty - cy
-                seg = math.sqrt(dx * dx + dy * dy)
-                if remaining <= seg:
-                    t = remaining / max(seg, 1e-300) if seg > 0 else 0.0
-                    cx, cy = cx + t * (tx - cx), cy + t * (ty - cy)
-                    break
-                cx, cy = tx, ty
-                remaining -= seg
-                if h < 0:
-                    break
-                h = nv[h]
+        fast = self.fast
+        cx, cy = walk_path(x, y, hop, fraction * length, fast.V, fast.goals, fast.next_vertex, g)
         if not fraction > 0:
             return cx, cy, cell, tri, ins
         if self.inside(cx, cy, tri):

@@ -29,8 +29,8 @@ import numpy as np
 from solvers.solving import method_options
 
 from .ring import BestTour, Ring, RingGains, oracle_for, order_by_winners, start_run
-from .switches import (INITIALISATIONS, MSNF_BETA, MSNF_GAMMA, WINNER_MODES, approximate_move, candidate_mask,
-                       check_switch, initial_nodes)
+from .switches import (FULL_SEARCH_EVERY, INITIALISATIONS, MSNF_BETA, MSNF_GAMMA, WINNER_MODES, approximate_move,
+                       candidate_mask, check_switch, initial_nodes)
 
 __all__ = ["sme"]
 
@@ -149,6 +149,28 @@ def sme(problem, *, variant: str = "modified", time_limit=None, seed=None, refin
     previous = np.full(n, -1)
     stop = "epoch limit"
     epoch, length, error = 0, np.inf, np.inf
+
+    def step(g, error):
+        """Goal ``g``'s winner search and adaptation (the epoch's state is read from the enclosing scope)."""
+        nonlocal gains
+        excluded = inhibited
+        window = candidate_mask(m, previous[g], candidates, epoch)
+        if window is not None and not (window | inhibited).all():
+            excluded = window | inhibited
+        w, dist = ring.select_winner(g, excluded=excluded, initial=previous[g] if winner == "informed" else None,
+                                     exhaustive=winner == "geodesic")
+        error = max(error, dist)
+        if msnf:
+            gains = scales[rng.integers(6)]
+        idx, frac = gains.at(w)
+        if adaptation == "approx":
+            approximate_move(ring, w, idx, g, frac)
+        else:
+            ring.move(idx, g, frac)
+        inhibited[w] = True
+        winner_of[g] = w
+        return error
+
     for epoch in range(1, epochs + 1):
         mu = epoch ** (-1.0 / learning_rate_root) if rules in ("zhang-bai-hu", "vieira") else P["learning_rate"]
         inhibited = np.zeros(m, dtype=bool)
@@ -160,23 +182,14 @@ def sme(problem, *, variant: str = "modified", time_limit=None, seed=None, refin
                       for b, c in zip(MSNF_BETA, MSNF_GAMMA)]
         else:
             gains = RingGains(m, mu, sigma, limit, max(beta_min, 1e-12))
-        for g in rng.permutation(n):
-            excluded = inhibited
-            window = candidate_mask(m, previous[g], candidates, epoch)
-            if window is not None and not (window | inhibited).all():
-                excluded = window | inhibited
-            w, dist = ring.select_winner(g, excluded=excluded, initial=previous[g] if winner == "informed" else None,
-                                         exhaustive=winner == "geodesic")
-            error = max(error, dist)
-            if msnf:
-                gains = scales[rng.integers(6)]
-            idx, frac = gains.at(w)
-            if adaptation == "approx":
-                approximate_move(ring, w, idx, g, frac)
-            else:
-                ring.move(idx, g, frac)
-            inhibited[w] = True
-            winner_of[g] = w
+        order = rng.permutation(n)
+        if ring.kernels is not None and not msnf and adaptation == "path":
+            error = ring.kernels.sme_epoch(ring, order, previous, winner_of, inhibited, gains, winner == "informed",
+                                           winner == "geodesic", candidates, epoch % FULL_SEARCH_EVERY == 0, step,
+                                           error)
+        else:
+            for g in order:
+                error = step(g, error)
         previous = winner_of
         length = best.offer(order_by_winners(winner_of), epoch, ring.nodes)
         if snapshots is not None:
