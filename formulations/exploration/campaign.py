@@ -345,7 +345,10 @@ def a9_claims(df, protocol_runs: int = 30) -> str:
         f"- Claim 1 (TSP shorter in all 30 configurations): TSP shorter on average in {mean_shorter}, significantly "
         f"(ratio CI below 100 %) in {shorter}, significantly longer in {longer} of {len(rows)} — {c1}.",
         f"- Claim 2 (best ratio about 72 %, cave 5 m): our best ratio {best['ratio'][0]:.1f} % ({best['map']}, "
-        f"{best['rho_m']:g} m, pose {best['pose']}).",
+        f"{best['rho_m']:g} m, pose {best['pose']}) — "
+        + ("holds" if abs(best["ratio"][0] - 72.0) <= 2.0 and (best["map"], best["rho_m"]) == ("cave", 5.0) else
+           f"not reproduced: ours {best['ratio'][0]:.1f} % ({best['map']} {best['rho_m']:g} m) vs thesis ≈ 72 % (cave 5 m)")
+        + ".",
         f"- Claim 3 (larger gains at smaller ranges, except open space at a large range): mean ratio per map and "
         f"range: {trend} — " + "; ".join(c3) + ".",
         f"- Claim 4 (TSP's spread smaller than greedy's): TSP's standard deviation smaller in {spread} of {len(rows)} — "
