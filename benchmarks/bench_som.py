@@ -27,6 +27,13 @@ the potholes goal sets and a generated rooms map, each row beside A1's set avera
 winner error, ``T_init``/``T_adapt``) with ``T_LK`` = LKH (elkai) on the same distance matrix, plus
 seeded 68- and 282-goal subsets for the speed comparison at the thesis's n.
 
+``--part speed`` times the SOMs before (commit ``SPEED_BEFORE``, extracted with ``git archive``) and
+after the compiled kernels of issue 19 item 6, old and new code alternately in separate worker
+processes (``--speed-worker``), on our sensing locations (101 goals at ρ = 2 m, 380 at 1 m) and
+seeded subsets with the thesis's n (68, 282), beside A1 Tables 10/11.  Every timing here excludes
+numba's compilation: each process first runs the SOMs once on a small problem of its own (the
+compiled code is also cached on disk, ``cache=True``).
+
 Usage: ``python benchmarks/bench_som.py [--quick] [--runs N] [--part ...]``; writes
 ``benchmarks/results/som.md`` (the sections not re-run are kept).
 """
@@ -34,15 +41,20 @@ Usage: ``python benchmarks/bench_som.py [--quick] [--runs N] [--part ...]``; wri
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+#: the source tree timed (``--part speed`` runs its "before" workers on an older commit's tree)
+TREE = Path(os.environ.get("NAVOPT_BENCH_TREE", str(ROOT)))
+sys.path.insert(0, str(TREE))
 # the times here are CPU seconds of this process: solve() must not fork its time-limited calls into
 # a child (solvers.guard), whose CPU time and geodesic caches this process would not see
 os.environ["NAVOPT_WALL_CLOCK_GUARD"] = "0"
@@ -349,6 +361,106 @@ def table11(quick: bool):
     return rows
 
 
+# ---- speed before/after the compiled kernels (issue 19 item 6) --------------------------------
+#: the last commit before the numba kernels: the "before" of --part speed
+SPEED_BEFORE = "509da1dbfd562ee752a3683364ce81b48e34c5da"
+#: (method, n values) timed before and after; the originals before at n >= 282 once (minutes per run)
+SPEED_CASES = [("som-modified", (68, 101, 282, 380)), ("coadaptive-modified", (68, 101, 282, 380)),
+               ("som", (68, 101, 282)), ("coadaptive", (68, 101, 282))]
+#: A1 Table 10 T [s] at the thesis's n (potholes_2: 68, potholes_1: 282); Table 11 splits the modified
+#: SME's into (T, T_init, T_adapt)
+THESIS_T = {("som", 68): 4.51, ("som-modified", 68): (0.42, 0.119, 0.295), ("coadaptive", 68): 1.39,
+            ("coadaptive-modified", 68): 0.42, ("som", 282): 89.42, ("som-modified", 282): (1.80, 0.633, 1.144),
+            ("coadaptive", 282): 17.44, ("coadaptive-modified", 282): 4.66}
+
+
+def speed_instance(n: int, map_=None):
+    """Our sensing locations (ρ = 2 m: 101 goals, 1 m: 380) or a seeded n-goal subset of them."""
+    m = map_ or PolygonMap.read(shared_instances_dir() / "polygon_maps" / "potholes.txt")
+    p = F.MultiGoalTour(m, sensing_locations(m, 2.0 if n <= 101 else 1.0))
+    return p if n == p.n else equal_n(p, n)
+
+
+def warm_up(methods=("som", "som-modified", "coadaptive", "coadaptive-modified", "som-inspection"), map_=None):
+    """Run the SOMs once on a small problem of their own (12 goals on ``map_`` or the potholes map):
+    numba compiles or loads its cache here, outside every timing."""
+    base = shared_instances_dir()
+    m = map_ or (PolygonMap.read(base / "polygon_maps" / "potholes.txt") if base is not None else
+                 PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]]))
+    p = F.MultiGoalTour(m, m.random_free_points(12, seed=1))
+    for method in methods:
+        solve(p, method, seed=0)
+
+
+def speed_worker(method: str, n: int, seeds) -> dict:
+    """One process's timings: T_init (goal matrix and the SOM's oracle, visibility graph excluded) and
+    T_adapt per seed (CPU seconds), with the tour lengths."""
+    m = PolygonMap.read(shared_instances_dir() / "polygon_maps" / "potholes.txt")
+    solve(speed_instance(n, m), method, seed=0)  # warm-up on a copy of the instance (its own caches)
+    p = speed_instance(n, m)
+    p.visibility_graph
+    t0 = time.process_time()
+    p.distances
+    oracle_for(p, "pa")
+    t_init = time.process_time() - t0
+    runs = []
+    for seed in seeds:
+        t0 = time.process_time()
+        r = solve(p, method, seed=seed)
+        runs.append((seed, time.process_time() - t0, repr(float(r.objective))))
+    return {"t_init": t_init, "runs": runs}
+
+
+def speed_table(quick: bool):
+    cases = [("som-modified", (68,)), ("coadaptive-modified", (68,))] if quick else SPEED_CASES
+    rounds = 1 if quick else 2
+    before = Path(tempfile.mkdtemp(prefix="navopt-before-"))
+    arch = subprocess.run(["git", "archive", SPEED_BEFORE, "formulations", "solvers", "instances"], cwd=ROOT,
+                          capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(before)], input=arch, check=True)
+    rows = ["| method | n | T_init [s] | T_adapt before [s] | T_adapt after [s] | speed-up | T after incl. T_init [s] | "
+            "same tour | thesis T (T_init, T_adapt) [s] at this n | verdict |", "|" + "---|" * 10]
+    for method, ns in cases:
+        for n in ns:
+            got = {"before": [], "after": []}
+            for r in range(rounds):
+                for which, tree in (("before", before), ("after", ROOT)):
+                    once = which == "before" and method in ("som", "coadaptive") and n >= 282
+                    if once and r > 0:
+                        continue
+                    seeds = "0" if once else "0,1,0"
+                    env = dict(os.environ, NAVOPT_BENCH_TREE=str(tree))
+                    out = subprocess.run([sys.executable, __file__, "--speed-worker", method, str(n), seeds], env=env,
+                                         capture_output=True, text=True, check=True).stdout
+                    got[which].append(json.loads(out.strip().splitlines()[-1]))
+            rows.append(speed_row(method, n, got))
+            print(rows[-1], flush=True)
+    return rows
+
+
+def speed_row(method, n, got) -> str:
+    t_init = min(w["t_init"] for w in got["after"])
+    tb = min(t for w in got["before"] for _, t, _ in w["runs"])
+    ta = min(t for w in got["after"] for _, t, _ in w["runs"])
+    lb = {s: L for w in got["before"] for s, _, L in w["runs"]}
+    la = {s: L for w in got["after"] for s, _, L in w["runs"]}
+    same = "yes" if all(la[s] == L for s, L in lb.items()) else "NO"
+    th = THESIS_T.get((method, n))
+    total = t_init + ta
+    if th is None:
+        ths, verdict = "", "no thesis time at this n"
+    else:
+        T = th[0] if isinstance(th, tuple) else th
+        ths = f"{T:.2f}" + (f" ({th[1]:.3f}, {th[2]:.3f})" if isinstance(th, tuple) else "")
+        if total <= T:
+            verdict = (f"at or below: ours {total:.2f} s vs thesis {T:.2f} s (×{T / total:.1f} faster; analogue: our "
+                       f"{n}-goal subset of the sensing locations, another machine)")
+        else:
+            verdict = f"not reproduced: ours {total:.2f} s vs thesis {T:.2f} s (×{total / T:.1f})"
+    return (f"| {method} | {n} | {t_init:.3f} | {tb:.3f} | {ta:.3f} | ×{tb / ta:.1f} | {total:.2f} | {same} | {ths} | "
+            f"{verdict} |")
+
+
 def _sections(path: Path) -> dict:
     """The tables of an earlier som.md by section title (to keep the part not re-run)."""
     if not path.exists():
@@ -375,9 +487,16 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="small run: fewer runs and instances")
     ap.add_argument("--runs", type=int, default=None, help="runs per variant on the small instances")
     ap.add_argument("--time-limit", type=float, default=None, help="seconds per SOM run")
-    ap.add_argument("--part", choices=["all", "potholes", "tsplib", "ablation", "table11"], default="all",
+    ap.add_argument("--part", choices=["all", "potholes", "tsplib", "ablation", "table11", "speed"], default="all",
                     help="run one table only (the other is kept from the existing results file)")
+    ap.add_argument("--speed-worker", nargs=3, metavar=("METHOD", "N", "SEEDS"),
+                    help="internal: time one method in this process (for --part speed)")
     args = ap.parse_args(argv)
+    if args.speed_worker:
+        method, n, seeds = args.speed_worker
+        print(json.dumps(speed_worker(method, int(n), [int(x) for x in seeds.split(",")])))
+        return
+    warm_up()  # numba compiles (or loads its cache) here, outside the timings
     quick = args.quick
     runs_small = args.runs or (2 if quick else 20)
     runs_mid, runs_large = (1, 1) if quick else (max(1, runs_small // 4), max(1, runs_small // 10))
@@ -394,7 +513,9 @@ def main(argv=None):
             "`T / T exact` is its ratio to the exact solve time of the same run; times are CPU seconds (one thread). Runs: seeds 0..runs−1; a run "
             f"stops at {limit:.0f} s with its best tour. Measured by `bench_som.py{' --quick' if quick else ''} "
             f"--part potholes` in {time.perf_counter() - t0:.0f} s on a shared 2-core machine, load average "
-            f"{os.getloadavg()[0]:.1f} at the end (`uptime`).", ""] + t1 + [""]
+            f"{os.getloadavg()[0]:.1f} at the end (`uptime`). The SOMs run on the compiled kernels "
+            "(`formulations.som.kernels`); numba's compilation is excluded (every SOM runs once on a small "
+            "problem before the timings).", ""] + t1 + [""]
     t0 = time.perf_counter()
     if args.part in ("all", "tsplib"):
         t2 = tsplib_table(quick, 1 if quick else 2, limit)
@@ -417,6 +538,34 @@ def main(argv=None):
             f"CPU seconds; `bench_som.py --part ablation{' --quick' if quick else ''}` in "
             f"{time.perf_counter() - t0:.0f} s, load average {load[0]:.1f} at the start (`uptime`, 2 cores shared).",
             "", *rows, "", *[f"- {x}" for x in notes], ""]
+    if args.part == "speed":
+        t0 = time.perf_counter()
+        rows = speed_table(quick)
+        end = os.getloadavg()
+        sections[SPEED_TITLE] = [SPEED_TITLE, "",
+            f"The same runs before (commit {SPEED_BEFORE[:7]}: numpy/Python, FastPaths and ScalarPaths) and after the "
+            "compiled kernels (`formulations.som.kernels`, numba), old and new code alternately in separate "
+            "processes, on `potholes` goal sets: our sensing locations at ρ = 2 m (101 goals) and 1 m (380), and "
+            "seeded subsets with the thesis's n (68 of 101, 282 of 380; `numpy.random.default_rng(0).choice`). "
+            "`T_adapt` = the minimum CPU time (`time.process_time`, one thread) of "
+            f"{'3' if quick else '6'} runs (seeds 0, 1, 0 in each of {'1 process' if quick else '2 processes'}; "
+            "the originals before at n = 282: one run of seed 0 in one process, 9-19 s each) of `solve(p, method, seed)` after the "
+            "one-off `T_init` (visibility graph excluded, as in A1: the goal matrix plus the SOM's vertex-goal "
+            "paths; minimum over the processes). Numba's compile time and other one-off costs of a fresh process are "
+            "excluded: every process first solves a copy of the instance (a separate problem object with its own "
+            "caches; for the old code too), and the compiled code is also cached on disk (`cache=True`). `same tour`: "
+            "before and after end with the same length, to the last bit, for every seed (the golden test "
+            "`tests/formulations/test_som_golden.py` checks tours and lengths of 50 cases against records from "
+            "before the first speed-ups). Thesis: A1 Tables 10/11 (C++, one 2 GHz Athlon core, 2011), T including "
+            f"T_init. `bench_som.py --part speed{' --quick' if quick else ''}` in {time.perf_counter() - t0:.0f} s "
+            f"on a shared 2-core machine, load average {load[0]:.1f} at the start and {end[0]:.1f} at the end "
+            "(`uptime`; other benchmark jobs ran at the same time, so CPU times are inflated by contention; the "
+            "minimum is the least affected).", "", *rows, "",
+            "`som-wrp` is not on the kernels: it runs on the plain `ApproximatePaths` (FastPaths was tried and gave "
+            "it no speed-up, since most of its queries are one-off points: closest points of ring segments, "
+            "alternate goals), so its times are unchanged. `T_init` (the goal matrix and `ApproximatePaths`, both "
+            "in `formulations.geometry`) is now the larger part of T at small n: each computes its own "
+            "goal-vertex visibility (`VisibilityGraph.point_paths`).", ""]
     if args.part == "table11":
         t0 = time.perf_counter()
         rows = table11(quick)
@@ -428,9 +577,11 @@ def main(argv=None):
             "column is headed cm, but its converged values 0.0007-0.0008 match delta = 0.001 m, so we print metres); A1's claim is that SOM adaptation is cheaper "
             "than linkern in some cases (three in the text, four rows of Table 11). Rows `(68 of 101)` and "
             "`(282 of 380)` are seeded subsets of our sensing locations with the thesis's n, for the speed "
-            "comparison at equal n. `*`: reference not proven within 120 s. CPU seconds; "
+            "comparison at equal n. `*`: reference not proven within 120 s. CPU seconds (one thread); the SOMs "
+            "run on the compiled kernels (`formulations.som.kernels`), whose numba compilation is excluded: the "
+            "script first runs every SOM once on a small problem (and numba caches the code on disk). "
             f"`bench_som.py --part table11` in {time.perf_counter() - t0:.0f} s, load average {load[0]:.1f} at "
-            "the start.", "", *rows, ""]
+            f"the start and {os.getloadavg()[0]:.1f} at the end (`uptime`, 2 shared cores).", "", *rows, ""]
     old = _sections(out)  # read now: another part may have finished meanwhile
     text = ["# SOM variants against the exact optimum", "",
             "Written by `benchmarks/bench_som.py` (see its docstring for the protocol).", ""]

@@ -17,6 +17,11 @@ What is saved, and why the answers stay identical:
 * The primal-path minimisation uses the per-cell vertex coordinates and per-goal vertex–goal
   distances gathered once, with the same floating-point operations in the same order.
 
+With numba installed, the ring's winner search and adaptation run compiled on these tables
+(:mod:`formulations.som.kernels`, ``self.kernels``); this class and
+:mod:`formulations.som.scalar_paths` remain the reference and the path for what a kernel cannot
+decide for certain.
+
 Every operation is elementwise over the nodes, so batching nodes differently cannot change a value;
 the golden test ``tests/formulations/test_som_golden.py`` checks 50 (instance, method, seed) cases
 against tours recorded before these changes.
