@@ -53,8 +53,9 @@ def method_decoupled(problem, *, time_limit=None, seed=None, threads=None, tsp_m
         raise ValueError(f"placement must be 'ka' or 'set-cover', got {placement!r}")
     deadline = Deadline(time_limit)
     goals = sensing_locations(problem.map, problem.visibility_range, reduce=placement == "set-cover")
+    problem.cover_set()  # the route's patch and verify() need it: built now, so the TSP's share counts it
     if deadline.passed():
-        return out_of_time(deadline, "decoupled: the sensor placement")
+        return out_of_time(deadline, "decoupled: the sensor placement and the convex cover set")
     start = problem.start_point
     if start is not None:
         goals = np.vstack([start, goals[~np.all(goals == start, axis=1)]])

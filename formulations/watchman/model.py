@@ -94,6 +94,9 @@ MESH_TRIANGLES_PER_CELL = 12.0
 #: the methods build a mesh of diameter-``d`` triangles; beyond this many they would not finish
 MAX_MESH_TRIANGLES = 50_000
 
+#: sample points whose visibility polygons are removed from the uncovered region in one overlay
+SAMPLE_BATCH = 32
+
 
 def snap_grid(map: PolygonMap) -> float:
     """Grid of the snap-rounded overlay used when GEOS's floating overlay fails (10⁻⁹ of the map)."""
@@ -248,9 +251,9 @@ class WatchmanRoute(Model):
         2. **Sampled visibility.**  For what remains, the route's vertices and points on each
            segment at most :attr:`spacing` apart are the sample points; the d-visibility polygon of
            each (shapely, :func:`~formulations.geometry.mesh.visibility_polygon`; the range disk is
-           an inscribed 256-gon) is removed from it, skipping the samples farther than ``d`` from
-           all of it (where GEOS's floating overlay fails, a snap-rounded one on a 10⁻⁹-of-the-map
-           grid).
+           an inscribed 256-gon) is removed from it, :data:`SAMPLE_BATCH` samples at a time (one
+           union, one difference), skipping the samples farther than ``d`` from all of it (where
+           GEOS's floating overlay fails, a snap-rounded one on a 10⁻⁹-of-the-map grid).
 
         The covered part is ``W`` minus the uncovered part, so the uncovered area reported is never
         smaller than the true one.
@@ -279,23 +282,37 @@ class WatchmanRoute(Model):
         if math.isfinite(d) and len(pts):
             far = ~shapely.dwithin(uncovered, shapely.points(pts), d)  # uncovered only shrinks: stays far
         cut = False
-        for x in pts[~far]:
+        todo = pts[~far]
+        for s in range(0, len(todo), SAMPLE_BATCH):
             if uncovered.is_empty or uncovered.area <= 0:
                 break
             if deadline is not None and deadline.passed():
                 cut = True
                 break
-            if math.isfinite(d) and not shapely.dwithin(uncovered, shapely.Point(x), d):
-                continue
-            seen = visibility_polygon(self.map, x, d)
-            try:
-                uncovered = shapely.difference(uncovered, seen)
-            except shapely.errors.GEOSException:  # a topology failure of the overlay: snap-rounded
-                uncovered = shapely.difference(uncovered, seen, grid_size=snap_grid(self.map))
+            batch = todo[s:s + SAMPLE_BATCH]
+            if math.isfinite(d):
+                batch = batch[shapely.dwithin(uncovered, shapely.points(batch), d)]
+            if len(batch):
+                uncovered = self._remove_seen(uncovered, [visibility_polygon(self.map, x, d) for x in batch])
         covered = shapely.difference(free, uncovered)
         if not cut:
             self._cache["uncovered"] = (key, (uncovered, covered))
         return uncovered, covered
+
+    def _remove_seen(self, uncovered, seen: list):
+        """``uncovered`` minus the union of the visibility polygons ``seen`` (one overlay for the
+        batch; where GEOS's floating overlay fails, snap-rounded, else one polygon at a time)."""
+        try:
+            return shapely.difference(uncovered, shapely.union_all(seen))
+        except shapely.errors.GEOSException:  # a topology failure of the overlay
+            pass
+        grid = snap_grid(self.map)
+        for poly in seen:
+            try:
+                uncovered = shapely.difference(uncovered, poly)
+            except shapely.errors.GEOSException:
+                uncovered = shapely.difference(uncovered, poly, grid_size=grid)
+        return uncovered
 
     def _unvisited_triangles(self, route: np.ndarray):
         """The union of the mesh triangles (:meth:`mesh`, a triangulation of ``W``) that lie in no
