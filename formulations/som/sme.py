@@ -16,7 +16,7 @@ Zhang–Bai–Hu rules: learning rate ``μ = 1/∛k`` in epoch ``k``, ``σ₀ = 
 ``σ ← σ(1 − 0.01k)`` and neighbourhood limit ``d = 0.4 m`` shrunk ``d ← 0.98 d`` after every epoch.
 
 Misprint (digest §13 item 3): A1 gives ``μ = 1/∛k``, A2 and A3 print ``1/∜k``.  We follow A1 (the
-paper whose Table 10 is reproduced); ``learning_rate_root=4`` gives the other reading.
+paper whose Table 10 we compare with); ``learning_rate_root=4`` gives the other reading.
 
 Where the number of nodes is concerned A1 quotes ``2.5 n`` from the literature while A2, A4 and the
 commentary use ``2n``; we use ``2n`` (option ``nodes_per_goal``).

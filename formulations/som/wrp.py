@@ -181,11 +181,11 @@ def wrp_som(problem, *, time_limit=None, seed=None, max_edge=None, max_epochs=No
       credits a segment with the cover polygons it passes through, of diameter ``≤ d``; on
       potholes at d = 3 m they hold 2.9 triangles (1.9 m²) on average, so a goal triangle counts
       as covered only from a few m² around it while the sensor sees a disk of 28 m²; the ring
-      must then wind through nearly every polygon, and the SOM's routes came out 2.8 % (d = 3,
-      17 runs) and 14.5 % (d = 2, 8 runs) *longer* than the proven decoupled reference, where A2
-      Table 4 reports its SOM 4.8–17.8 % and up to 7.5 % shorter: not reproduced
+      must then wind through nearly every polygon, and the SOM's routes came out 2.7 % (d = 3)
+      and 13.7 % (d = 2; 20 runs each, as A2) *longer* than the proven decoupled reference, where
+      A2 Table 4 reports its SOM 4.8–17.8 % and up to 7.5 % shorter: not reproduced
       (``benchmarks/results/watchman.md``).  ``"reach"`` is this project's rule, not A2's; with it
-      the routes are 27.8 % and 17.1 % shorter.  The visible-area
+      the routes are 28.0 % and 16.9 % shorter.  The visible-area
       initialisation, the goals, the phases and the alternate goal (the entry of the winner's path
       into the union of the cells covering the goal) are A2's in every mode; the cells "incident
       with the presented triangle" of the epoch bookkeeping are the probe triangles inside it.
