@@ -76,11 +76,12 @@ from solvers import Model, Verdict, method
 
 from ..common.polylines import drop_repeats, polyline_length, samples_along
 from ..common.validation import point_violations
-from ..geometry.mesh import convex_cover_set, triangulate, visibility_polygon
+from ..geometry.mesh import convex_cover_set, triangulate
 from ..geometry.polygon_map import PolygonMap
 from ..geometry.visibility_graph import VisibilityGraph
 from ..som.wrp_coverage import default_spacing
 from . import bound, methods, routes
+from .coverage import remove_clear_segments, remove_sampled
 from .solution import WatchmanTour
 
 __all__ = ["WatchmanRoute"]
@@ -93,15 +94,6 @@ RANGE_AS_INFINITE = 1e6
 MESH_TRIANGLES_PER_CELL = 12.0
 #: the methods build a mesh of diameter-``d`` triangles; beyond this many they would not finish
 MAX_MESH_TRIANGLES = 50_000
-
-#: sample points whose visibility polygons are removed from the uncovered region in one overlay
-SAMPLE_BATCH = 32
-
-
-def snap_grid(map: PolygonMap) -> float:
-    """Grid of the snap-rounded overlay used when GEOS's floating overlay fails (10⁻⁹ of the map)."""
-    return 1e-9 * max(1.0, float(np.ptp(map.vertices, axis=0).max()))
-
 
 @dataclass(frozen=True, eq=False)
 class WatchmanRoute(Model):
@@ -239,7 +231,7 @@ class WatchmanRoute(Model):
     def uncovered_region(self, polyline, deadline=None):
         """The part of ``W`` not d-visible from the route, and the covered part.
 
-        Two sound steps, each of which can only under-state what the route covers:
+        Three sound steps, each of which can only under-state what the route covers:
 
         1. **Cover polygons the route passes through.**  Every polygon of the convex cover set
            (:meth:`cover_set`: convex unions of mesh triangles of diameter ``≤ d``, inside ``W``)
@@ -248,12 +240,16 @@ class WatchmanRoute(Model):
            convex subset of ``W`` of diameter ``≤ d`` lies in ``W`` and is at most ``d`` long);
            what is left is the union of the mesh triangles in no such polygon (the mesh
            triangulates ``W``).
-        2. **Sampled visibility.**  For what remains, the route's vertices and points on each
+        2. **Clear segments** (finite ``d``): a route segment whose ``d``-neighbourhood lies in
+           the free space d-sees all of it; those neighbourhoods (inscribed buffers) are removed
+           (:func:`~formulations.watchman.coverage.remove_clear_segments`).
+        3. **Sampled visibility.**  For what remains, the route's vertices and points on each
            segment at most :attr:`spacing` apart are the sample points; the d-visibility polygon of
            each (shapely, :func:`~formulations.geometry.mesh.visibility_polygon`; the range disk is
-           an inscribed 256-gon) is removed from it, :data:`SAMPLE_BATCH` samples at a time (one
-           union, one difference), skipping the samples farther than ``d`` from all of it (where
-           GEOS's floating overlay fails, a snap-rounded one on a 10⁻⁹-of-the-map grid).
+           an inscribed 256-gon) is removed from it, a batch at a time, skipping the samples
+           farther than ``d`` from all of it
+           (:func:`~formulations.watchman.coverage.remove_sampled`; where GEOS's floating overlay
+           fails, a snap-rounded one on a 10⁻⁹-of-the-map grid).
 
         The covered part is ``W`` minus the uncovered part, so the uncovered area reported is never
         smaller than the true one.
@@ -276,43 +272,13 @@ class WatchmanRoute(Model):
         hit = self._cache.get("uncovered")
         if hit is not None and hit[0] == key:
             return hit[1]
-        free = self.map.free_space
         uncovered = self._unvisited_triangles(route)
-        far = np.zeros(len(pts), dtype=bool)
-        if math.isfinite(d) and len(pts):
-            far = ~shapely.dwithin(uncovered, shapely.points(pts), d)  # uncovered only shrinks: stays far
-        cut = False
-        todo = pts[~far]
-        for s in range(0, len(todo), SAMPLE_BATCH):
-            if uncovered.is_empty or uncovered.area <= 0:
-                break
-            if deadline is not None and deadline.passed():
-                cut = True
-                break
-            batch = todo[s:s + SAMPLE_BATCH]
-            if math.isfinite(d):
-                batch = batch[shapely.dwithin(uncovered, shapely.points(batch), d)]
-            if len(batch):
-                uncovered = self._remove_seen(uncovered, [visibility_polygon(self.map, x, d) for x in batch])
-        covered = shapely.difference(free, uncovered)
+        uncovered, _ = remove_clear_segments(self.map, uncovered, route, d)
+        uncovered, cut = remove_sampled(self.map, uncovered, pts, d, deadline)
+        covered = shapely.difference(self.map.free_space, uncovered)
         if not cut:
             self._cache["uncovered"] = (key, (uncovered, covered))
         return uncovered, covered
-
-    def _remove_seen(self, uncovered, seen: list):
-        """``uncovered`` minus the union of the visibility polygons ``seen`` (one overlay for the
-        batch; where GEOS's floating overlay fails, snap-rounded, else one polygon at a time)."""
-        try:
-            return shapely.difference(uncovered, shapely.union_all(seen))
-        except shapely.errors.GEOSException:  # a topology failure of the overlay
-            pass
-        grid = snap_grid(self.map)
-        for poly in seen:
-            try:
-                uncovered = shapely.difference(uncovered, poly)
-            except shapely.errors.GEOSException:
-                uncovered = shapely.difference(uncovered, poly, grid_size=grid)
-        return uncovered
 
     def _unvisited_triangles(self, route: np.ndarray):
         """The union of the mesh triangles (:meth:`mesh`, a triangulation of ``W``) that lie in no
