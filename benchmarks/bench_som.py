@@ -245,7 +245,11 @@ def equal_n(problem, k: int, seed: int = 0):
     return F.MultiGoalTour(problem.map, problem.goals[pick])
 
 
-def reference(p, limit: float = 120.0):
+#: seconds of the exact reference of the ablation and Table 11 sections (potholes_1 proves in ~1 min idle)
+REFERENCE_LIMIT = 600.0
+
+
+def reference(p, limit: float = REFERENCE_LIMIT):
     t0 = time.process_time()
     ex = solve(p, "highs-bc", time_limit=limit, threads=1)
     return ex.objective, ex.status is Status.OPTIMAL, time.process_time() - t0
@@ -257,7 +261,7 @@ def ablation_tables(quick: bool, runs_small: int, runs_mid: int):
     notes = []
     for name, kind, p in insts:
         opt, proven, t_ex = reference(p)
-        notes.append(f"{name}: n = {p.n}, reference {opt:.3f} m ({'proven' if proven else 'NOT proven, 120 s limit'}, "
+        notes.append(f"{name}: n = {p.n}, reference {opt:.3f} m ({'proven' if proven else f'NOT proven, {REFERENCE_LIMIT:g} s limit'}, "
                      f"{t_ex:.1f} s)")
         print(notes[-1], flush=True)
         runs = runs_small if kind == "small" else runs_mid if kind == "middle" else 1
@@ -532,7 +536,7 @@ def main(argv=None):
             "Tables 3-8 define it (Tables 3-5: original SME with `va-1`; Table 6: modified SME; Tables 7-8: "
             "co-adaptive net). Sets as A1's: small n < 50, middle n < 200, large; ours are the potholes goal sets "
             "and a generated 3x3 rooms map with 22 uniform goals (the only polygon map in ../shared/instances is "
-            "potholes), so every row is an analogue. PDM/PDB against `highs-bc` (120 s limit; status below). "
+            "potholes), so every row is an analogue. PDM/PDB against `highs-bc` (" f"{REFERENCE_LIMIT:g} s limit; status below). "
             "`Sp.` = T(Table 3 geodesic) / T(variant) on the same set, A1's definition (A1 averages it per "
             "instance). The original rules and the co-adaptive net are not run on the large set (minutes per run). "
             f"CPU seconds; `bench_som.py --part ablation{' --quick' if quick else ''}` in "
@@ -577,7 +581,7 @@ def main(argv=None):
             "column is headed cm, but its converged values 0.0007-0.0008 match delta = 0.001 m, so we print metres); A1's claim is that SOM adaptation is cheaper "
             "than linkern in some cases (three in the text, four rows of Table 11). Rows `(68 of 101)` and "
             "`(282 of 380)` are seeded subsets of our sensing locations with the thesis's n, for the speed "
-            "comparison at equal n. `*`: reference not proven within 120 s. CPU seconds (one thread); the SOMs "
+            "comparison at equal n. `*`: reference not proven within " f"{REFERENCE_LIMIT:g} s. CPU seconds (one thread); the SOMs "
             "run on the compiled kernels (`formulations.som.kernels`), whose numba compilation is excluded: the "
             "script first runs every SOM once on a small problem (and numba caches the code on disk). "
             f"`bench_som.py --part table11` in {time.perf_counter() - t0:.0f} s, load average {load[0]:.1f} at "
