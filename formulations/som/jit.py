@@ -24,12 +24,38 @@ try:  # optional native package
 except ImportError:  # pragma: no cover - exercised where numba is absent
     numba = None
 
-__all__ = ["njit", "ENABLED", "HAVE_NUMBA"]
+__all__ = ["njit", "ENABLED", "HAVE_NUMBA", "COMPILE_MIN_LIMIT", "allow_compile", "compile_allowed"]
 
 #: numba is importable
 HAVE_NUMBA = numba is not None
 #: the SOMs use the compiled kernels (numba present and ``NAVOPT_NO_JIT`` unset or 0)
 ENABLED = HAVE_NUMBA and os.environ.get("NAVOPT_NO_JIT", "0") in ("", "0")
+#: a SOM call with a shorter time limit does not start numba's first compilation (about 7 s on this
+#: machine with an empty cache); it runs the plain path, which gives the same tours
+COMPILE_MIN_LIMIT = 30.0
+
+_compile_allowed = False
+
+
+def allow_compile(time_limit) -> bool:
+    """Called by every SOM before it builds its ring: allows the kernels' first compilation in this
+    process unless the call's ``time_limit`` is below :data:`COMPILE_MIN_LIMIT`; returns whether
+    compiling is allowed now.
+
+    Examples
+    --------
+    >>> allow_compile(None) == ENABLED
+    True
+    """
+    global _compile_allowed
+    if ENABLED and (time_limit is None or time_limit >= COMPILE_MIN_LIMIT):
+        _compile_allowed = True
+    return _compile_allowed
+
+
+def compile_allowed() -> bool:
+    """Whether a call in this process may compile the kernels (see :func:`allow_compile`)."""
+    return _compile_allowed
 
 
 def njit(func=None, **options):

@@ -42,7 +42,7 @@ from matplotlib.tri import Triangulation
 
 from .jit import njit
 
-__all__ = ["FAIL", "RingKernels", "pack_geometry", "node_hop", "select_winner", "move_nodes", "walk_path", "sme_epoch",
+__all__ = ["FAIL", "RingKernels", "kernels_compiled", "pack_geometry", "node_hop", "select_winner", "move_nodes", "walk_path", "sme_epoch",
            "segment_verdict"]
 
 #: status of a query a kernel could not decide for certain
@@ -485,6 +485,17 @@ def sme_epoch(G, nodes, cells, tris, inside, order, start, previous, winner_of, 
         if nfail:
             return k, 1
     return order.size, 2
+
+
+def kernels_compiled() -> bool:
+    """Whether the main kernels are compiled (or loaded from numba's cache) in this process.
+
+    Examples
+    --------
+    >>> isinstance(kernels_compiled(), bool)
+    True
+    """
+    return all(bool(getattr(f, "signatures", None)) for f in (select_winner, move_nodes, sme_epoch))
 
 
 class RingKernels:

@@ -38,8 +38,8 @@ import shapely
 from matplotlib.tri import Triangulation
 
 from ..geometry.partition import ApproximatePaths
-from .jit import ENABLED
-from .kernels import RingKernels
+from .jit import ENABLED, compile_allowed
+from .kernels import RingKernels, kernels_compiled
 from .scalar_paths import ScalarPaths
 
 __all__ = ["FastPaths", "VisibilityFan"]
@@ -113,8 +113,23 @@ class FastPaths:
         self.sees = np.full((len(tri), NV + n), -1, dtype=np.int8)
         #: the same queries one node at a time, in Python floats (:mod:`formulations.som.scalar_paths`)
         self.scalar = ScalarPaths(self)
-        #: the compiled winner search and adaptation (:mod:`formulations.som.kernels`); None without numba
-        self.kernels = RingKernels(self) if ENABLED else None
+        self._kernels = None
+        self._plain = False
+
+    @property
+    def kernels(self):
+        """The compiled winner search and adaptation (:mod:`formulations.som.kernels`), or None
+        (the numpy/Python path, same tours): without numba, and while the kernels are neither
+        compiled in this process nor allowed to compile (:func:`formulations.som.jit.allow_compile`)."""
+        if self._kernels is None and ENABLED and not self._plain and (compile_allowed() or kernels_compiled()):
+            self._kernels = RingKernels(self)
+        return self._kernels
+
+    @kernels.setter
+    def kernels(self, value) -> None:
+        """``None`` keeps this oracle on the numpy/Python path (e.g. to compare the two paths)."""
+        self._kernels = value
+        self._plain = value is None
 
     # ---- the oracle interface -----------------------------------------------------------------
     def locate(self, points) -> np.ndarray:

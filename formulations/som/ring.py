@@ -28,6 +28,7 @@ from solvers import Result, Status
 from solvers.solving import unknown_options_error
 
 from ..geometry.partition import ApproximatePaths, ConvexPartition, EuclideanPaths
+from .jit import allow_compile
 from .paths import FastPaths
 
 __all__ = ["Ring", "RingGains", "ring_offsets", "small_circle", "hull_ring", "ring_distance", "neighbourhood", "order_by_winners",
@@ -413,4 +414,5 @@ def start_run(problem, what: str, unused: dict, time_limit, seed, variant: str |
         raise ValueError(f"variant must be 'original' or 'modified', got {variant!r}")
     if unused:
         raise unknown_options_error(f"the {what}", unused, [a for a in accepted if a not in ("variant", "problem")])
+    allow_compile(time_limit)  # numba's first compilation only where the limit leaves time for it
     return problem.infeasible_result(), np.random.default_rng(seed), EpochClock(time_limit)

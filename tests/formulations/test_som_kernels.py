@@ -33,6 +33,7 @@ def maps():
 
 
 def problem(m, n=15, seed=5):
+    jit.allow_compile(None)  # the kernels are used directly here, outside a SOM call
     return F.MultiGoalTour(m, m.random_free_points(n, seed=seed))
 
 
@@ -47,6 +48,7 @@ def test_compiled_and_python_paths_give_the_same_tour(name, m, method, opts):
     goals = m.random_free_points(17, seed=3)
     a = F.MultiGoalTour(m, goals)
     b = F.MultiGoalTour(m, goals)
+    jit.allow_compile(None)  # what a SOM call without a time limit does first
     assert oracle_for(a).kernels is not None
     oracle_for(b).kernels = None  # the numpy/Python path of formulations.som.paths
     for seed in (0, 1):
@@ -127,3 +129,20 @@ def test_segment_verdict_never_contradicts_the_exact_test(name, m):
     sure = got != FAIL
     assert sure.mean() > 0.9
     assert (got[sure] == exact[sure]).all()
+
+
+@needs_numba
+def test_a_short_time_limit_does_not_start_the_first_compilation():
+    """A SOM call under a limit below jit.COMPILE_MIN_LIMIT, in a process where the kernels are not
+    compiled, runs the plain path (same tour as without a limit); one without a limit allows them."""
+    import subprocess
+    import sys
+
+    code = ("import formulations as F; from formulations.som import jit, kernels; from formulations.som.ring import "
+            "oracle_for; p = F.MultiGoalTour(F.PolygonMap.rectangle(8, 6), [(7, 2), (1, 5), (6, 5)]); "
+            "r = p.solve('som-modified', seed=0, time_limit=2); a = oracle_for(p).kernels is None; "
+            "q = F.MultiGoalTour(F.PolygonMap.rectangle(8, 6), [(7, 2), (1, 5), (6, 5)]); s = q.solve('som-modified', seed=0); "
+            "print(a, oracle_for(q).kernels is not None, r.solution.order == s.solution.order, r.objective == s.objective)")
+    env = {**__import__("os").environ, "NAVOPT_WALL_CLOCK_GUARD": "0"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.stdout.split() == ["True", "True", "True", "True"], out.stderr[-2000:]
