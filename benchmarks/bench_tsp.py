@@ -102,7 +102,9 @@ def exact_rows(files, small: float, large: float, on_row=None):
         gap = "" if r.gap is None else f"{100 * r.gap:.2f}"
         fams = ", ".join(f"{k} {v}" for k, v in sorted(r.metrics.get("cut_families", {}).items()))
         conc = CONCORDE_1999.get(inst.key)
-        rows.append(f"| {inst.key} | {inst.n} | {inst.edge_weight_type} | {opt} | {r.status.name} | {length} | "
+        start = r.metrics.get("start")
+        status = r.status.name + ("" if start in (None, "lkh") else f" (start: {start})")
+        rows.append(f"| {inst.key} | {inst.n} | {inst.edge_weight_type} | {opt} | {status} | {length} | "
                     f"{r.bound if r.bound is None else int(round(r.bound))} | {gap} | {t_bc:.2f} | "
                     f"{'—' if conc is None else f'{conc:.2f}'} | {t_anchor:.2f} | {t_bc / max(t_anchor, 1e-3):.1f} | "
                     f"{r.metrics.get('nodes', '')} | {fams} | {ld} |")

@@ -129,23 +129,31 @@ def solve_mtz_highs(tp: TourProblem, *, time_limit=None, seed=None, threads=None
 # ----------------------------------------------------------------------------- heuristic upper bound
 
 
-def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, time_limit: float | None = None) -> list[int]:
+def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, time_limit: float | None = None,
+                   info: dict | None = None) -> list[int]:
     """A good closed tour of matrix ``d`` for an upper bound: LKH (elkai) when installed, else
     nearest neighbour followed by 2-opt and Or-opt.  With ``time_limit`` LKH runs in a child process
     killed at the limit (its subgradient ascent cannot be interrupted), the local search then
-    taking over with what is left."""
+    taking over with what is left.  ``info["start"]`` says which gave the tour."""
     n = d.shape[0]
     t0 = time.perf_counter()
+    info = {} if info is None else info
+    info["start"] = "local search (no LKH)"
     if n >= 5 and find_backend("lkh", TourProblem).installed:
         kw = {"seed": seed, "runs": 1, "initial_period": min(max(n // 2, 1), 100)}
+        info["start"] = "local search (the LKH child returned no tour)"
         try:
             if time_limit is None:
+                info["start"] = "lkh"
                 return lkh_closed_tour(d, fixed_edges, **kw)
             done, order = run_in_child(_lkh_call, (d, tuple(fixed_edges), kw, 0.7 * time_limit), 0.8 * time_limit)
             if done and order is not None:
+                info["start"] = "lkh"
                 return list(order)
-        except Exception:  # pragma: no cover - fall back to local search
-            pass
+            if not done:
+                info["start"] = f"local search (LKH stopped at {0.8 * time_limit:.3g} s)"
+        except Exception as exc:  # pragma: no cover - fall back to local search
+            info["start"] = f"local search (LKH failed: {type(exc).__name__})"
         if time_limit is not None:
             time_limit = max(0.05, time_limit - (time.perf_counter() - t0))
     dd = fixed_edge_penalty(d, fixed_edges, bool(np.array_equal(d, d.T)))
@@ -231,6 +239,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
 
     # -- upper bound
     ub_order = None
+    start_info: dict = {"start": upper_bound}
     if upper_bound != "none":
         if upper_bound == "local":
             dd = fixed_edge_penalty(D, red.fixed_edges, red.symmetric)
@@ -238,7 +247,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         else:
             rem = remaining()
             closed = heuristic_tour(D, red.fixed_edges, seed=seed,
-                                    time_limit=None if rem is None else max(0.1, 0.3 * rem))
+                                    time_limit=None if rem is None else max(0.1, 0.3 * rem), info=start_info)
         ub_order = from_order(closed)
     edge_id = {}
 
@@ -275,7 +284,7 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         options = {**options, "output_flag": True}
     if search in ("cut", "cut-mip"):
         return _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, remaining, threads, seed,
-                              options, "mip" if search == "cut-mip" else "own", sym_slack)
+                              options, "mip" if search == "cut-mip" else "own", sym_slack, start_info["start"])
     # -- LP with degree rows
     if verbose:
         options = {**options, "output_flag": True}
@@ -389,7 +398,7 @@ def _near_symmetric(red):
 
 
 def _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, remaining, threads, seed, options,
-                   tree, sym_slack=0.0):
+                   tree, sym_slack=0.0, start=None):
     """``search="cut"``: the symmetric cost matrix of the edge list (``inf`` off it), then
     :func:`~solvers.backends._tour_bc.sparse_branch_and_cut`; the bound, the cut families and the
     search statistics go to ``Result.metrics``."""
@@ -397,8 +406,10 @@ def _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, 
     C[u, v] = cost
     C[v, u] = cost
     fixed_pairs = list(zip(u[fixed].tolist(), v[fixed].tolist()))
+    start_length = None if ub_order is None else float(C[ub_order, np.roll(ub_order, -1)].sum())
     status, order, bound, metrics = sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads,
                                                           seed, options, tree=tree)
+    metrics.update(start=start, start_length=start_length)
     fams = ", ".join(f"{k} {n}" for k, n in sorted(metrics.get("cut_families", {}).items()))
     msg = (f"sparse branch-and-cut: bound {bound} ({metrics.get('bound_kind')}), cuts: {fams or 'none'}; "
            f"{metrics.get('candidate_edges')} candidate edges of {metrics.get('edges_total')}, "

@@ -9,6 +9,7 @@ from scipy.sparse.csgraph import shortest_path
 
 from instances.tsplib import read_tsplib
 from solvers import Status, TourProblem, solve
+from solvers.registry import find_backend
 from solvers.tours.combs import segment_cuts, tooth_candidates, violated_combs
 from tests.conftest import QUICK
 
@@ -26,6 +27,10 @@ def test_proven_optimum_is_tsplib_optimum(shared_instances, name):
     assert fams and all(k in {"subtour", "subtour-segment", "blossom", "blossom-exact", "comb"} for k in fams)
     assert r.metrics["bound_kind"] in {"lp-all-edges", "branch-and-cut tree closed"}
     assert "cuts:" in r.message
+    # the start is reported: LKH's tour (elkai is installed with the extras), never longer than the result's
+    lkh = find_backend("lkh", TourProblem).installed
+    assert r.metrics["start"] == ("lkh" if lkh else "local search (no LKH)")
+    assert r.metrics["start_length"] >= r.objective
 
 
 def test_time_limited_big_instance_returns_valid_bound(shared_instances):
