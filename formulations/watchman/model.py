@@ -95,6 +95,7 @@ MESH_TRIANGLES_PER_CELL = 12.0
 #: the methods build a mesh of diameter-``d`` triangles; beyond this many they would not finish
 MAX_MESH_TRIANGLES = 50_000
 
+
 @dataclass(frozen=True, eq=False)
 class WatchmanRoute(Model):
     r"""The d-watchman route problem: the shortest closed path from which all of ``W`` is d-visible.
