@@ -73,12 +73,17 @@ def random_states(fast, m, k, seed):
     return P, cells, tris, ins
 
 
+def kernel_case(m, k, seed):
+    """A problem on ``m``, its compiled oracle and ``k`` random node states of each kind."""
+    p = problem(m)
+    fast = oracle_for(p)
+    return (p, fast, *random_states(fast, m, k, seed=seed))
+
+
 @needs_numba
 @pytest.mark.parametrize("name,m", maps(), ids=[n for n, _ in maps()])
 def test_node_hop_equals_the_python_hop_and_mostly_decides(name, m):
-    p = problem(m)
-    fast = oracle_for(p)
-    P, cells, tris, ins = random_states(fast, m, 150, seed=1)
+    p, fast, P, cells, tris, ins = kernel_case(m, 150, seed=1)
     decided = 0
     for g in range(0, p.n, 3):
         for i in range(len(P)):
@@ -94,9 +99,7 @@ def test_node_hop_equals_the_python_hop_and_mostly_decides(name, m):
 @needs_numba
 @pytest.mark.parametrize("name,m", maps(), ids=[n for n, _ in maps()])
 def test_move_nodes_equals_move_towards(name, m):
-    p = problem(m)
-    fast = oracle_for(p)
-    P, cells, tris, ins = random_states(fast, m, 100, seed=2)
+    p, fast, P, cells, tris, ins = kernel_case(m, 100, seed=2)
     rng = np.random.default_rng(0)
     for g in range(0, p.n, 4):
         frac = rng.uniform(0.01, 1.0, len(P))
