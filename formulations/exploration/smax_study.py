@@ -42,9 +42,18 @@ def a10_smax_jobs(smax_values=SMAX_VALUES, runs: int = 20, robots: int = 7, rho_
     >>> jobs = a10_smax_jobs((1, 7), runs=2)
     >>> len(jobs), sorted({j["smax"] for j in jobs}), {j["robots"] for j in jobs}
     (16, [1, 7], {7})
+    >>> a10_smax_jobs((0, 7))
+    Traceback (most recent call last):
+    ...
+    ValueError: smax_values must be positive whole numbers of steps, got (0, 7)
     """
+    values = tuple(smax_values)
+    if not values or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 1 for v in values):
+        raise ValueError(f"smax_values must be positive whole numbers of steps, got {smax_values!r}")
+    if not isinstance(runs, (int, np.integer)) or runs < 1:
+        raise ValueError(f"runs must be a positive whole number, got {runs!r}")
     by_smax = [a10_jobs(team_sizes=(robots,), ranges_m=(rho_m,), runs=runs, smax=s, resolution=resolution)
-               for s in smax_values]
+               for s in values]
     return [j for k in range(runs) for jobs in by_smax for j in jobs if j["run"] == k]
 
 

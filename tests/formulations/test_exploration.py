@@ -378,6 +378,10 @@ def test_smax_study_rows_and_claims_follow_the_measurements():
     from formulations.exploration.smax_study import a10_smax_claims, a10_smax_jobs, a10_smax_rows, a10_smax_table
 
     jobs = a10_smax_jobs((1, 3, 7), runs=2)
+    for bad, field in (({"smax_values": (1, 2.5)}, "smax_values"), ({"smax_values": ()}, "smax_values"),
+                       ({"runs": 0}, "runs")):
+        with pytest.raises(ValueError, match=field):
+            a10_smax_jobs(**bad)
     assert [(j["run"], j["smax"]) for j in jobs][:5] == [(0, 1)] * 4 + [(0, 3)]
     rng = np.random.default_rng(1)
     rows = []
