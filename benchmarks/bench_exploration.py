@@ -175,7 +175,7 @@ def stage_campaign(args, inst) -> int:
     df = read_campaign(args.stage)
     a9 = df[df.study == "a9"]
     a10 = df[df.study == "a10"]
-    short = len(a9) < 60 * a9_runs or len(a10[a10.smax == 7]) < 48 * a10_runs
+    short = len(a9) + len(a10[a10.smax == 7]) < len(protocol_jobs(a9_runs, a10_runs))  # the main protocol's runs
     out = [f"# Exploration benchmark ({'quick' if args.quick else 'full'} protocol{', cut to what fitted' if short else ''})", "",
            f"Written {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC; load average while the runs ran "
            f"{df.load1.min():.1f}–{df.load1.max():.1f} (2 cores shared by several agents; runs at `nice -n 15`); "
