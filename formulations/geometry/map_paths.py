@@ -51,7 +51,7 @@ class MapPaths:
         self.partition = partition if partition is not None else ConvexPartition(map)
         self.graph = graph if graph is not None else VisibilityGraph(map)
         self.V = map.vertices
-        self.vertex_paths = self.graph.point_paths(self.V)
+        self.vertex_paths = self.graph.vertex_paths  # shared by every path oracle on this graph
         self.D = self.vertex_paths.lengths
 
     def locate(self, points) -> np.ndarray:

@@ -33,7 +33,7 @@ import shapely
 from matplotlib.tri import Triangulation
 
 from .polygon_map import PolygonMap
-from .visibility_graph import VisibilityGraph
+from .visibility_graph import PointPaths, VisibilityGraph
 
 __all__ = ["ConvexPartition", "ApproximatePaths", "EuclideanPaths", "REFINEMENTS", "sensing_locations"]
 
@@ -245,6 +245,11 @@ class ApproximatePaths:
     refinement : {"va-0", "va-1", "pa"}
     partition : ConvexPartition, optional
     graph : VisibilityGraph, optional
+    goal_paths : PointPaths, optional
+        The exact paths among the goals on ``graph`` (e.g. the goal matrix of a
+        :class:`~formulations.multigoal.MultiGoalTour`, ``problem.paths``): reused, with the
+        graph's :attr:`~formulations.geometry.visibility_graph.VisibilityGraph.vertex_paths`, so
+        that only the goal–vertex visibility and paths are computed here (the same values).
 
     Examples
     --------
@@ -261,18 +266,24 @@ class ApproximatePaths:
     """
 
     def __init__(self, map: PolygonMap, goals, refinement: str = "pa", partition: ConvexPartition | None = None,
-                 graph: VisibilityGraph | None = None):
+                 graph: VisibilityGraph | None = None, goal_paths: PointPaths | None = None):
         if refinement not in REFINEMENTS:
             raise ValueError(f"refinement must be one of {REFINEMENTS}, got {refinement!r}")
         self.map = map
         self.refinement = refinement
         self.goals = np.asarray(goals, dtype=float).reshape(-1, 2)
         self.partition = partition if partition is not None else ConvexPartition(map)
-        self.graph = graph if graph is not None else VisibilityGraph(map)
+        if goal_paths is not None and graph is not None and goal_paths.graph is not graph:
+            raise ValueError("goal_paths belong to another visibility graph than graph")
+        self.graph = graph if graph is not None else goal_paths.graph if goal_paths is not None else VisibilityGraph(map)
         V = map.vertices
         n, NV = len(self.goals), len(V)
-        pts = np.vstack([self.goals, V])
-        pp = self.graph.point_paths(pts)
+        if goal_paths is None:
+            goal_paths = self.graph.point_paths(self.goals)
+        elif goal_paths.points.shape != self.goals.shape or not np.array_equal(goal_paths.points, self.goals):
+            raise ValueError(f"goal_paths hold other points than goals ({len(goal_paths.points)} points, {n} goals)")
+        # goals first, then the map vertices: the same arrays as point_paths(vstack([goals, V]))
+        pp = PointPaths.concatenate(goal_paths, self.graph.vertex_paths)
         self.point_paths = pp
         #: (n, N_V) exact geodesic length from every goal to every map vertex
         self.vertex_goal = pp.lengths[:n, n:].copy()

@@ -129,6 +129,26 @@ class VisibilityGraph:
         """Exact shortest paths between every pair of ``points`` (see :class:`PointPaths`)."""
         return PointPaths(self, points)
 
+    @property
+    def vertex_paths(self) -> "PointPaths":
+        """Exact shortest paths between all map vertices (computed once per graph and shared by
+        every :class:`~formulations.geometry.partition.ApproximatePaths` and
+        :class:`~formulations.geometry.map_paths.MapPaths` on this graph: a map-only cost).
+
+        Examples
+        --------
+        >>> from formulations.geometry import PolygonMap
+        >>> vg = VisibilityGraph(PolygonMap.rectangle(4, 4, holes=[[(1, 1), (3, 1), (3, 3), (1, 3)]]))
+        >>> vg.vertex_paths.lengths.shape, vg.vertex_paths is vg.vertex_paths
+        ((8, 8), True)
+        """
+        if "_vertex_paths" not in self.__dict__:
+            if self.map is None:
+                self._vertex_paths = PointPaths(self, np.empty((0, 2)))
+            else:  # the nodes are the reflex vertices: their visibility is part of the vertex pairs' test
+                self._vertex_paths = PointPaths(self, self.map.vertices, node_index=self.map.reflex_vertices())
+        return self._vertex_paths
+
     def shortest_path(self, p, q) -> tuple[float, np.ndarray]:
         """Length and polyline (shape (k, 2), from ``p`` to ``q``) of the shortest path in ``W``;
         ``(inf, empty)`` when ``q`` cannot be reached from ``p``."""
@@ -160,10 +180,13 @@ class PointPaths:
     [[8.0, 5.0], [6.0, 8.0], [2.0, 9.0]]
     """
 
-    def __init__(self, graph: VisibilityGraph, points):
+    def __init__(self, graph: VisibilityGraph, points, node_index=None):
+        """``node_index``: positions of the graph's nodes among ``points`` (``points[node_index]``
+        are ``graph.nodes``), whose visibility from every point the pairwise test already holds."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         self.graph = graph
         self.points = pts
+        self._node_index = None if node_index is None else np.asarray(node_index, dtype=np.int64)
         n, K = len(pts), graph.n_nodes
         euclid = pairwise(pts, pts)
         if graph.map is None:
@@ -174,7 +197,11 @@ class PointPaths:
             self.direct = np.eye(n, dtype=bool)
             self.direct[iu[vis], ju[vis]] = True
             self.direct[ju[vis], iu[vis]] = True
-        e_pn = np.where(graph.visible(pts), pairwise(pts, graph.nodes), np.inf) if K else np.empty((n, 0))
+        if not K:
+            e_pn = np.empty((n, 0))
+        else:
+            seen = graph.visible(pts) if node_index is None else self.direct[:, node_index]
+            e_pn = np.where(seen, pairwise(pts, graph.nodes), np.inf)
         self._e_pn = e_pn
         # point -> node geodesic, through the first node u on the path
         self.to_nodes, self._first = minplus(e_pn, graph.distances)
@@ -184,6 +211,56 @@ class PointPaths:
         self.lengths = np.minimum(direct_len, via)
         self._use_direct = direct_len <= via
         np.fill_diagonal(self.lengths, 0.0)
+
+    @classmethod
+    def concatenate(cls, first: "PointPaths", second: "PointPaths") -> "PointPaths":
+        """The paths among ``first.points`` followed by ``second.points`` (both on one graph),
+        reusing what each already holds: only the visibility and the lengths *between* the two
+        sets are computed.  Every entry equals, to the last bit, the one computed from scratch
+        (each is an elementwise test or a min-plus over the same values with the same ties).
+
+        Examples
+        --------
+        >>> from formulations.geometry import PolygonMap
+        >>> vg = VisibilityGraph(PolygonMap.rectangle(10, 10, holes=[[(4, 2), (6, 2), (6, 8), (4, 8)]]))
+        >>> a, b = vg.point_paths([(2, 5)]), vg.point_paths([(8, 5), (2, 9)])
+        >>> both = PointPaths.concatenate(a, b)
+        >>> bool((both.lengths == vg.point_paths([(2, 5), (8, 5), (2, 9)]).lengths).all())
+        True
+        """
+        graph = first.graph
+        if second.graph is not graph:
+            raise ValueError("PointPaths.concatenate: the two path sets belong to different visibility graphs")
+        out = cls.__new__(cls)
+        p, q = first.points, second.points
+        n1, n2 = len(p), len(q)
+        out.graph, out.points = graph, np.vstack([p, q])
+        cross = np.ones((n1, n2), dtype=bool)
+        out._node_index = first._node_index if first._node_index is not None else \
+            None if second._node_index is None else n1 + second._node_index
+        if graph.map is not None:  # the pairs (i of first, j of second), i before j as in __init__'s upper triangle
+            cols = np.arange(n2)
+            if second._node_index is not None and graph.n_nodes:
+                # second holds the graph's nodes: first's point -> node visibility is known already
+                cross[:, second._node_index] = np.isfinite(first._e_pn)
+                cols = np.setdiff1d(cols, second._node_index)
+            if cols.size:
+                cross[:, cols] = graph.map.segment_free(np.repeat(p, cols.size, axis=0),
+                                                        np.tile(q[cols], (n1, 1))).reshape(n1, cols.size)
+        out.direct = np.block([[first.direct, cross], [cross.T, second.direct]])
+        out._e_pn = np.vstack([first._e_pn, second._e_pn])
+        out.to_nodes = np.vstack([first.to_nodes, second.to_nodes])
+        out._first = np.vstack([first._first, second._first])
+        # the two off-diagonal blocks of the point -> point min-plus; the diagonal ones are the parts'
+        via12, last12 = minplus(first.to_nodes, second._e_pn.T)
+        via21, last21 = minplus(second.to_nodes, first._e_pn.T)
+        euclid = pairwise(p, q)
+        d12 = np.where(cross, euclid, np.inf)
+        d21 = np.where(cross.T, euclid.T, np.inf)
+        out._last = np.block([[first._last, last12], [last21, second._last]])
+        out.lengths = np.block([[first.lengths, np.minimum(d12, via12)], [np.minimum(d21, via21), second.lengths]])
+        out._use_direct = np.block([[first._use_direct, d12 <= via12], [d21 <= via21, second._use_direct]])
+        return out
 
     def path_nodes(self, i: int, j: int) -> list[int]:
         """Visibility-graph node indices visited by the shortest path ``points[i] -> points[j]``."""

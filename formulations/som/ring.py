@@ -367,7 +367,8 @@ class EpochClock:
 def oracle_for(problem, refinement: str = "pa"):
     """The node–goal path oracle of a :class:`~formulations.multigoal.MultiGoalTour` (cached on
     the model): straight lines for an empty map, else
-    :class:`~formulations.geometry.partition.ApproximatePaths` with the given refinement."""
+    :class:`~formulations.geometry.partition.ApproximatePaths` with the given refinement, built on
+    the model's goal matrix (``problem.paths``, whose goal visibility it reuses)."""
     key = ("som-oracle", refinement)
     cache = problem._cache
     if key not in cache:
@@ -377,7 +378,8 @@ def oracle_for(problem, refinement: str = "pa"):
             if "partition" not in cache:
                 cache["partition"] = ConvexPartition(problem.map)
             cache[key] = FastPaths(ApproximatePaths(problem.map, problem.goals, refinement=refinement,
-                                                    partition=cache["partition"], graph=problem.visibility_graph))
+                                                    partition=cache["partition"], graph=problem.visibility_graph,
+                                                    goal_paths=problem.paths))
     return cache[key]
 
 
