@@ -71,9 +71,10 @@ from ..registry import Backend
 from ..result import Result, Status
 from ..tours.gtsp import cluster_distances, gtsp_clusters, heuristic_gtsp_tour
 from ._gtsp_lkh import lkh_gtsp_tour
+from ._gtsp_lp import GtspLP
 from ._gtsp_model import GtspCutModel, degree_bound, lp_guided_tour
 from ._gtsp_search import gtsp_mip_search
-from ._shared import closed_single_salesman_only, configured_highs
+from ._shared import closed_single_salesman_only
 
 BACKENDS = [
     Backend("gtsp", TourProblem, "solvers.backends.highs_gtsp:solve_gtsp", ("highspy",), "highs",
@@ -82,7 +83,7 @@ BACKENDS = [
 
 _log = logging.getLogger(__name__)
 
-__all__ = ["solve_gtsp", "LKH_MIN_CLUSTERS", "MIP_MAX_COLUMNS"]
+__all__ = ["LKH_MIN_CLUSTERS", "MIP_MAX_COLUMNS", "solve_gtsp"]
 
 #: From this many clusters on, the first incumbent comes from LKH (when elkai is installed).
 LKH_MIN_CLUSTERS = 20
@@ -144,7 +145,6 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     >>> r.status.name, r.objective, r.bound
     ('OPTIMAL', 9.0, 9.0)
     """
-    import highspy
 
     if not tp.closed or tp.salesmen != 1:
         raise UnsupportedForm("back-end 'gtsp' solves closed single-salesman tours only")
@@ -165,53 +165,15 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     link_cost = model.d[model.i, model.j]
     # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
     step = 1.0 if np.array_equal(link_cost, np.round(link_cost)) else 0.0
-    cost, A, lo, hi = model.base_lp()
     if verbose:
         options = {**options, "output_flag": True}
-    h = configured_highs(threads, seed, options, method="highs-gtsp")  # resets HiGHS's process-wide pool to `threads`
-    ncol = model.L + model.n
-    inf = highspy.kHighsInf
-    M = highspy.HighsModelStatus
-    h.addVars(ncol, np.zeros(ncol), np.ones(ncol))
-    h.changeColsCost(ncol, np.arange(ncol, dtype=np.int32), cost)
-    Acsr = A.tocsr()
-    h.addRows(A.shape[0], lo, hi, Acsr.nnz, Acsr.indptr[:-1].astype(np.int32), Acsr.indices.astype(np.int32),
-              Acsr.data)
-    counts = {"subtour": 0, "fan": 0, "gsec": 0, "blossom": 0}
-    cut_upper: list[np.ndarray] = []  # right-hand sides of the cut rows, in HiGHS's order
-    pool: list = []  # the cut rows (model columns, values, upper), in HiGHS's order
-    fixed = np.zeros(ncol, dtype=bool)  # columns fixed at 0 by reduced costs (deleted from HiGHS)
-    position = np.arange(ncol)  # HiGHS column of every model column, -1 once deleted
-
-    def add_rows(kind, rows):
-        """Append ``(columns, values, upper)`` rows ``<= upper`` in one call."""
-        if not rows:
-            return
-        original = list(rows)
-        # a column fixed at 0 by reduced costs is 0 in every tour still wanted: leave it out
-        rows = [(position[c[~fixed[c]]], v[~fixed[c]], u) for c, v, u in rows]
-        starts = np.cumsum([0] + [r[0].size for r in rows])[:-1].astype(np.int32)
-        cols = np.concatenate([r[0] for r in rows]).astype(np.int32)
-        vals = np.concatenate([r[1] for r in rows]).astype(float)
-        up = np.array([r[2] for r in rows], dtype=float)
-        h.addRows(len(rows), np.full(len(rows), -inf), up, cols.size, starts, cols, vals)
-        cut_upper.append(up)
-        pool.extend(original)
-        counts[kind] += len(rows)
-
-    def cuts_message():
-        return ", ".join(f"{v} {k}" for k, v in counts.items() if v) or "no"
 
     def remaining():
         return None if time_limit is None else time_limit - (time.perf_counter() - t_start)
 
-    def out_of_time():
-        return time_limit is not None and remaining() <= 0
-
-    def run():
-        if time_limit is not None:  # HiGHS's time_limit counts from the start of each run
-            h.setOptionValue("time_limit", float(max(remaining(), 1e-3)))
-        h.run()
+    lp = GtspLP(model, threads, seed, options, remaining)  # resets HiGHS's process-wide pool to `threads`
+    h = lp.h
+    out_of_time, cuts_message = lp.out_of_time, lp.cuts_message
 
     ub_tour = heuristic_gtsp_tour(model.d, clusters)
     if initial_tour is None and lkh_runs and m >= LKH_MIN_CLUSTERS and importlib.util.find_spec("elkai"):
@@ -225,78 +187,31 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         """True when the lower bound ``lb`` proves the incumbent optimal."""
         return lb > ub - step + 1e-6 * max(1.0, abs(ub)) if step else lb >= ub - 1e-6 * max(1.0, abs(ub))
 
-    def fix_by_reduced_cost(lb):
-        """Fix to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
-        below the incumbent (``ub - step - lb``): it is 0 in every strictly better solution."""
-        rc = np.full(ncol, -np.inf)
-        rc[~fixed] = np.asarray(h.getSolution().col_dual)
-        room = ub - step - lb + 1e-6 * max(1.0, abs(ub))
-        fix = np.flatnonzero(rc > room)
-        if fix.size:
-            h.deleteCols(fix.size, position[fix].astype(np.int32))
-            fixed[fix] = True
-            position[:] = -1
-            position[~fixed] = np.arange(int((~fixed).sum()))
-
-    nbase = A.shape[0]
-    slack_age = np.zeros(0, dtype=np.int64)  # consecutive LP rounds each cut row has been slack
-
-    def purge_slack_cuts(max_age=8):
-        """Delete the cut rows that have been slack for ``max_age`` LP rounds in a row (the LP stays
-        small; a deleted cut is separated again if it is ever violated)."""
-        nonlocal slack_age
-        if not max_age:
-            return
-        upper = np.concatenate(cut_upper) if cut_upper else np.zeros(0)
-        if slack_age.size < upper.size:
-            slack_age = np.concatenate([slack_age, np.zeros(upper.size - slack_age.size, dtype=np.int64)])
-        activity = np.asarray(h.getSolution().row_value)[nbase:]
-        slack_age = np.where(activity < upper - 1e-6, slack_age + 1, 0)
-        old = np.flatnonzero(slack_age >= max_age)
-        if old.size:
-            h.deleteRows(old.size, (nbase + old).astype(np.int32))
-            slack_age = np.delete(slack_age, old)
-            cut_upper[:] = [np.delete(upper, old)]
-            gone = set(old.tolist())
-            pool[:] = [row for r, row in enumerate(pool) if r not in gone]
-
-    def solution_values():
-        """The LP or MILP solution over every model column (deleted ones are 0)."""
-        x = np.zeros(ncol)
-        x[~fixed] = np.asarray(h.getSolution().col_value)
-        return x
-
     D = cluster_distances(model.d, clusters)
     D = D + D.T
-    h.setOptionValue("presolve", "off")
     history: list[float] = []
     lp_current = False  # the last LP solve saw every row added so far
-    gsec_start = 0
-    npairs = m * (m - 1) // (2 if model.symmetric else 1)
-    lp_seconds = 0.0
     root_deadline = None if time_limit is None else t_start + root_time_share * time_limit
     for _ in range(max_root_rounds):
         if out_of_time() or (root_deadline is not None and time.perf_counter() > root_deadline
-                             and int((~fixed).sum()) <= MIP_MAX_COLUMNS):
+                             and int((~lp.fixed).sum()) <= MIP_MAX_COLUMNS):
             break  # (past its share of the time limit the root hands over to a MIP small enough)
         if len(history) > root_stall_rounds and history[-1] - history[-1 - root_stall_rounds] \
                 <= root_stall_tolerance * max(1.0, abs(history[-1])):
             break  # tailing off: hand over to branching
-        t_lp = time.perf_counter()
-        run()
-        lp_seconds = time.perf_counter() - t_lp
-        if h.getModelStatus() == M.kInfeasible and fixed.any():
+        state = lp.run()
+        if state == "infeasible" and lp.fixed.any():
             return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                           message=f"gtsp: no tour better than the incumbent is left after reduced-cost fixing "
-                                  f"({int(fixed.sum())} columns fixed, {cuts_message()} cuts)")
-        if h.getModelStatus() != M.kOptimal:
+                                  f"({int(lp.fixed.sum())} columns fixed, {cuts_message()} cuts)")
+        if state != "optimal":
             lp_current = False
             break
         lp_current = True
-        x = solution_values()
-        lb = float(h.getInfo().objective_function_value)
+        x = lp.solution_values()
+        lb = lp.objective()
         history.append(lb)
-        purge_slack_cuts()
+        lp.purge_slack_cuts()
         if out_of_time():
             break
         if len(history) % 4 == 1:  # the LP-guided heuristic every fourth round
@@ -304,43 +219,13 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
             if tp.length(cand) < ub:
                 ub_tour, ub = cand, tp.length(cand)
         _log.debug("root round %d: bound %.4f, incumbent %g, %d rows, %d columns fixed, %.2f s, cuts %s",
-                   len(history), lb, ub, h.getNumRow(), int(fixed.sum()), time.perf_counter() - t_start, counts)
+                   len(history), lb, ub, h.getNumRow(), int(lp.fixed.sum()), time.perf_counter() - t_start, lp.counts)
         if proves(lb):
             return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                           message=f"gtsp: root bound proves the tour optimal ({len(history)} LP rounds, "
                                   f"{cuts_message()} cuts)")
-        fix_by_reduced_cost(lb)
-        found = False
-        masks = model.separate(x)
-        if masks:
-            add_rows("subtour", [model.cut_row(mask) for mask in masks])
-            found = True
-        fans = model.violated_fans(x)
-        if fans:
-            rows = []
-            for v, k in fans[:4 * model.n]:
-                idx = model.fan_row(v, k)
-                rows.append((np.concatenate([idx, [model.L + v]]), np.concatenate([np.ones(idx.size), [-1.0]]), 0.0))
-            add_rows("fan", rows)
-            found = True
-        blossoms = model.violated_cluster_blossoms(x)
-        if blossoms:
-            add_rows("blossom", blossoms)
-            found = True
-        if not masks:
-            sets: list = []
-            examined = 0
-            # the exact separation in slices of about one LP solve's time, until a slice finds cuts
-            # or every cluster pair has been examined at this point
-            while not sets and examined < npairs and not out_of_time():
-                budget = max(0.5, lp_seconds)
-                deadline = time.perf_counter() + (budget if time_limit is None else min(budget, remaining()))
-                sets, done = model.separate_gsec(x, deadline=deadline, start=gsec_start)
-                gsec_start += done
-                examined += done
-            if sets:
-                add_rows("gsec", [model.gsec_row(ins, a, b) for ins, a, b in sets])
-                found = True
+        lp.fix_by_reduced_cost(lb, ub, step)
+        found = lp.separate_round(x)
         if found:
             lp_current = False
         else:
@@ -354,21 +239,20 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         return Result(Status.FEASIBLE, objective=ub, bound=root_bound, solution=ub_tour, termination="time_limit",
                       message=f"gtsp: time limit in the root cut loop ({cuts_message()} cuts)"
                               f"{'' if history else '; bound: the degree bound (no root LP finished)'}")
-    if not lp_current:
-        run()
-    if h.getModelStatus() == M.kInfeasible and fixed.any():
+    state = lp.status() if lp_current else lp.run()
+    if state == "infeasible" and lp.fixed.any():
         return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                       message=f"gtsp: no tour better than the incumbent is left after reduced-cost fixing "
-                              f"({int(fixed.sum())} columns fixed, {cuts_message()} cuts)")
-    if h.getModelStatus() == M.kOptimal:
-        lb = float(h.getInfo().objective_function_value)
+                              f"({int(lp.fixed.sum())} columns fixed, {cuts_message()} cuts)")
+    if state == "optimal":
+        lb = lp.objective()
         root_bound = min(lb, ub) if root_bound is None else max(root_bound, min(lb, ub))
         if proves(lb):
             return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                           message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
-        fix_by_reduced_cost(lb)
-    nfixed = int(fixed.sum())
-    if out_of_time() or (time_limit is not None and int((~fixed).sum()) > MIP_MAX_COLUMNS
+        lp.fix_by_reduced_cost(lb, ub, step)
+    nfixed = int(lp.fixed.sum())
+    if out_of_time() or (time_limit is not None and int((~lp.fixed).sum()) > MIP_MAX_COLUMNS
                          and remaining() < 0.25 * time_limit):
         # (a MIP this large takes longer to build and presolve than the time left; HiGHS's presolve
         # does not stop at the time limit reliably)
@@ -376,7 +260,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                       message=f"gtsp: time limit at the end of the root ({cuts_message()} cuts, {nfixed} columns "
                               f"fixed){'' if history else '; bound: the degree bound (no root LP finished)'}")
     deadline = None if time_limit is None else t_start + time_limit
-    out = gtsp_mip_search(model, (cost, A, lo, hi), pool, ~fixed, None, tp.length, ub_tour, root_bound, step,
+    out = gtsp_mip_search(model, lp.base, lp.pool, ~lp.fixed, None, tp.length, ub_tour, root_bound, step,
                           threads=threads, seed=seed, options=options, deadline=deadline)
     text = f"{cuts_message()} root cuts, {nfixed} columns fixed; {out.message}"
     if out.state == "optimal":

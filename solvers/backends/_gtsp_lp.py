@@ -1,0 +1,208 @@
+r"""The LP relaxation of the ``"gtsp"`` back-end on one HiGHS object: its cut rows, reduced-cost fixing,
+the purge of slack rows and one separation round of every cut family (Fischetti, Salazar & Toth
+1997, §3); shared by the root cut loop and the branch-and-cut tree; not a back-end itself.
+
+Model columns are the links of :class:`~solvers.backends._gtsp_model.GtspCutModel` then the node
+variables ``y``; a column fixed at 0 by reduced costs is deleted from HiGHS (``position`` maps model
+columns to HiGHS columns, ``-1`` once deleted).  Every cut is a row ``<= upper`` over model columns.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ._gtsp_model import GtspCutModel
+from ._shared import configured_highs
+
+__all__ = ["CUT_FAMILIES", "GtspLP"]
+
+#: The cut families of the ``"gtsp"`` LP, in the order of ``GtspLP.counts``.
+CUT_FAMILIES = ("subtour", "fan", "gsec", "blossom")
+
+
+class GtspLP:
+    """The LP of ``model`` on HiGHS with ``remaining()`` seconds left (``None``: no limit).
+
+    Examples
+    --------
+    >>> from solvers.forms import TourProblem
+    >>> d = np.array([[0, 3, 4, 7, 8, 2], [3, 0, 6, 5, 3, 9], [4, 6, 0, 4, 2, 6],
+    ...               [7, 5, 4, 0, 1, 7], [8, 3, 2, 1, 0, 4], [2, 9, 6, 7, 4, 0]], float)
+    >>> cl = [np.array([0, 1]), np.array([2, 3]), np.array([4, 5])]
+    >>> lp = GtspLP(GtspCutModel(TourProblem(d, clusters=cl), cl), None, 0, {}, lambda: None)
+    >>> lp.run()
+    'optimal'
+    >>> lp.objective() <= 9.0
+    True
+    """
+
+    def __init__(self, model: GtspCutModel, threads, seed, options, remaining):
+        import highspy
+
+        self.model = model
+        self.remaining = remaining
+        cost, A, lo, hi = model.base_lp()
+        self.base = (cost, A, lo, hi)
+        self.h = h = configured_highs(threads, seed, options, method="highs-gtsp")
+        self.ncol = ncol = model.L + model.n
+        self.inf = highspy.kHighsInf
+        self.M = highspy.HighsModelStatus
+        h.addVars(ncol, np.zeros(ncol), np.ones(ncol))
+        h.changeColsCost(ncol, np.arange(ncol, dtype=np.int32), cost)
+        Acsr = A.tocsr()
+        h.addRows(A.shape[0], lo, hi, Acsr.nnz, Acsr.indptr[:-1].astype(np.int32), Acsr.indices.astype(np.int32),
+                  Acsr.data)
+        h.setOptionValue("presolve", "off")
+        self.nbase = A.shape[0]
+        self.counts = {k: 0 for k in CUT_FAMILIES}
+        self.cut_upper: list[np.ndarray] = []  # right-hand sides of the cut rows, in HiGHS's order
+        self.pool: list = []  # the cut rows (model columns, values, upper), in HiGHS's order
+        self.fixed = np.zeros(ncol, dtype=bool)  # columns fixed at 0 by reduced costs (deleted from HiGHS)
+        self.position = np.arange(ncol)  # HiGHS column of every model column, -1 once deleted
+        self.slack_age = np.zeros(0, dtype=np.int64)  # consecutive LP rounds each cut row has been slack
+        self.gsec_start = 0
+        self.lp_seconds = 0.0
+        m = model.m
+        self.npairs = m * (m - 1) // (2 if model.symmetric else 1)
+
+    # ------------------------------------------------------------------ rows
+    def add_rows(self, kind, rows) -> None:
+        """Append ``(columns, values, upper)`` rows ``<= upper`` in one call."""
+        if not rows:
+            return
+        original = list(rows)
+        fixed, position = self.fixed, self.position
+        # a column fixed at 0 by reduced costs is 0 in every tour still wanted: leave it out
+        rows = [(position[c[~fixed[c]]], v[~fixed[c]], u) for c, v, u in rows]
+        starts = np.cumsum([0] + [r[0].size for r in rows])[:-1].astype(np.int32)
+        cols = np.concatenate([r[0] for r in rows]).astype(np.int32)
+        vals = np.concatenate([r[1] for r in rows]).astype(float)
+        up = np.array([r[2] for r in rows], dtype=float)
+        self.h.addRows(len(rows), np.full(len(rows), -self.inf), up, cols.size, starts, cols, vals)
+        self.cut_upper.append(up)
+        self.pool.extend(original)
+        self.counts[kind] += len(rows)
+
+    def cuts_message(self) -> str:
+        return ", ".join(f"{v} {k}" for k, v in self.counts.items() if v) or "no"
+
+    def purge_slack_cuts(self, max_age=8) -> None:
+        """Delete the cut rows that have been slack for ``max_age`` LP rounds in a row (the LP stays
+        small; a deleted cut is separated again if it is ever violated)."""
+        if not max_age:
+            return
+        upper = np.concatenate(self.cut_upper) if self.cut_upper else np.zeros(0)
+        if self.slack_age.size < upper.size:
+            self.slack_age = np.concatenate([self.slack_age, np.zeros(upper.size - self.slack_age.size, np.int64)])
+        activity = np.asarray(self.h.getSolution().row_value)[self.nbase:]
+        self.slack_age = np.where(activity < upper - 1e-6, self.slack_age + 1, 0)
+        old = np.flatnonzero(self.slack_age >= max_age)
+        if old.size:
+            self.h.deleteRows(old.size, (self.nbase + old).astype(np.int32))
+            self.slack_age = np.delete(self.slack_age, old)
+            self.cut_upper[:] = [np.delete(upper, old)]
+            gone = set(old.tolist())
+            self.pool[:] = [row for r, row in enumerate(self.pool) if r not in gone]
+
+    # ------------------------------------------------------------------ columns
+    def fix_by_reduced_cost(self, lb, ub, step) -> None:
+        """Fix to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
+        below the incumbent ``ub`` (``ub - step - lb``): it is 0 in every strictly better solution."""
+        rc = np.full(self.ncol, -np.inf)
+        rc[~self.fixed] = np.asarray(self.h.getSolution().col_dual)
+        room = ub - step - lb + 1e-6 * max(1.0, abs(ub))
+        fix = np.flatnonzero(rc > room)
+        if fix.size:
+            self.h.deleteCols(fix.size, self.position[fix].astype(np.int32))
+            self.fixed[fix] = True
+            self.position[:] = -1
+            self.position[~self.fixed] = np.arange(int((~self.fixed).sum()))
+
+    def set_bounds(self, cols, lo, hi) -> None:
+        """Bounds of the model columns ``cols`` (those not deleted)."""
+        cols = np.asarray(cols, dtype=np.int64)
+        keep = ~self.fixed[cols]
+        if keep.any():
+            idx = self.position[cols[keep]].astype(np.int32)
+            self.h.changeColsBounds(idx.size, idx, np.asarray(lo, float)[keep], np.asarray(hi, float)[keep])
+
+    # ------------------------------------------------------------------ solving
+    def run(self) -> str:
+        """Solve (warm start); ``"optimal"``, ``"infeasible"``, ``"time"`` or HiGHS's status text."""
+        rem = self.remaining()
+        if rem is not None:  # HiGHS's time_limit counts from the start of each run
+            if rem <= 0:
+                return "time"
+            self.h.setOptionValue("time_limit", float(max(rem, 1e-3)))
+        t = time.perf_counter()
+        self.h.run()
+        self.lp_seconds = time.perf_counter() - t
+        return self.status()
+
+    def status(self) -> str:
+        """The status of the last solve (``"notset"`` once rows or columns changed after it: HiGHS then
+        forgets the solve, and its duals no longer match the columns)."""
+        st = self.h.getModelStatus()
+        if st == self.M.kOptimal:
+            return "optimal"
+        if st == self.M.kInfeasible:
+            return "infeasible"
+        if st in (self.M.kTimeLimit, self.M.kInterrupt):
+            return "time"
+        if st == self.M.kNotset:
+            return "notset"
+        return self.h.modelStatusToString(st)
+
+    def objective(self) -> float:
+        return float(self.h.getInfo().objective_function_value)
+
+    def solution_values(self) -> np.ndarray:
+        """The LP solution over every model column (deleted ones are 0)."""
+        x = np.zeros(self.ncol)
+        x[~self.fixed] = np.asarray(self.h.getSolution().col_value)
+        return x
+
+    def out_of_time(self) -> bool:
+        rem = self.remaining()
+        return rem is not None and rem <= 0
+
+    # ------------------------------------------------------------------ separation
+    def separate_round(self, x) -> bool:
+        """One round of separation at the LP point ``x``: cluster subtour cuts, fans, the cluster
+        graph's blossoms and, when no cluster cut is violated, the exact generalised subtour
+        elimination cuts (in slices of about one LP solve's time, until a slice finds cuts or every
+        cluster pair has been examined).  Adds the rows; ``True`` when any was found."""
+        model = self.model
+        found = False
+        masks = model.separate(x)
+        if masks:
+            self.add_rows("subtour", [model.cut_row(mask) for mask in masks])
+            found = True
+        fans = model.violated_fans(x)
+        if fans:
+            rows = []
+            for v, k in fans[:4 * model.n]:
+                idx = model.fan_row(v, k)
+                rows.append((np.concatenate([idx, [model.L + v]]), np.concatenate([np.ones(idx.size), [-1.0]]), 0.0))
+            self.add_rows("fan", rows)
+            found = True
+        blossoms = model.violated_cluster_blossoms(x)
+        if blossoms:
+            self.add_rows("blossom", blossoms)
+            found = True
+        if not masks:
+            sets: list = []
+            examined = 0
+            while not sets and examined < self.npairs and not self.out_of_time():
+                budget = max(0.5, self.lp_seconds)
+                rem = self.remaining()
+                deadline = time.perf_counter() + (budget if rem is None else min(budget, rem))
+                sets, done = model.separate_gsec(x, deadline=deadline, start=self.gsec_start)
+                self.gsec_start += done
+                examined += done
+            if sets:
+                self.add_rows("gsec", [model.gsec_row(ins, a, b) for ins, a, b in sets])
+                found = True
+        return found
