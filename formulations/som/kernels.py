@@ -43,7 +43,7 @@ from matplotlib.tri import Triangulation
 from .jit import njit
 
 __all__ = ["FAIL", "RingKernels", "kernels_compiled", "pack_geometry", "node_hop", "select_winner", "move_nodes", "walk_path", "sme_epoch",
-           "segment_verdict"]
+           "segment_verdict", "orient", "grid_cell", "triangle_grid"]
 
 #: status of a query a kernel could not decide for certain
 FAIL = -1
@@ -83,7 +83,7 @@ def triangle_grid(V, tri, pad: float = 1e-6):
     """A uniform grid over the vertices' bounding box listing, per grid cell, the triangles whose
     bounding box widened by ``pad`` overlaps it (CSR: ``ptr``, ``items``); ``grid`` = (x0, y0, h,
     nx).  Every triangle within ``pad`` of a point is listed in the point's grid cell (the cell index
-    ``floor((x - x0) / h)`` is monotone in ``x``, here and in :func:`_grid_cell`)."""
+    ``floor((x - x0) / h)`` is monotone in ``x``, here and in :func:`grid_cell`)."""
     lo, hi = V.min(axis=0) - pad, V.max(axis=0) + pad
     nx = int(min(64, max(4, round(1.5 * np.sqrt(len(tri))))))
     h = max(float((hi - lo).max()) / nx, 1e-12)
@@ -102,7 +102,8 @@ def triangle_grid(V, tri, pad: float = 1e-6):
 
 
 @njit
-def _grid_cell(x, y, grid):
+def grid_cell(x, y, grid):
+    """Index ``i nx + j`` of the cell of :func:`triangle_grid`'s grid holding ``(x, y)`` (clipped)."""
     nx = int(grid[3])
     i = min(nx - 1, max(0, int(math.floor((x - grid[0]) / grid[2]))))
     j = min(nx - 1, max(0, int(math.floor((y - grid[1]) / grid[2]))))
@@ -110,7 +111,8 @@ def _grid_cell(x, y, grid):
 
 
 @njit
-def _orient(ax, ay, bx, by, px, py):
+def orient(ax, ay, bx, by, px, py):
+    """Twice the signed area of the triangle ``a, b, p`` (positive: ``p`` left of ``a -> b``)."""
     return (bx - ax) * (py - ay) - (by - ay) * (px - ax)
 
 
@@ -148,13 +150,13 @@ def segment_verdict(ax, ay, bx, by, a_in, b_in, E, tol, eps):
                 undecided = True
                 continue
             ux, uy = (qx, qy) if pb else (px, py)
-            if abs(_orient(ax, ay, bx, by, ux, uy)) <= tol or _point_segment(ax, ay, px, py, qx, qy) <= eps:
+            if abs(orient(ax, ay, bx, by, ux, uy)) <= tol or _point_segment(ax, ay, px, py, qx, qy) <= eps:
                 undecided = True
             continue
-        d1 = _orient(ax, ay, bx, by, px, py)
-        d2 = _orient(ax, ay, bx, by, qx, qy)
-        d3 = _orient(px, py, qx, qy, ax, ay)
-        d4 = _orient(px, py, qx, qy, bx, by)
+        d1 = orient(ax, ay, bx, by, px, py)
+        d2 = orient(ax, ay, bx, by, qx, qy)
+        d3 = orient(px, py, qx, qy, ax, ay)
+        d4 = orient(px, py, qx, qy, bx, by)
         if ((d1 > tol and d2 < -tol) or (d1 < -tol and d2 > tol)) and \
                 ((d3 > tol and d4 < -tol) or (d3 < -tol and d4 > tol)):
             return 0
@@ -205,9 +207,9 @@ def _walk(G, x, y, tri, tid, tx, ty):
     for _ in range(hp.shape[0]):
         if tid < NV and (tris[t, 0] == tid or tris[t, 1] == tid or tris[t, 2] == tid):
             return 1
-        o0 = _orient(x, y, tx, ty, V[tris[t, 0], 0], V[tris[t, 0], 1])
-        o1 = _orient(x, y, tx, ty, V[tris[t, 1], 0], V[tris[t, 1], 1])
-        o2 = _orient(x, y, tx, ty, V[tris[t, 2], 0], V[tris[t, 2], 1])
+        o0 = orient(x, y, tx, ty, V[tris[t, 0], 0], V[tris[t, 0], 1])
+        o1 = orient(x, y, tx, ty, V[tris[t, 1], 0], V[tris[t, 1], 1])
+        o2 = orient(x, y, tx, ty, V[tris[t, 2], 0], V[tris[t, 2], 1])
         if abs(o0) <= tol or abs(o1) <= tol or abs(o2) <= tol:
             return FAIL
         # the exit edge (P_j, P_j+1) of a counter-clockwise triangle: P_j right of the ray, P_j+1 left
@@ -373,7 +375,7 @@ def _locate(x, y, tri, G):
             if t >= 0 and _inside(x, y, t, hp):
                 return t, tri_cell[t], True
     close, cell = -1, -1
-    c = _grid_cell(x, y, G[15])
+    c = grid_cell(x, y, G[15])
     ptr, items = G[16], G[17]
     for k in range(ptr[c], ptr[c + 1]):
         t = items[k]

@@ -16,6 +16,8 @@ from solvers import Result
 from ..common.polylines import polyline_length
 from ..geometry.partition import ApproximatePaths, ConvexPartition
 from .inspection import closest_on_polyline
+from .jit import allow_compile
+from .paths import FastPaths
 from .ring import EpochClock, Ring, adaptation_gains
 from .wrp_coverage import WrpCoverage, probe_edge_length, reach_pairs, seen_pairs
 
@@ -66,6 +68,16 @@ def wrp_ring_class():
             self._nudge([position])
 
     return _WrpRing
+
+
+def wrp_oracle(problem, mesh) -> FastPaths:
+    """The node–goal path oracle of the d-WRP SOM on ``mesh`` (its centroids are the goals), cached on
+    the problem: ``pa``-refined approximate shortest paths (A2 §3.3) whose ``kernels`` (the compiled
+    ring and, with them, the compiled coverage of :mod:`formulations.som.wrp_kernels`) are used
+    when numba is there; setting ``kernels = None`` keeps a problem on the Python path (same routes)."""
+    partition = problem._cached("partition", lambda: ConvexPartition(problem.map))
+    return problem._cached(("wrp-oracle", id(mesh)), lambda: FastPaths(ApproximatePaths(
+        problem.map, mesh.centroids, refinement="pa", partition=partition, graph=problem.visibility_graph)))
 
 
 def closest_ring_point(oracle, ring, cov, cand: int, g: int, dist: float):
@@ -211,10 +223,8 @@ def wrp_som(problem, *, time_limit=None, seed=None, max_edge=None, max_epochs=No
     T = mesh.n_triangles
     centroids = mesh.centroids
     partition = problem._cached("partition", lambda: ConvexPartition(problem.map))
-    # the plain oracle: most of this SOM's path queries are one-off points (ring segments' closest
-    # points, alternate goals), where FastPaths' per-node state does not pay (measured: no speed-up)
-    oracle = problem._cached(("wrp-oracle", id(mesh)), lambda: ApproximatePaths(
-        problem.map, centroids, refinement="pa", partition=partition, graph=problem.visibility_graph))
+    allow_compile(time_limit)  # numba's first compilation only where the limit leaves time for it
+    oracle = wrp_oracle(problem, mesh)
     seen = reach_rel = None
     if coverage == "visibility":
         seen = problem._cached(("wrp-seen", id(mesh)), lambda: seen_pairs(problem, cover))

@@ -15,6 +15,7 @@ from ..common.polylines import polyline_length
 from ..geometry.mesh import triangulate
 from ..geometry.polygon_map import PolygonMap
 from .inspection import segment_path
+from .wrp_kernels import CoverageKernel
 
 
 def default_spacing(map: PolygonMap, d: float) -> float:
@@ -55,6 +56,7 @@ class WrpCoverage:
             #: (T, cells): the cells holding goal triangle t (A2's "incident polygons")
             self.goal_cells = in_poly
             self.cell_geoms = list(cover.polygons)
+            tree_triangles = mesh.triangles
         else:
             # cells = the triangles of a finer probe mesh (:func:`reach_pairs`)
             probe, rel, inside = reach
@@ -64,10 +66,33 @@ class WrpCoverage:
             self.tri_poly = rel
             self.goal_cells = inside
             self.cell_geoms = probe.polygons()
+            tree_triangles = probe.triangles
         self.n_cells = self.contains.shape[1]
         self.poly_count = np.zeros(self.n_cells, dtype=np.int64)
         self.seg_polys: list[np.ndarray] = []
         self.seg_paths: list[np.ndarray] = []
+        #: the compiled segment -> cells test (:mod:`formulations.som.wrp_kernels`), with the oracle's
+        #: kernels; None: the Python path (same cells)
+        self.kernel = None
+        if getattr(oracle, "kernels", None) is not None:
+            self.kernel = CoverageKernel(oracle.map, tree_triangles, self.contains)
+
+    def segments_of(self, ring, idx) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Paths of the ring segments ``idx`` and the cells each visits: straight segments the
+        kernel decides for certain there, the others by :meth:`paths_of` and :meth:`polys_of`."""
+        idx = np.asarray(list(idx), dtype=np.int64)
+        if self.kernel is None or not idx.size:
+            paths = self.paths_of(ring, idx)
+            return paths, self.polys_of(paths)
+        a, b = ring.nodes[idx], ring.nodes[(idx + 1) % ring.m]
+        status, cells = self.kernel.cells(a, b)
+        paths = [np.array([a[k], b[k]]) for k in range(idx.size)]
+        rest = np.flatnonzero(status != 1)
+        if rest.size:
+            more = self.paths_of(ring, idx[rest])
+            for k, path, poly in zip(rest.tolist(), more, self.polys_of(more)):
+                paths[k], cells[k] = path, poly
+        return paths, cells
 
     def paths_of(self, ring, idx) -> list[np.ndarray]:
         """Point–point paths of the ring segments ``idx`` (straight when visible, vectorised test)."""
@@ -106,8 +131,7 @@ class WrpCoverage:
         return [sp_.indices[sp_.indptr[k]:sp_.indptr[k + 1]].astype(np.int64) for k in range(len(paths))]
 
     def rebuild(self, ring) -> None:
-        self.seg_paths = self.paths_of(ring, range(ring.m))
-        self.seg_polys = self.polys_of(self.seg_paths)
+        self.seg_paths, self.seg_polys = self.segments_of(ring, range(ring.m))
         self.poly_count[:] = 0
         for p in self.seg_polys:
             np.add.at(self.poly_count, p, 1)
@@ -124,8 +148,7 @@ class WrpCoverage:
         idx = sorted({int(i) % ring.m for i in idx})
         if not idx:
             return
-        paths = self.paths_of(ring, idx)
-        polys = self.polys_of(paths)
+        paths, polys = self.segments_of(ring, idx)
         for i, path, p in zip(idx, paths, polys):
             np.add.at(self.poly_count, self.seg_polys[i], -1)
             np.add.at(self.poly_count, p, 1)
