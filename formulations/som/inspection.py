@@ -48,9 +48,10 @@ def closest_on_polyline(poly: np.ndarray, q: np.ndarray) -> np.ndarray:
     return pts[np.argmin(((pts - q) ** 2).sum(axis=1))]
 
 
-def segment_path(oracle, p1, c1, p2, c2) -> np.ndarray:
-    """Point–point path between two nodes: straight when visible, else through the cells."""
-    if oracle.map is None or oracle.map.segment_free([p1], [p2])[0]:
+def segment_path(oracle, p1, c1, p2, c2, visible: bool | None = None) -> np.ndarray:
+    """Point–point path between two nodes: straight when visible, else through the cells
+    (``visible``: the segment test's answer when the caller has it)."""
+    if oracle.map is None or (oracle.map.segment_free([p1], [p2])[0] if visible is None else visible):
         return np.array([p1, p2])
     part, pp, n = oracle.partition, oracle.point_paths, len(oracle.goals)
     V = oracle.map.vertices

@@ -39,7 +39,7 @@ from matplotlib.tri import Triangulation
 
 from ..geometry.partition import ApproximatePaths
 from .jit import ENABLED, compile_allowed
-from .kernels import RingKernels, kernels_compiled
+from .kernels import RingKernels, kernels_compiled, node_hop
 from .scalar_paths import ScalarPaths
 
 __all__ = ["FastPaths", "VisibilityFan"]
@@ -148,9 +148,33 @@ class FastPaths:
             cells[miss] = self.partition.locate(p[miss])
         return cells, t, self.inside(p, t)
 
-    def node_goal_path(self, node, cell, g: int) -> np.ndarray:
-        """Polyline of the approximate path from one node to goal ``g``."""
-        return self.base.node_goal_path(node, cell, g)
+    def node_goal_path(self, node, cell, g: int, tri=None, inside=None) -> np.ndarray:
+        """Polyline of the approximate path from one node (in ``cell``; its triangle and interior
+        flag, :meth:`locate_state`, found here when not given) to goal ``g``: the node, the hops
+        of :meth:`point_hop`, the goal (the base oracle's polyline)."""
+        node = np.asarray(node, dtype=float).reshape(2)
+        if self.kernels is None:
+            return self.base.node_goal_path(node, cell, g)
+        if tri is None:
+            _, t, i = self.locate_state(node[None])
+            tri, inside = t[0], i[0]
+        v = self.point_hop(node, cell, tri, inside, g)[0]
+        pts = [node]
+        while v >= 0:
+            pts.append(self.V[v])
+            v = int(self.next_vertex[g, v])
+        pts.append(self.goals[g])
+        return np.array(pts)
+
+    def point_hop(self, point, cell, tri, inside, g: int) -> tuple[int, float]:
+        """``(first hop, length)`` of one point's path to goal ``g`` (as :meth:`first_hop`), on the
+        compiled kernel where it decides, else :class:`~formulations.som.scalar_paths.ScalarPaths`."""
+        x, y = float(point[0]), float(point[1])
+        if self.kernels is not None:
+            hop, length, ok = node_hop(self.kernels.G, x, y, int(cell), int(tri), bool(inside), int(g))
+            if ok:
+                return int(hop), float(length)
+        return self.scalar.hop(x, y, int(cell), int(tri), bool(inside), int(g))
 
     def node_goal_distance(self, nodes, cells, g: int, tris=None, inside=None) -> np.ndarray:
         """Approximate path length from each node to goal ``g`` (identical to the base oracle)."""

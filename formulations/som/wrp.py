@@ -88,9 +88,9 @@ def closest_ring_point(oracle, ring, cov, cand: int, g: int, dist: float):
     found = (None, dist, None)
     for nb, seg, pos in (((cand + 1) % m, cand, cand + 1), ((cand - 1) % m, (cand - 1) % m, cand)):
         q = closest_on_polyline(cov.seg_paths[seg], oracle.goals[g])
-        cell = oracle.locate(q[None])
+        cell, tri, inside = oracle.locate_state(q[None])
         if cell[0] >= 0:
-            length = float(oracle.node_goal_distance(q[None], cell, g)[0])
+            length = oracle.point_hop(q, cell[0], tri[0], inside[0], g)[1]
             if length < found[1] - 1e-12:
                 found = (q, length, pos)
     return found
@@ -254,7 +254,10 @@ def wrp_som(problem, *, time_limit=None, seed=None, max_edge=None, max_epochs=No
     phase = 1
     k = 0
     stop = "epoch limit"
-    union_cache: dict[int, Any] = {}
+    # the union of the cells covering each goal (the alternate goal's region), shared by the runs on
+    # this problem's mesh and coverage relation
+    union_cache: dict[int, Any] = problem._cached(
+        ("wrp-unions", id(mesh), coverage, None if reach_rel is None else id(reach_rel[0])), dict)
 
     def seers_of(t):
         return cov.tri_poly.indices[cov.tri_poly.indptr[t]:cov.tri_poly.indptr[t + 1]]
@@ -281,7 +284,7 @@ def wrp_som(problem, *, time_limit=None, seed=None, max_edge=None, max_epochs=No
             if clock.expired:
                 expired = True
                 break
-            if cov.covered()[g]:
+            if cov.is_covered(g):
                 continue
             if assumed[seers_of(g)].any():
                 continue
@@ -304,7 +307,7 @@ def wrp_som(problem, *, time_limit=None, seed=None, max_edge=None, max_epochs=No
             # alternate goal: where the winner's path first enters a polygon holding triangle g
             if g not in union_cache:
                 union_cache[g] = shapely.union_all([cov.cell_geoms[j] for j in seers_of(g)])
-            path = oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(g))
+            path = oracle.node_goal_path(ring.nodes[w], ring.cells[w], int(g), ring.tris[w], ring.inside[w])
             frac = alternate_fraction(path, union_cache[g])
             if phase == 3:  # winner only
                 gains = np.zeros(ring.m)

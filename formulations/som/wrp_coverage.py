@@ -86,12 +86,16 @@ class WrpCoverage:
             return paths, self.polys_of(paths)
         a, b = ring.nodes[idx], ring.nodes[(idx + 1) % ring.m]
         status, cells = self.kernel.cells(a, b)
-        paths = [np.array([a[k], b[k]]) for k in range(idx.size)]
+        paths = list(np.stack([a, b], axis=1))  # (2, 2) views of one fresh array
         rest = np.flatnonzero(status != 1)
         if rest.size:
-            more = self.paths_of(ring, idx[rest])
-            for k, path, poly in zip(rest.tolist(), more, self.polys_of(more)):
-                paths[k], cells[k] = path, poly
+            unsure = rest[status[rest] != 0]
+            more = dict(zip(unsure.tolist(), self.paths_of(ring, idx[unsure])))
+            for k in rest[status[rest] == 0].tolist():  # blocked for certain: around the obstacles
+                i, j = idx[k], (idx[k] + 1) % ring.m
+                more[k] = segment_path(self.oracle, a[k], ring.cells[i], b[k], ring.cells[j], visible=False)
+            for k, poly in zip(more, self.polys_of(list(more.values()))):
+                paths[k], cells[k] = more[k], poly
         return paths, cells
 
     def paths_of(self, ring, idx) -> list[np.ndarray]:
@@ -107,7 +111,7 @@ class WrpCoverage:
             if vis[k]:
                 out.append(np.array([a[k], b[k]]))
             else:
-                out.append(segment_path(self.oracle, a[k], ring.cells[idx[k]], b[k], ring.cells[j[k]]))
+                out.append(segment_path(self.oracle, a[k], ring.cells[idx[k]], b[k], ring.cells[j[k]], visible=False))
         return out
 
     def polys_of(self, paths) -> list[np.ndarray]:
@@ -126,6 +130,8 @@ class WrpCoverage:
         si, ti = self.tree.query(geoms, predicate="intersects")
         if not si.size:
             return [np.empty(0, dtype=np.int64) for _ in paths]
+        if self.kernel is not None:  # the same union of the triangles' cells, compiled
+            return self.kernel.gather(si, ti, len(paths))
         inc = sp.csr_matrix((np.ones(si.size, dtype=np.int32), (si, ti)), shape=(len(paths), self.contains.shape[0]))
         sp_ = (inc @ self.contains).tocsr()
         return [sp_.indices[sp_.indptr[k]:sp_.indptr[k + 1]].astype(np.int64) for k in range(len(paths))]
@@ -149,9 +155,9 @@ class WrpCoverage:
         if not idx:
             return
         paths, polys = self.segments_of(ring, idx)
+        np.add.at(self.poly_count, np.concatenate([self.seg_polys[i] for i in idx]), -1)
+        np.add.at(self.poly_count, np.concatenate(polys), 1)
         for i, path, p in zip(idx, paths, polys):
-            np.add.at(self.poly_count, self.seg_polys[i], -1)
-            np.add.at(self.poly_count, p, 1)
             self.seg_polys[i], self.seg_paths[i] = p, path
 
     def simplify(self, ring, max_passes: int = 3) -> int:
@@ -196,6 +202,11 @@ class WrpCoverage:
 
     def covered(self) -> np.ndarray:
         return np.asarray(self.tri_poly @ (self.poly_count > 0).astype(np.int32)).ravel() > 0
+
+    def is_covered(self, t: int) -> bool:
+        """``covered()[t]``, from row ``t`` of the relation only."""
+        row = self.tri_poly.indices[self.tri_poly.indptr[t]:self.tri_poly.indptr[t + 1]]
+        return bool((self.poly_count[row] > 0).any())
 
     def route(self) -> np.ndarray:
         if not self.seg_paths:

@@ -33,7 +33,7 @@ import numpy as np
 from .jit import njit
 from .kernels import FAIL, grid_cell, orient, segment_verdict, triangle_grid
 
-__all__ = ["segment_meets_triangle", "segment_cells", "CoverageKernel"]
+__all__ = ["segment_meets_triangle", "segment_cells", "gather_cells", "CoverageKernel"]
 
 
 @njit
@@ -84,6 +84,22 @@ def _robustly_inside(x, y, T, t, tol):
 
 
 @njit
+def _add_cells(t, key, stamp, cptr, cidx, out, n_out):
+    """Append the cells of triangle ``t`` not stamped ``key`` yet to ``out[:n_out]`` (grown when full)."""
+    for q in range(cptr[t], cptr[t + 1]):
+        cell = cidx[q]
+        if stamp[cell] != key:
+            stamp[cell] = key
+            if n_out == out.size:
+                grown = np.empty(2 * out.size, dtype=np.int64)
+                grown[:n_out] = out[:n_out]
+                out = grown
+            out[n_out] = cell
+            n_out += 1
+    return out, n_out
+
+
+@njit
 def segment_cells(A, B, T, grid, ptr, items, cptr, cidx, n_cells, E, params, status, counts):
     """For segments ``A[k] -> B[k]``: ``status[k]`` 1 (the segment lies in ``W``; its cells are
     certain), 0 (blocked) or FAIL (not certain), and the cells met by each segment of status 1
@@ -121,16 +137,7 @@ def segment_cells(A, B, T, grid, ptr, items, cptr, cidx, n_cells, E, params, sta
                     if r == 1:
                         if not a_in and _robustly_inside(ax, ay, T, t, tol):
                             a_in = True
-                        for q in range(cptr[t], cptr[t + 1]):
-                            cell = cidx[q]
-                            if stamp_c[cell] != k + 1:
-                                stamp_c[cell] = k + 1
-                                if n_out == out.size:
-                                    grown = np.empty(2 * out.size, dtype=np.int64)
-                                    grown[:n_out] = out[:n_out]
-                                    out = grown
-                                out[n_out] = cell
-                                n_out += 1
+                        out, n_out = _add_cells(t, k + 1, stamp_c, cptr, cidx, out, n_out)
         for u in range(n_unsure):  # a triangle not decided: certain only if its cells are in already
             t = unsure[u]
             for q in range(cptr[t], cptr[t + 1]):
@@ -151,6 +158,21 @@ def segment_cells(A, B, T, grid, ptr, items, cptr, cidx, n_cells, E, params, sta
             continue
         status[k] = 1
         counts[k] = n_out - start
+    return out[:n_out]
+
+
+@njit
+def gather_cells(si, ti, n_paths, cptr, cidx, n_cells, counts):
+    """The union of the cells of triangles ``ti[k]`` per path ``si[k]`` (``si`` non-decreasing, as an
+    ``STRtree`` query returns it): ``counts[p]`` cells of path ``p``, consecutive in the result."""
+    stamp = np.full(n_cells, -1, dtype=np.int64)
+    out = np.empty(max(16, 4 * si.size), dtype=np.int64)
+    n_out = 0
+    counts[:] = 0
+    for k in range(si.size):
+        before = n_out
+        out, n_out = _add_cells(ti[k], si[k], stamp, cptr, cidx, out, n_out)
+        counts[si[k]] += n_out - before
     return out[:n_out]
 
 
@@ -203,3 +225,12 @@ class CoverageKernel:
         flat = segment_cells(A, B, self.T, self.grid, self.ptr, self.items, self.cptr, self.cidx, self.n_cells,
                              self.E, self.params, status, counts)
         return status, np.split(flat, np.cumsum(counts)[:-1]) if len(A) else []
+
+    def gather(self, si, ti, n_paths: int) -> list:
+        """Per path, the cells of the triangles an ``STRtree`` query found for it (:func:`gather_cells`)."""
+        counts = np.empty(n_paths, dtype=np.int64)
+        order = np.argsort(si, kind="stable")
+        flat = gather_cells(np.ascontiguousarray(si[order], dtype=np.int64),
+                            np.ascontiguousarray(ti[order], dtype=np.int64), n_paths, self.cptr, self.cidx,
+                            self.n_cells, counts)
+        return np.split(flat, np.cumsum(counts)[:-1])
