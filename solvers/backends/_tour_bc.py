@@ -39,6 +39,14 @@ from ._tour_lp import CutLP, SetCut, cut_coefficients
 #: rd400 / si175 at 60 s (load ~4.7) root-only proved 3 of 4 (rd400 0.079 %), every node 1 of 4, none 2 of 4.
 TREE_EXACT = False
 
+#: the root cut loop's tailing-off test: stop when the bound rose by less than ``ROOT_TAIL_EPS``
+#: (relative) over ``ROOT_TAIL_ROUNDS`` rounds, or (with a time limit) after ``ROOT_SHARE`` of the time
+#: left.  d493 at 600 s: the old test (6 rounds, 1e-5) ended the root at 1.1 s with a 0.23 % gap and the
+#: tree at bound 34986; 30 rounds at 1e-6 (root 88 s, every family exhausted: 0.10 %) ended at 34997.
+ROOT_TAIL_ROUNDS = 30
+ROOT_TAIL_EPS = 1e-6
+ROOT_SHARE = 0.2
+
 
 def candidate_pairs(C, k, tours):
     """The ``k`` nearest neighbours of every node in the matrix ``C`` (no coordinates needed) and the
@@ -90,9 +98,10 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True)
 
 
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
-             combs=True, handles=400, exact=True):
-    """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
-    ``"ok"``, ``"pruned"``, ``"infeasible"`` or ``"time"``."""
+             combs=True, handles=400, exact=True, stop_at=None):
+    """Separate and re-solve until no cut is found, the bound tails off or the clock passes ``stop_at``
+    (a ``time.perf_counter()`` value); ``(state, x, obj)``, state ``"ok"``, ``"pruned"``,
+    ``"infeasible"`` or ``"time"`` (no time left at all)."""
     hist = []
     x = obj = None
     for r in range(max_rounds):
@@ -108,6 +117,8 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
             return "pruned", x, obj
         hist.append(obj)
         if len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj)):
+            return "ok", x, obj
+        if stop_at is not None and time.perf_counter() > stop_at:
             return "ok", x, obj
         cuts = separate(lp, x, order, combs, handles=handles, exact=exact)
         if not cuts:
@@ -255,8 +266,11 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
 
     # -- root: cut, price, repeat
     priced_out = False
+    rem = remaining()
+    stop_at = None if rem is None else time.perf_counter() + ROOT_SHARE * rem
     for _ in range(50):
-        state, x, obj = cut_loop(lp, remaining, ub_order)
+        state, x, obj = cut_loop(lp, remaining, ub_order, tail_rounds=ROOT_TAIL_ROUNDS, tail_eps=ROOT_TAIL_EPS,
+                                 max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS), stop_at=stop_at)
         if state == "infeasible":
             # on a column subset infeasibility is not final: price with the phase-1 duals is not done here
             added = lp.add_edges(np.column_stack(np.triu_indices(N, 1)))

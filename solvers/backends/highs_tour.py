@@ -168,6 +168,11 @@ def _lkh_call(d, fixed_edges, kw, seconds):
 # ----------------------------------------------------------------------------- branch-and-cut
 
 
+#: the values of ``search=`` and ``upper_bound=`` of :func:`solve_branch_and_cut`.
+SEARCHES = ("cut", "cut-mip", "mip", "branch")
+UPPER_BOUNDS = ("auto", "lkh", "local", "none")
+
+
 def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None,
                          upper_bound: str = "auto", max_lp_rounds: int = 1000, blossoms: bool = True,
                          interrupt_on_subtour: bool = True, search: str = "cut", verbose: bool = False,
@@ -183,10 +188,11 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
         bound so far.
     upper_bound : {"auto", "lkh", "local", "none"}
         Heuristic for the initial tour (``"auto"``: LKH when installed).
-    search : {"cut", "mip", "branch"}
+    search : {"cut", "cut-mip", "mip", "branch"}
         ``"cut"`` (default): the sparse branch-and-cut of :mod:`solvers.backends._tour_bc` (candidate
-        edges, pricing, combs, strong branching); ``"mip"`` / ``"branch"``: the dense root and HiGHS's
-        MIP or the simple branch-and-bound (see the module doc).
+        edges, pricing, combs, strong branching); ``"cut-mip"``: its root, then HiGHS's MIP;
+        ``"mip"`` / ``"branch"``: the dense root and HiGHS's MIP or the simple branch-and-bound (see
+        the module doc).  Another value is a ``ValueError`` before any solving.
     blossoms : bool
         Separate blossom inequalities as well as subtour constraints.
     interrupt_on_subtour : bool
@@ -213,6 +219,10 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     import highspy
 
     _require_single(tp, "highs-bc")
+    if search not in SEARCHES:
+        raise ValueError(f"search must be one of {', '.join(map(repr, SEARCHES))}, got {search!r}")
+    if upper_bound not in UPPER_BOUNDS:
+        raise ValueError(f"upper_bound must be one of {', '.join(map(repr, UPPER_BOUNDS))}, got {upper_bound!r}")
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + float(time_limit)
     red, sym_slack = _near_symmetric(reduce_to_closed(tp))
