@@ -484,6 +484,7 @@ TSPLIB_TITLE = "## Euclidean TSPLIB (empty map)"
 ABLATION_TITLE = "## A1 ablations (Tables 3-8, C* = 250)"
 T11_TITLE = "## A1 Table 11: the modified SME in detail, with LKH on the same matrix"
 SPEED_TITLE = "## SOM speed before/after issue 19 item 6"
+WRP_TITLE = "## som-wrp on the kernels"  # written by bench_som_wrp_speed.py
 
 
 def main(argv=None):
@@ -565,11 +566,10 @@ def main(argv=None):
             f"on a shared 2-core machine, load average {load[0]:.1f} at the start and {end[0]:.1f} at the end "
             "(`uptime`; other benchmark jobs ran at the same time, so CPU times are inflated by contention; the "
             "minimum is the least affected).", "", *rows, "",
-            "`som-wrp` is not on the kernels: it runs on the plain `ApproximatePaths` (FastPaths was tried and gave "
-            "it no speed-up, since most of its queries are one-off points: closest points of ring segments, "
-            "alternate goals), so its times are unchanged. `T_init` (the goal matrix and `ApproximatePaths`, both "
-            "in `formulations.geometry`) is now the larger part of T at small n: each computes its own "
-            "goal-vertex visibility (`VisibilityGraph.point_paths`).", ""]
+            "`T_init`: the SOM's oracle reuses the goal matrix's goal-vertex visibility and the map's vertex-vertex "
+            "paths (`ApproximatePaths(goal_paths=...)`, `VisibilityGraph.vertex_paths`, the latter computed inside "
+            "this T_init), the same arrays bit for bit (`tests/formulations/test_shared_visibility.py`). `som-wrp`: "
+            "next section.", ""]
     if args.part == "table11":
         t0 = time.perf_counter()
         rows = table11(quick)
@@ -589,7 +589,7 @@ def main(argv=None):
     old = _sections(out)  # read now: another part may have finished meanwhile
     text = ["# SOM variants against the exact optimum", "",
             "Written by `benchmarks/bench_som.py` (see its docstring for the protocol).", ""]
-    for title in (POTHOLES_TITLE, TSPLIB_TITLE, SPEED_TITLE, T11_TITLE, ABLATION_TITLE):
+    for title in (POTHOLES_TITLE, TSPLIB_TITLE, SPEED_TITLE, WRP_TITLE, T11_TITLE, ABLATION_TITLE):
         text += sections.get(title) or old.get(title, [])
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(text).rstrip() + "\n")

@@ -176,6 +176,12 @@ def gather_cells(si, ti, n_paths, cptr, cidx, n_cells, counts):
     return out[:n_out]
 
 
+def split(flat: np.ndarray, counts: np.ndarray) -> list:
+    """``flat`` cut into consecutive pieces of ``counts`` entries (``np.split`` without its overhead)."""
+    ends = np.cumsum(counts).tolist()
+    return [flat[a:b] for a, b in zip([0] + ends[:-1], ends)]
+
+
 class CoverageKernel:
     """:func:`segment_cells` bound to one coverage mesh and its triangle -> cell relation.
 
@@ -224,7 +230,7 @@ class CoverageKernel:
         counts = np.empty(len(A), dtype=np.int64)
         flat = segment_cells(A, B, self.T, self.grid, self.ptr, self.items, self.cptr, self.cidx, self.n_cells,
                              self.E, self.params, status, counts)
-        return status, np.split(flat, np.cumsum(counts)[:-1]) if len(A) else []
+        return status, split(flat, counts)
 
     def gather(self, si, ti, n_paths: int) -> list:
         """Per path, the cells of the triangles an ``STRtree`` query found for it (:func:`gather_cells`)."""
@@ -233,4 +239,4 @@ class CoverageKernel:
         flat = gather_cells(np.ascontiguousarray(si[order], dtype=np.int64),
                             np.ascontiguousarray(ti[order], dtype=np.int64), n_paths, self.cptr, self.cidx,
                             self.n_cells, counts)
-        return np.split(flat, np.cumsum(counts)[:-1])
+        return split(flat, counts)
