@@ -562,14 +562,14 @@ def main(argv=None):
             "before and after end with the same length, to the last bit, for every seed (the golden test "
             "`tests/formulations/test_som_golden.py` checks tours and lengths of 50 cases against records from "
             "before the first speed-ups). Thesis: A1 Tables 10/11 (C++, one 2 GHz Athlon core, 2011), T including "
-            f"T_init. `bench_som.py --part speed{' --quick' if quick else ''}` in {time.perf_counter() - t0:.0f} s "
+            f"T_init. `bench_som.py --part speed{' --quick' if quick else ''}` on {time.strftime('%Y-%m-%d')} in {time.perf_counter() - t0:.0f} s "
             f"on a shared 2-core machine, load average {load[0]:.1f} at the start and {end[0]:.1f} at the end "
             "(`uptime`; other benchmark jobs ran at the same time, so CPU times are inflated by contention; the "
             "minimum is the least affected).", "", *rows, "",
-            "`T_init`: the SOM's oracle reuses the goal matrix's goal-vertex visibility and the map's vertex-vertex "
-            "paths (`ApproximatePaths(goal_paths=...)`, `VisibilityGraph.vertex_paths`, the latter computed inside "
-            "this T_init), the same arrays bit for bit (`tests/formulations/test_shared_visibility.py`). `som-wrp`: "
-            "next section.", ""]
+            "`T_init`: the SOM's oracle reuses the goal matrix's goal-vertex visibility and the map's vertex-vertex paths "
+            "(`ApproximatePaths(goal_paths=...)`, `VisibilityGraph.vertex_paths`, the latter computed inside this T_init), "
+            "the same arrays bit for bit (`tests/formulations/test_shared_visibility.py`); before that sharing (commit 06d8cc2's "
+            "run of this table) T_init was 0.22-0.23 s at n = 68 and 0.68-0.70 s at 282. `som-wrp`: next section.", ""]
     if args.part == "table11":
         t0 = time.perf_counter()
         rows = table11(quick)

@@ -1,5 +1,11 @@
 """The self-organising map for the watchman route problem with restricted visibility range d (A2 §3–§4,
-Algorithm 1): visible-area initialisation, alternate goal, three-phase adaptation."""
+Algorithm 1): visible-area initialisation, alternate goal, three-phase adaptation.
+
+With numba the ring runs on the compiled kernels of :mod:`formulations.som.kernels` (through
+:class:`~formulations.som.paths.FastPaths`) and the ring segments' coverage on those of
+:mod:`formulations.som.wrp_kernels`; without it (or with ``NAVOPT_NO_JIT=1``) on the numpy/shapely
+path.  Both give the same routes bit for bit (``tests/formulations/test_som_wrp_kernels.py``, which
+also checks routes recorded before the kernels)."""
 
 from __future__ import annotations
 
@@ -74,7 +80,17 @@ def wrp_oracle(problem, mesh) -> FastPaths:
     """The node–goal path oracle of the d-WRP SOM on ``mesh`` (its centroids are the goals), cached on
     the problem: ``pa``-refined approximate shortest paths (A2 §3.3) whose ``kernels`` (the compiled
     ring and, with them, the compiled coverage of :mod:`formulations.som.wrp_kernels`) are used
-    when numba is there; setting ``kernels = None`` keeps a problem on the Python path (same routes)."""
+    when numba is there; setting ``kernels = None`` keeps a problem on the Python path (same routes).
+
+    Examples
+    --------
+    >>> from formulations.geometry import PolygonMap
+    >>> from formulations.watchman import WatchmanRoute
+    >>> p = WatchmanRoute(PolygonMap.rectangle(6, 4, holes=[[(2, 1), (4, 1), (4, 3), (2, 3)]]), 3.0)
+    >>> mesh = p.cover_set().mesh
+    >>> wrp_oracle(p, mesh) is wrp_oracle(p, mesh), len(wrp_oracle(p, mesh).goals) == mesh.n_triangles
+    (True, True)
+    """
     partition = problem._cached("partition", lambda: ConvexPartition(problem.map))
     return problem._cached(("wrp-oracle", id(mesh)), lambda: FastPaths(ApproximatePaths(
         problem.map, mesh.centroids, refinement="pa", partition=partition, graph=problem.visibility_graph)))
