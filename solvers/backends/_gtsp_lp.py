@@ -13,10 +13,14 @@ import time
 
 import numpy as np
 
-from ._gtsp_model import GtspCutModel
+from ._gtsp_model import GtspCutModel, gsec_by_gomory_hu
 from ._shared import configured_highs
 
 __all__ = ["CUT_FAMILIES", "GtspLP"]
+
+#: in the tree, build the Gomory–Hu tree of the generalised subtour cuts only in rounds where no other
+#: family is violated.
+TREE_GSEC_ALONE = True
 
 #: The cut families of the ``"gtsp"`` LP, in the order of ``GtspLP.counts``.
 CUT_FAMILIES = ("subtour", "fan", "gsec", "blossom")
@@ -132,10 +136,10 @@ class GtspLP:
     def run(self) -> str:
         """Solve (warm start); ``"optimal"``, ``"infeasible"``, ``"time"`` or HiGHS's status text."""
         rem = self.remaining()
-        if rem is not None:  # HiGHS's time_limit counts from the start of each run
+        if rem is not None:  # HiGHS's time_limit counts the object's total run time, hence the offset
             if rem <= 0:
                 return "time"
-            self.h.setOptionValue("time_limit", float(max(rem, 1e-3)))
+            self.h.setOptionValue("time_limit", float(self.h.getRunTime() + max(rem, 1e-3)))
         t = time.perf_counter()
         self.h.run()
         self.lp_seconds = time.perf_counter() - t
@@ -169,11 +173,14 @@ class GtspLP:
         return rem is not None and rem <= 0
 
     # ------------------------------------------------------------------ separation
-    def separate_round(self, x) -> bool:
+    def separate_round(self, x, exact_gsec: bool = True) -> bool:
         """One round of separation at the LP point ``x``: cluster subtour cuts, fans, the cluster
-        graph's blossoms and, when no cluster cut is violated, the exact generalised subtour
-        elimination cuts (in slices of about one LP solve's time, until a slice finds cuts or every
-        cluster pair has been examined).  Adds the rows; ``True`` when any was found."""
+        graph's blossoms and, when no cluster cut is violated, the generalised subtour elimination
+        cuts: those of a Gomory–Hu tree (``n - 1`` flows, :func:`~solvers.backends._gtsp_model.gsec_by_gomory_hu`),
+        then, when ``exact_gsec`` and the tree found none, the exact separation (one flow per cluster
+        pair, in slices of about one LP solve's time, until a slice finds cuts or every pair has been
+        examined).  Without ``exact_gsec`` (the tree's nodes) the Gomory–Hu tree is only built when no
+        other family is violated.  Adds the rows; ``True`` when any was found."""
         model = self.model
         found = False
         masks = model.separate(x)
@@ -192,9 +199,9 @@ class GtspLP:
         if blossoms:
             self.add_rows("blossom", blossoms)
             found = True
-        if not masks:
-            sets: list = []
-            examined = 0
+        if not masks and (exact_gsec or not found or not TREE_GSEC_ALONE):
+            sets = gsec_by_gomory_hu(model, x)
+            examined = 0 if exact_gsec else self.npairs
             while not sets and examined < self.npairs and not self.out_of_time():
                 budget = max(0.5, self.lp_seconds)
                 rem = self.remaining()

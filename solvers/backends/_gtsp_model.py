@@ -10,9 +10,10 @@ import scipy.sparse as sp
 
 from ..forms import TourProblem
 from ..tours import violated_blossoms, violated_blossoms_by_threshold, violated_subtours
+from ..tours.blossoms import gomory_hu_cuts
 from ..tours.gtsp import best_nodes_for_cluster_order, greedy_cluster_order, heuristic_gtsp_tour
 
-__all__ = ["GtspCutModel", "patch_subtours", "lp_guided_tour", "degree_bound"]
+__all__ = ["GtspCutModel", "gsec_by_gomory_hu", "patch_subtours", "lp_guided_tour", "degree_bound"]
 
 
 class GtspCutModel:
@@ -235,9 +236,9 @@ class GtspCutModel:
             covered[a, b] = True
             if len(found) >= max_sets:
                 break
-        return self._violated_sets(found.values(), x), examined
+        return self.violated_sets(found.values(), x), examined
 
-    def _violated_sets(self, sets, x: np.ndarray) -> list[tuple[np.ndarray, int, int]]:
+    def violated_sets(self, sets, x: np.ndarray) -> list[tuple[np.ndarray, int, int]]:
         """The node sets (masks) among ``sets`` whose cut is violated for their most violated cluster
         pair ``h`` (inside, largest ``y(S & C_h)``) and ``l`` (outside, largest ``y(C_l - S)``)."""
         xs, y = x[: self.L], x[self.L:]
@@ -314,6 +315,31 @@ class GtspCutModel:
                 prev, cur = cur, nv
             tours.append(tour)
         return tours
+
+
+def gsec_by_gomory_hu(model: GtspCutModel, x: np.ndarray, tol: float = 1e-6) -> list[tuple[np.ndarray, int, int]]:
+    r"""Generalised subtour elimination cuts violated by ``x`` among the ``n - 1`` fundamental cuts
+    of a Gomory–Hu tree of the support graph (capacities :math:`x_e`, :math:`x_{ij} + x_{ji}` for
+    arcs; :func:`solvers.tours.blossoms.gomory_hu_cuts`).  The tree holds a minimum cut between
+    every two nodes, so every violated cut in the node form :math:`x(\delta(S)) \ge 2 (y_i + y_j -
+    1)` is found (each set is then given its most violated cluster pair, which is at least as
+    violated); the cluster form is only searched heuristically here (exactly by
+    :meth:`GtspCutModel.separate_gsec`, one flow per cluster pair).  Returns ``(mask of S, h, l)``."""
+    xs = x[: model.L]
+    nz = xs > tol
+    # on the visited nodes only (an unvisited node has no support edge and y = 0: either side)
+    support = np.flatnonzero(x[model.L:] > tol)
+    local = np.full(model.n, -1, dtype=np.int64)
+    local[support] = np.arange(support.size)
+    a, b = local[model.i[nz]], local[model.j[nz]]
+    ok = (a >= 0) & (b >= 0)
+    cuts = []
+    for value, sub in gomory_hu_cuts(support.size, a[ok], b[ok], xs[nz][ok]):
+        mask = np.zeros(model.n, dtype=bool)
+        mask[support[sub]] = True
+        cuts.append((value, mask))
+    # (a violated set has x(delta(S)) < 2 (y(S & C_h) + y(C_l - S) - 1) <= 2, in edge terms)
+    return model.violated_sets([mask for value, mask in cuts if value < 2.0 - 1e-5], x)
 
 
 def patch_subtours(model: GtspCutModel, tours: list[list[int]]) -> list[int]:

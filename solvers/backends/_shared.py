@@ -22,7 +22,7 @@ from ..forms import FlowNetwork, LinearProgram
 from ..result import Result, Status
 from ..solving import check_options, unknown_options_error
 
-__all__ = ["new_highs", "set_thread_pool", "configured_highs", "resolve_limit", "solve_without_columns",
+__all__ = ["strong_branch", "bound_changes", "new_highs", "set_thread_pool", "configured_highs", "resolve_limit", "solve_without_columns",
            "nonempty_rows", "integer_scale", "IntegerFlowData", "integer_flow_data", "scaled_input",
            "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",
            "closed_single_salesman_only", "integer_scalable_flow_only", "set_highs_options", "highs_option_names",
@@ -475,3 +475,50 @@ def integer_scalable_flow_only(net: FlowNetwork) -> str | None:
     except UnsupportedForm as exc:
         return str(exc)
     return None
+
+
+def strong_branch(h, cand, cols, iterations: int = 60):
+    """Strong branching on a solved HiGHS LP ``h``: of the candidates ``cand`` (HiGHS columns
+    ``cols``), the one whose weaker child bound (the column fixed at 0 and at 1, ``iterations`` dual
+    simplex iterations each from the current basis) is highest, ties broken by the stronger child
+    (Applegate, Bixby, Chvátal, Cook 2006, *The Traveling Salesman Problem*, ch. 14).  The LP's
+    bounds and basis are restored."""
+    import highspy
+
+    infeasible = highspy.HighsModelStatus.kInfeasible
+    cand, cols = list(cand), np.asarray(cols, dtype=np.int64)
+    if len(cand) == 1:
+        return cand[0]
+    basis = h.getBasis()
+    lp = h.getLp()
+    lower, upper = np.asarray(lp.col_lower_)[cols], np.asarray(lp.col_upper_)[cols]
+    base = float(h.getInfo().objective_function_value)
+    h.setOptionValue("simplex_iteration_limit", int(iterations))
+    best, best_score = cand[0], -np.inf
+    try:
+        for j, col, lo0, hi0 in zip(cand, cols.tolist(), lower.tolist(), upper.tolist()):
+            vals = []
+            for val in (0.0, 1.0):
+                h.changeColBounds(col, val, val)
+                h.run()
+                vals.append(np.inf if h.getModelStatus() == infeasible else float(h.getInfo().objective_function_value))
+                h.setBasis(basis)
+            h.changeColBounds(col, lo0, hi0)
+            d0, d1 = max(vals[0] - base, 0.0), max(vals[1] - base, 0.0)
+            score = min(d0, d1) * 1e3 + max(d0, d1) if np.isfinite(max(d0, d1)) else np.inf
+            if score > best_score:
+                best, best_score = j, score
+    finally:
+        h.setOptionValue("simplex_iteration_limit", 2147483647)
+        h.setBasis(basis)
+    return best
+
+
+def bound_changes(current: dict, want: dict, base_lo, base_hi):
+    """Moving a best-first tree from the node with branching fixes ``current`` (column -> value) to
+    the node ``want``: ``(columns, lower, upper)`` of every column either fixes, at ``want``'s value or
+    back at its base bounds ``base_lo``/``base_hi`` (arrays, or scalars for every column)."""
+    cols = np.array(sorted(set(current) | set(want)), dtype=np.int64)
+    lo = np.array([want.get(int(k), base_lo if np.isscalar(base_lo) else base_lo[k]) for k in cols], dtype=float)
+    hi = np.array([want.get(int(k), base_hi if np.isscalar(base_hi) else base_hi[k]) for k in cols], dtype=float)
+    return cols, lo, hi

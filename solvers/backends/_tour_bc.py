@@ -32,6 +32,7 @@ from ..tours import tour_from_edges, violated_blossoms, violated_blossoms_by_thr
 from ..tours.blossoms import exact_blossoms
 from ..tours.combs import segment_cuts, segment_handles, segment_values, tooth_candidates, violated_combs
 from ._tour_cuts import mip_search
+from ._shared import bound_changes, strong_branch
 from ._tour_lp import CutLP, SetCut, cut_coefficients
 
 
@@ -129,40 +130,15 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
     return "ok", x, obj
 
 
-def strong_branch(lp: CutLP, x, candidates=6, iterations=60):
-    """The fractional column whose weaker child LP bound (a few dual simplex iterations each) is highest."""
+def choose_branch(lp: CutLP, x, candidates=6, iterations=60):
+    """The fractional column to branch on: strong branching (:func:`solvers.backends._shared.strong_branch`)
+    among the ``candidates`` most fractional ones; ``None`` when ``x`` is integral."""
     frac = np.abs(x - np.round(x))
     cand = np.flatnonzero(frac > 1e-6)
     if cand.size == 0:
         return None
     cand = cand[np.argsort(-frac[cand], kind="stable")][:candidates]
-    if cand.size == 1:
-        return int(cand[0])
-    h = lp.h
-    basis = h.getBasis()
-    lp_ = h.getLp()
-    lo0, hi0 = np.asarray(lp_.col_lower_), np.asarray(lp_.col_upper_)
-    h.setOptionValue("simplex_iteration_limit", int(iterations))
-    best, best_score = int(cand[0]), -np.inf
-    base = lp.objective()
-    try:
-        for j in cand.tolist():
-            vals = []
-            for val in (0.0, 1.0):
-                h.changeColBounds(j, val, val)
-                h.run()
-                st = lp.status()
-                vals.append(np.inf if st == "infeasible" else lp.objective())
-                h.setBasis(basis)
-            h.changeColBounds(j, float(lo0[j]), float(hi0[j]))
-            d0, d1 = max(vals[0] - base, 0.0), max(vals[1] - base, 0.0)
-            score = min(d0, d1) * 1e3 + max(d0, d1) if np.isfinite(max(d0, d1)) else np.inf
-            if score > best_score:
-                best, best_score = j, score
-    finally:
-        h.setOptionValue("simplex_iteration_limit", 2147483647)
-        h.setBasis(basis)
-    return best
+    return int(strong_branch(lp.h, cand.tolist(), cand, iterations))
 
 
 def is_tour_x(lp: CutLP, x):
@@ -199,12 +175,9 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             break
         nodes += 1
         want = dict(fixes)
-        changed = sorted(set(current) | set(want))
-        if changed:
-            idx = np.array(changed, dtype=np.int32)
-            lo = np.array([want.get(int(k), base_lo[k]) for k in idx], dtype=float)
-            hi = np.array([want.get(int(k), base_hi[k]) for k in idx], dtype=float)
-            lp.h.changeColsBounds(idx.size, idx, lo, hi)
+        idx, lo, hi = bound_changes(current, want, base_lo, base_hi)
+        if idx.size:
+            lp.h.changeColsBounds(idx.size, idx.astype(np.int32), lo, hi)
         current = want
         state, x, obj = cut_loop(lp, remaining, order, cutoff(), max_rounds=30, tail_rounds=3, tail_eps=1e-5,
                                    handles=100, exact=TREE_EXACT)
@@ -218,7 +191,7 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             if obj < ub - 1e-9:
                 ub, ub_x = float(lp.cost @ np.round(x)), np.round(x)
             continue
-        j = strong_branch(lp, x)
+        j = choose_branch(lp, x)
         if j is None:  # integral with subtours (the cut loop tailed off first): cut them off, solve again
             lp.add_cuts(separate(lp, x, order))
             heapq.heappush(heap, (max(obj, node_lb), counter, fixes))

@@ -38,11 +38,15 @@ root alone proves 854.
 the first incumbent is LKH's tour of the Noon–Bean ATSP (:mod:`solvers.backends._gtsp_lkh`), when
 shorter than the built-in heuristic's: a proof then only has to lift the bound to the optimum.
 
-**Integer phase** (when the root does not close the gap, or after ``root_time_share`` of the time
-limit): HiGHS's MIP on a fresh model with the columns that survived reduced-cost fixing, the root
-cuts and the cutoff "shorter than the incumbent"; an integer point with subtours (seen by HiGHS's
-improving-solution callback, which interrupts it; HiGHS 1.16 has no lazy-constraint callback) gets
-the cluster-union cut of each of its cycles, and the MIP is solved again, until it is infeasible
+**Search** (when the root does not close the gap, or after ``root_time_share`` of the time limit).
+For symmetric distances (``search="auto"``, or ``"tree"``) a best-first branch-and-cut over the
+same LP, branching on the node variables ``y`` first and separating every family above at every
+node, the generalised subtour cuts there by the fundamental cuts of a Gomory–Hu tree
+(:mod:`solvers.backends._gtsp_tree`); the smallest bound of its open nodes is the bound at a time
+limit.  For asymmetric distances (or ``"mip"``), HiGHS's MIP on a fresh model with the columns that
+survived reduced-cost fixing, the root cuts and the cutoff "shorter than the incumbent"; an integer
+point with subtours (seen by HiGHS's improving-solution callback, which interrupts it; HiGHS 1.16 has
+no lazy-constraint callback) gets the cluster-union cut of each of its cycles, and the MIP is solved again, until it is infeasible
 (the incumbent is optimal) or its optimum is one tour (:mod:`solvers.backends._gtsp_search`).  The
 MIP's dual bound is valid throughout, so a time limit gives ``FEASIBLE`` with the best tour, that
 bound and ``termination == "time_limit"`` (before any LP is solved, the degree bound of
@@ -74,6 +78,7 @@ from ._gtsp_lkh import lkh_gtsp_tour
 from ._gtsp_lp import GtspLP
 from ._gtsp_model import GtspCutModel, degree_bound, lp_guided_tour
 from ._gtsp_search import gtsp_mip_search
+from ._gtsp_tree import gtsp_tree_search
 from ._shared import closed_single_salesman_only
 
 BACKENDS = [
@@ -96,7 +101,8 @@ MIP_MAX_COLUMNS = 40_000
 
 def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
                max_root_rounds: int = 1000, root_stall_rounds: int = 40, root_stall_tolerance: float = 1e-4,
-               root_time_share: float = 0.5, initial_tour=None, lkh_runs: int = 1, **options) -> Result:
+               root_time_share: float = 0.5, initial_tour=None, lkh_runs: int = 1, search: str = "auto",
+               **options) -> Result:
     """Solve a closed single-salesman (generalised) TSP exactly by branch-and-cut on HiGHS.
 
     The root LP is tightened to convergence with the cluster subtour cuts, fans, the generalised
@@ -126,6 +132,14 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         Without ``initial_tour``, with at least ``LKH_MIN_CLUSTERS`` clusters and elkai installed,
         the first incumbent is LKH's tour of the Noon–Bean ATSP with this many RUNS (within 30 % of
         the time limit), when shorter than the built-in heuristic's; 0 turns this off.
+    search : {"auto", "tree", "mip"}
+        After the root: ``"tree"`` the branch-and-cut of :mod:`solvers.backends._gtsp_tree`
+        (branching on ``y`` first, every cut family at every node); ``"mip"`` HiGHS's MIP with the
+        root cuts and the subtour cuts of its integer points (:mod:`solvers.backends._gtsp_search`);
+        ``"auto"`` (default) the tree for symmetric distances, the MIP for asymmetric ones (GTSPLIB
+        ``test``, 266 nodes, at 480 s: bound 589713 by the tree, 590062 by the MIP; 35si175 and
+        40krob200 proven by the tree in 12 s and 41 s, open after 120 s in the MIP).  Another value
+        is a ``ValueError`` before any solving.
     verbose : bool
         HiGHS's log of every LP and MIP solve (``output_flag``).
     **options
@@ -148,6 +162,8 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
 
     if not tp.closed or tp.salesmen != 1:
         raise UnsupportedForm("back-end 'gtsp' solves closed single-salesman tours only")
+    if search not in ("auto", "tree", "mip"):
+        raise ValueError(f"search must be 'auto', 'tree' or 'mip', got {search!r}")
     clusters = gtsp_clusters(tp)
     m = len(clusters)
     t_start = time.perf_counter()
@@ -162,6 +178,8 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
         return Result(Status.OPTIMAL, objective=best[0], bound=best[0], solution=best[1],
                       message="gtsp: enumerated (at most two clusters)")
     model = GtspCutModel(tp, clusters)
+    if search == "auto":
+        search = "tree" if model.symmetric else "mip"
     link_cost = model.d[model.i, model.j]
     # with integer distances every tour length is an integer: a bound above ub - 1 proves ub
     step = 1.0 if np.array_equal(link_cost, np.round(link_cost)) else 0.0
@@ -252,6 +270,10 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                           message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
         lp.fix_by_reduced_cost(lb, ub, step)
     nfixed = int(lp.fixed.sum())
+    if search == "tree" and not out_of_time():
+        out = gtsp_tree_search(lp, tp.length, ub_tour, ub, root_bound, step, D)
+        return _outcome_result(out, f"{cuts_message()} cuts (root and tree), {nfixed} columns fixed at the root",
+                               search, lp.counts, root_bound)
     if out_of_time() or (time_limit is not None and int((~lp.fixed).sum()) > MIP_MAX_COLUMNS
                          and remaining() < 0.25 * time_limit):
         # (a MIP this large takes longer to build and presolve than the time left; HiGHS's presolve
@@ -262,12 +284,21 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     deadline = None if time_limit is None else t_start + time_limit
     out = gtsp_mip_search(model, lp.base, lp.pool, ~lp.fixed, None, tp.length, ub_tour, root_bound, step,
                           threads=threads, seed=seed, options=options, deadline=deadline)
-    text = f"{cuts_message()} root cuts, {nfixed} columns fixed; {out.message}"
+    return _outcome_result(out, f"{cuts_message()} root cuts, {nfixed} columns fixed", search, lp.counts, root_bound)
+
+
+def _outcome_result(out, cuts_text: str, search: str, cut_counts: dict, root_bound) -> Result:
+    """The :class:`Result` of the search after the root; ``metrics`` holds the search (``"tree"``:
+    its node count; ``"mip"``: its MIP rounds), the root bound and the cut counts."""
+    text = f"{cuts_text}; {out.message}"
+    metrics = {"search": search, "root_bound": root_bound, "cut_families": dict(cut_counts),
+               ("nodes" if search == "tree" else "mip_rounds"): out.rounds}
     if out.state == "optimal":
         return Result(Status.OPTIMAL, objective=out.length, bound=out.length, solution=out.tour,
-                      message=f"gtsp: optimal ({text})")
+                      message=f"gtsp: optimal ({text})", metrics=metrics)
     if out.state == "infeasible":
-        return Result(Status.INFEASIBLE, message=f"gtsp: infeasible ({text})")
+        return Result(Status.INFEASIBLE, message=f"gtsp: infeasible ({text})", metrics=metrics)
+    where = "the branch-and-cut tree" if search == "tree" else "the MIP"
     return Result(Status.FEASIBLE, objective=out.length, bound=out.bound, solution=out.tour,
-                  termination="time_limit" if out.state == "time_limit" else "other",
-                  message=f"gtsp: {'time limit' if out.state == 'time_limit' else 'stopped'} in the MIP ({text})")
+                  termination="time_limit" if out.state == "time_limit" else "other", metrics=metrics,
+                  message=f"gtsp: {'time limit' if out.state == 'time_limit' else 'stopped'} in {where} ({text})")

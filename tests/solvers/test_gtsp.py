@@ -186,7 +186,7 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
     """The cut families of the root (cluster subtours, fans, generalised subtour elimination cuts,
     cluster-graph blossoms) are valid: each row found at points with subtours and at fractional
     points is satisfied by every generalised tour, and each is violated where it was found."""
-    from solvers.backends._gtsp_model import GtspCutModel
+    from solvers.backends._gtsp_model import GtspCutModel, gsec_by_gomory_hu
 
     m = 6
     d, clusters = random_gtsp(seed, m, 2, symmetric)
@@ -219,12 +219,46 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
             rows.append(("fan", (np.concatenate([idx, [model.L + v]]), np.concatenate([np.ones(idx.size), [-1.0]]),
                                  0.0)))
         rows += [("blossom", row) for row in model.violated_cluster_blossoms(x)]
+        gh = gsec_by_gomory_hu(model, x)
+        rows += [("gsec", model.gsec_row(ins, a, b)) for ins, a, b in gh]
+        if _node_form_violated(model, x):  # the Gomory-Hu tree finds one whenever one exists
+            assert gh
         for kind, (cols, vals, upper) in rows:
             assert x[cols] @ vals > upper + 1e-6  # violated where it was separated
             assert (tours[:, cols] @ vals <= upper + 1e-9).all(), kind  # valid for every tour
             found[kind] += 1
     # (for arcs, fans are implied by the out-degree equations and the blossom point does not exist)
     assert all(found[k] > 0 for k in (["subtour", "gsec"] + (["fan", "blossom"] if symmetric else []))), found
+
+
+def _node_form_violated(model, x) -> bool:
+    """Brute force over every node set: is some x(delta(S)) < 2 (y_i + y_j - 1), i in S, j not?"""
+    xs, y = x[: model.L], x[model.L:]
+    for bits in range(1, 2 ** (model.n - 1)):
+        ins = (bits >> np.arange(model.n)) & 1 == 1
+        crossing = (ins[model.i] != ins[model.j]) if model.symmetric else (ins[model.i] & ~ins[model.j])
+        k = 2.0 if model.symmetric else 1.0
+        if xs[crossing].sum() < k * (y[ins].max() + y[~ins].max() - 1.0) - 1e-5:
+            return True
+    return False
+
+
+@pytest.mark.parametrize("search", ["tree", "mip"])
+def test_the_search_after_a_short_root_matches_brute_force(search):
+    """With the root cut loop stopped after two LP rounds, the branch-and-cut tree (branching on y
+    first, cuts at every node) and the MIP search both reach the brute-force optimum; the tree
+    branches on some of these instances."""
+    branched = 0
+    for seed in range(4 if QUICK else 10):
+        for symmetric in (True, False):
+            d, clusters = random_gtsp(seed, 5, 3, symmetric)
+            tp = TourProblem(d, clusters=clusters)
+            r = solve(tp, "gtsp", search=search, max_root_rounds=2, lkh_runs=0)
+            assert r.status is Status.OPTIMAL, r.message
+            assert r.objective == pytest.approx(brute_force(d, clusters)) == r.bound
+            assert tp.length(r.solution) == pytest.approx(r.objective)
+            branched += r.metrics.get("nodes", 0) > 1
+    assert search == "mip" or branched > 0
 
 
 def _links(model, pairs):

@@ -52,6 +52,14 @@ def test_a_misspelt_option_of_a_back_end_is_a_type_error_naming_it(method):
         pytest.skip(str(exc))
 
 
+@pytest.mark.parametrize("method, option, value", [("highs-bc", "search", "tree"), ("highs-bc", "upper_bound", "LKH"),
+                                                   ("gtsp", "search", "cut")])
+def test_a_choice_option_out_of_its_set_is_a_value_error_naming_field_and_value(method, option, value):
+    d = np.array([[0, 3, 4, 7], [3, 0, 6, 5], [4, 6, 0, 4], [7, 5, 4, 0]], float)
+    with pytest.raises(ValueError, match=rf"{option} must be .*got '{value}'"):
+        solve(TourProblem(d), method, **{option: value})
+
+
 def _model_cases():
     out = []
     for inst in load_suite("models", quick=True):
