@@ -2,9 +2,9 @@
 ``bench_watchman.py`` (potholes at d = inf, 5, 3, 2 m; hall-0 at inf, 3 m), both coverage rules.
 
 Each (instance, rule) is timed in worker processes (``--worker``), the old tree (commit ``BEFORE``, the
-numpy path, extracted with ``git archive``) and the new one alternately.  A worker first solves a
+numpy path, extracted with ``git archive``) and the new one alternately.  A worker first runs the SOM on a
 copy of the instance with ``max_epochs=3`` (numba compiles or loads its disk cache there, and the
-imports are warm), then on a fresh problem: ``solve(p, "som-wrp", seed=0)`` — the *first run*, with
+imports are warm; the SOM alone), then on a fresh problem: ``solve(p, "som-wrp", seed=0)`` — the *first run*, with
 the mesh, cover set, T_init (oracle, probe relation) and the verification — then seeds 1, 2 and 0
 again on the same problem (*warm runs*: the problem's caches built).  CPU seconds
 (``time.process_time``, one thread; the fork guard is off, ``NAVOPT_WALL_CLOCK_GUARD=0``), the same
@@ -65,7 +65,9 @@ def worker(name: str, d: str, coverage: str) -> dict:
             som_cpu.append(time.process_time() - t0)
 
     methods.wrp_som = timed_som
-    solve(instance(name, d), "som-wrp", seed=0, coverage=coverage, max_epochs=3, time_limit=TIME_LIMIT)  # warm-up
+    # warm-up on a copy, the SOM alone (a 3-epoch ring's patched route can fail verify(), e.g. potholes
+    # d = 2 `reach` before and after the kernels: a patch shortfall reported separately)
+    inner(instance(name, d), seed=0, coverage=coverage, max_epochs=3, patch=False)
     p = instance(name, d)
     runs = []
     for seed in (0, *SEEDS):
@@ -132,7 +134,7 @@ def main(argv=None) -> None:
             "20-run protocol of `bench_watchman.py`); *warm SOM* = the SOM's own share of a warm run (the call "
             "of `wrp_som` inside the method; the rest is the method's coverage patch and `verify()`, not SOM "
             "code).  CPU seconds (one thread), minima; numba's "
-            "compilation is excluded (each worker first solves a copy of the instance for 3 epochs).  `same "
+            "compilation is excluded (each worker first runs the SOM on a copy of the instance for 3 epochs).  `same "
             "routes`: the route length of each seed equal before and after, bit for bit; the golden test "
             "`tests/formulations/test_som_wrp_kernels.py` checks 10 recorded routes point for point.", "",
             *lines, ""]

@@ -15,7 +15,8 @@ from ..common.polylines import polyline_length
 from ..geometry.mesh import triangulate
 from ..geometry.polygon_map import PolygonMap
 from .inspection import segment_path
-from .wrp_kernels import CoverageKernel
+from .jit import compile_allowed
+from .wrp_kernels import CoverageKernel, coverage_compiled
 
 
 def default_spacing(map: PolygonMap, d: float) -> float:
@@ -72,9 +73,10 @@ class WrpCoverage:
         self.seg_polys: list[np.ndarray] = []
         self.seg_paths: list[np.ndarray] = []
         #: the compiled segment -> cells test (:mod:`formulations.som.wrp_kernels`), with the oracle's
-        #: kernels; None: the Python path (same cells)
+        #: kernels and, like them, compiled only where the call's time limit allows it
+        #: (:func:`formulations.som.jit.allow_compile`); None: the Python path (same cells)
         self.kernel = None
-        if getattr(oracle, "kernels", None) is not None:
+        if getattr(oracle, "kernels", None) is not None and (compile_allowed() or coverage_compiled()):
             self.kernel = CoverageKernel(oracle.map, tree_triangles, self.contains)
 
     def segments_of(self, ring, idx) -> tuple[list[np.ndarray], list[np.ndarray]]:

@@ -33,7 +33,7 @@ import numpy as np
 from .jit import njit
 from .kernels import FAIL, grid_cell, orient, segment_verdict, triangle_grid
 
-__all__ = ["segment_meets_triangle", "segment_cells", "gather_cells", "CoverageKernel"]
+__all__ = ["segment_meets_triangle", "segment_cells", "gather_cells", "coverage_compiled", "CoverageKernel"]
 
 
 @njit
@@ -174,6 +174,17 @@ def gather_cells(si, ti, n_paths, cptr, cidx, n_cells, counts):
         out, n_out = _add_cells(ti[k], si[k], stamp, cptr, cidx, out, n_out)
         counts[si[k]] += n_out - before
     return out[:n_out]
+
+
+def coverage_compiled() -> bool:
+    """Whether the coverage kernels are compiled (or loaded from numba's cache) in this process.
+
+    Examples
+    --------
+    >>> isinstance(coverage_compiled(), bool)
+    True
+    """
+    return all(bool(getattr(f, "signatures", None)) for f in (segment_cells, gather_cells))
 
 
 def split(flat: np.ndarray, counts: np.ndarray) -> list:

@@ -146,3 +146,25 @@ def test_coverage_kernel_cells_equal_the_python_path(name, coverage):
     want = cov.polys_of([np.array([A[k], B[k]]) for k in ok])
     for k, w in zip(ok, want):
         assert sorted(cells[k].tolist()) == sorted(w.tolist())
+
+
+@needs_numba
+def test_a_short_time_limit_keeps_som_wrp_off_the_first_compilation():
+    """In a fresh process a som-wrp call under a limit below jit.COMPILE_MIN_LIMIT runs the Python path
+    (ring and coverage: nothing compiles inside its limit), with the same route as a call without one."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("from formulations.geometry import PolygonMap; from formulations.watchman import WatchmanRoute; "
+            "from formulations.som.wrp import wrp_oracle, wrp_som; from formulations.som.wrp_coverage import WrpCoverage; "
+            "m = PolygonMap.rectangle(8, 6, holes=[[(3, 1), (5, 1), (5, 4), (3, 4)]]); p = WatchmanRoute(m, 2.0); "
+            "r = wrp_som(p, seed=4, coverage='cover-set', time_limit=20, patch=False); c = p.cover_set(); "
+            "o = wrp_oracle(p, c.mesh); a = o.kernels is None and WrpCoverage(c, o).kernel is None; "
+            "q = WatchmanRoute(m, 2.0); s = wrp_som(q, seed=4, coverage='cover-set', patch=False); "
+            "cq = q.cover_set(); oq = wrp_oracle(q, cq.mesh); "
+            "print(a, oq.kernels is not None and WrpCoverage(cq, oq).kernel is not None, "
+            "r.solution.polyline.tobytes() == s.solution.polyline.tobytes())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "NAVOPT_WALL_CLOCK_GUARD": "0"})
+    assert out.stdout.split() == ["True", "True", "True"], out.stderr[-2000:]
