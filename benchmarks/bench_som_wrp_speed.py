@@ -39,6 +39,10 @@ ROWS = [("potholes", "inf"), ("potholes", "5"), ("potholes", "3"), ("potholes", 
 COVERAGES = ("cover-set", "reach")
 SEEDS = (1, 2, 0)
 TIME_LIMIT = 900.0
+#: context only: A2 Table 4's proposed-SOM times on its own maps (digest_003.md §3)
+A2_NOTE = (" For scale only (other maps, so no comparison at equal size): A2 Table 4's proposed SOM (C++, 2.6 GHz "
+           "Athlon) took T = 1.29 / 1.38 / 10.22 s at d = 3 m and 6.44 / 9.90 / 56.10 s at d = 2 m on its maps "
+           "jh / ta / pb.")
 
 
 def instance(name: str, d: str):
@@ -136,7 +140,7 @@ def main(argv=None) -> None:
             "code).  CPU seconds (one thread), minima; numba's "
             "compilation is excluded (each worker first runs the SOM on a copy of the instance for 3 epochs).  `same "
             "routes`: the route length of each seed equal before and after, bit for bit; the golden test "
-            "`tests/formulations/test_som_wrp_kernels.py` checks 10 recorded routes point for point.", "",
+            "`tests/formulations/test_som_wrp_kernels.py` checks 10 recorded routes point for point." + A2_NOTE, "",
             *lines, ""]
     write_section(text)
     print("\n".join(text))
