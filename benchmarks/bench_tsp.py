@@ -18,7 +18,8 @@ that a long run leaves its rows so far):
 Every tour is checked against the instance (a permutation, length recomputed with TSPLIB rounding),
 every bound against the known optimum.
 Usage: ``python benchmarks/bench_tsp.py [--quick] [--part exact|heuristic|geodesic|both] [--min-n 0]
-[--max-n 1002]``.
+[--max-n 1002] [--only d493,att532 --section exact-rerun]`` (``--only``: those instances in a section of
+their own).
 """
 
 from __future__ import annotations
@@ -245,6 +246,9 @@ def main(argv=None) -> None:
     ap.add_argument("--heuristic-max-n", type=int, default=1002)
     ap.add_argument("--time-limit", type=float, default=60.0, help="seconds per highs-bc solve, n <= 400")
     ap.add_argument("--time-limit-large", type=float, default=600.0, help="seconds per highs-bc solve, n > 400")
+    ap.add_argument("--only", default="", help="comma-separated instance names: run just these (a re-run section "
+                                                "named --section of its own, the class tables stay)")
+    ap.add_argument("--section", default="exact-rerun", help="the section name of an --only run")
     ap.add_argument("--output", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
     if not tsplib_instances():
@@ -258,6 +262,15 @@ def main(argv=None) -> None:
         name = f"exact-{args.min_n}-{args.max_n}" if not args.quick else "exact-quick"
         title = (f"## Exact: highs-bc on TSPLIB, {args.min_n} <= n <= {args.max_n} ({mode} run, started {stamp}, "
                  f"2 cores shared with other jobs; `load` = 1-min load average when the row started)\n\n")
+        if args.only:
+            wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+            files = [p for p in files if p.stem in wanted]
+            missing = sorted(set(wanted) - {p.stem for p in files})
+            if missing:
+                sys.exit(f"--only: no shared TSPLIB instance {', '.join(missing)} with {args.min_n} <= n <= {args.max_n}")
+            name = args.section
+            title = (f"## Exact: highs-bc re-run on {', '.join(wanted)} ({mode} run, started {stamp}, 2 cores shared "
+                     f"with other jobs; `load` = 1-min load average when the row started)\n\n")
 
         def on_row(rows, stats):
             write_section(args.output, name, title + exact_table(rows, stats, args.time_limit, args.time_limit_large,
