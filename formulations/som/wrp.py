@@ -102,13 +102,14 @@ def closest_ring_point(oracle, ring, cov, cand: int, g: int, dist: float):
     its path to the goal is shorter than ``dist`` (a new node goes there), else ``(None, dist, None)``."""
     m = ring.m
     found = (None, dist, None)
-    for nb, seg, pos in (((cand + 1) % m, cand, cand + 1), ((cand - 1) % m, (cand - 1) % m, cand)):
-        q = closest_on_polyline(cov.seg_paths[seg], oracle.goals[g])
-        cell, tri, inside = oracle.locate_state(q[None])
-        if cell[0] >= 0:
-            length = oracle.point_hop(q, cell[0], tri[0], inside[0], g)[1]
+    segs, positions = (cand, (cand - 1) % m), (cand + 1, cand)  # the segments to the next and previous node
+    qs = np.array([closest_on_polyline(cov.seg_paths[seg], oracle.goals[g]) for seg in segs])
+    cells, tris, inside = oracle.locate_state(qs)
+    for k, pos in enumerate(positions):
+        if cells[k] >= 0:
+            length = oracle.point_hop(qs[k], cells[k], tris[k], inside[k], g)[1]
             if length < found[1] - 1e-12:
-                found = (q, length, pos)
+                found = (qs[k], length, pos)
     return found
 
 

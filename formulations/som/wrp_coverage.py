@@ -153,7 +153,7 @@ class WrpCoverage:
         np.add.at(self.poly_count, p, 1)
 
     def update(self, ring, idx) -> None:
-        idx = sorted({int(i) % ring.m for i in idx})
+        idx = np.unique(np.asarray(idx, dtype=np.int64) % ring.m).tolist()  # sorted, each segment once
         if not idx:
             return
         paths, polys = self.segments_of(ring, idx)
