@@ -15,8 +15,8 @@ from ..common.polylines import polyline_length
 from ..geometry.mesh import triangulate
 from ..geometry.polygon_map import PolygonMap
 from .inspection import segment_path
-from .jit import compile_allowed
-from .wrp_kernels import CoverageKernel, coverage_compiled
+from .jit import ENABLED, compile_allowed
+from .wrp_kernels import CoverageKernel, coverage_compiled, segments_free
 
 
 def default_spacing(map: PolygonMap, d: float) -> float:
@@ -294,7 +294,10 @@ def reach_pairs(problem, mesh, probe_edge: float):
         t, u = np.repeat(np.arange(T), U), np.tile(np.arange(U), T)
     if t.size:
         # necessary for the hull test (the hull holds the centroids' segment), and much cheaper
-        vis = problem.map.segment_free(mesh.centroids[t], probe.centroids[u])
+        if ENABLED and compile_allowed():  # the certain verdicts compiled, the exact test for the rest
+            vis = segments_free(problem.map, mesh.centroids[t], probe.centroids[u], tri, t)
+        else:
+            vis = problem.map.segment_free(mesh.centroids[t], probe.centroids[u])
         t, u = t[vis], u[vis]
     if t.size:
         hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([tri[t], ptri[u]], axis=1)))

@@ -33,7 +33,8 @@ import numpy as np
 from .jit import njit
 from .kernels import FAIL, grid_cell, orient, segment_verdict, triangle_grid
 
-__all__ = ["segment_meets_triangle", "segment_cells", "gather_cells", "coverage_compiled", "CoverageKernel"]
+__all__ = ["segment_meets_triangle", "segment_cells", "gather_cells", "pair_visibility", "segments_free",
+           "coverage_compiled", "CoverageKernel"]
 
 
 @njit
@@ -174,6 +175,48 @@ def gather_cells(si, ti, n_paths, cptr, cidx, n_cells, counts):
         out, n_out = _add_cells(ti[k], si[k], stamp, cptr, cidx, out, n_out)
         counts[si[k]] += n_out - before
     return out[:n_out]
+
+
+@njit
+def pair_visibility(A, B, T, tri, E, params, out):
+    """``out[k]``: :func:`~formulations.som.kernels.segment_verdict` of the segment ``A[k] -> B[k]``
+    (1 free, 0 blocked, FAIL not certain), where ``A[k]`` counts as certainly in ``W`` when it lies
+    robustly inside mesh triangle ``T[tri[k]]`` (e.g. that triangle's centroid)."""
+    tol, eps = params[0], params[1]
+    for k in range(A.shape[0]):
+        a_in = _robustly_inside(A[k, 0], A[k, 1], T, tri[k], tol)
+        out[k] = segment_verdict(A[k, 0], A[k, 1], B[k, 0], B[k, 1], a_in, False, E, tol, eps)
+
+
+def segments_free(map, A, B, T, tri) -> np.ndarray:
+    """``map.segment_free(A, B)``, the certain answers of :func:`pair_visibility` first and the exact
+    test for the rest (``A[k]`` in mesh triangle ``T[tri[k]]``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from formulations.geometry import PolygonMap
+    >>> from formulations.geometry.mesh import triangulate
+    >>> m = PolygonMap.rectangle(6, 4, holes=[[(2, 1), (4, 1), (4, 3), (2, 3)]])
+    >>> mesh = triangulate(m)
+    >>> A = mesh.centroids[[0, 1]]
+    >>> B = np.array([[5.5, 2.0], [0.5, 2.0]])
+    >>> bool((segments_free(m, A, B, mesh.triangles, np.array([0, 1])) == m.segment_free(A, B)).all())
+    True
+    """
+    A = np.ascontiguousarray(A, dtype=float).reshape(-1, 2)
+    B = np.ascontiguousarray(B, dtype=float).reshape(-1, 2)
+    S = max(1.0, float(np.abs(map.vertices).max()), float(np.abs(A).max()) if len(A) else 1.0,
+            float(np.abs(B).max()) if len(B) else 1.0)
+    out = np.empty(len(A), dtype=np.int64)
+    pair_visibility(A, B, np.ascontiguousarray(T, dtype=float), np.ascontiguousarray(tri, dtype=np.int64),
+                    np.ascontiguousarray(map.edges, dtype=float).reshape(-1, 4),
+                    np.array([max(1e-9, 1e-13 * S * S), 1e-8 * S]), out)
+    free = out == 1
+    unsure = np.flatnonzero(out == FAIL)
+    if unsure.size:
+        free[unsure] = map.segment_free(A[unsure], B[unsure])
+    return free
 
 
 def coverage_compiled() -> bool:

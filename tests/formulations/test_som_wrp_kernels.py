@@ -18,7 +18,7 @@ from formulations.geometry.polygon_map import PolygonMap
 from formulations.som import jit
 from formulations.som.kernels import FAIL
 from formulations.som.wrp import wrp_oracle, wrp_som
-from formulations.som.wrp_kernels import CoverageKernel, segment_meets_triangle
+from formulations.som.wrp_kernels import CoverageKernel, segment_meets_triangle, segments_free
 from formulations.som.wrp_coverage import WrpCoverage
 from formulations.watchman import WatchmanRoute, random_hall
 from instances import shared_instances_dir
@@ -168,3 +168,20 @@ def test_a_short_time_limit_keeps_som_wrp_off_the_first_compilation():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
                          env={**os.environ, "NAVOPT_WALL_CLOCK_GUARD": "0"})
     assert out.stdout.split() == ["True", "True", "True"], out.stderr[-2000:]
+
+
+@pytest.mark.parametrize("name", ["hall-0", "potholes"])
+def test_centroid_pair_visibility_equals_the_exact_test(name):
+    """reach_pairs' visibility filter: the compiled certain verdicts plus the exact test for the rest
+    give segment_free's answer for every (goal triangle centroid, probe triangle centroid) pair."""
+    if name not in MAPS:
+        pytest.skip("potholes needs ../shared/instances (absent)")
+    m = MAPS[name]
+    mesh, probe = triangulate(m, 3.0), triangulate(m, 1.0)
+    rng = np.random.default_rng(1)
+    t = rng.integers(0, mesh.n_triangles, 4000)
+    u = rng.integers(0, probe.n_triangles, 4000)
+    A, B = mesh.centroids[t], probe.centroids[u]
+    got = segments_free(m, A, B, mesh.triangles, t)
+    assert got.dtype == bool and (got == m.segment_free(A, B)).all()
+    assert got.any() and not got.all()
