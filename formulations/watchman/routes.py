@@ -75,12 +75,15 @@ def rotate_to_start(problem, polyline: np.ndarray) -> np.ndarray:
     return closed_polyline(body) if len(body) > 1 else body
 
 
-def patch(problem, tour: WatchmanTour, max_rounds: int = 4, deadline=None) -> tuple[WatchmanTour, str, bool]:
+def patch(problem, tour: WatchmanTour, max_rounds: int = 12, deadline=None) -> tuple[WatchmanTour, str, bool]:
     """Detour to the cover polygon of every uncovered piece until the route verifies.
 
     For each uncovered piece (largest first, until the rest is below half the tolerance) the
     target is a point inside a convex cover polygon (diameter ``≤ d``) of a mesh triangle the
-    piece overlaps most: from that point the whole polygon is d-visible.
+    piece overlaps most: from that point the whole polygon is d-visible.  From the third round on
+    (a route far from covering, e.g. a SOM ring after a few epochs: 76, 34, 7.0, 1.7 m² uncovered
+    on potholes at d = 2 m after rounds 0-3) every piece gets the cover polygons of *all* the mesh
+    triangles it overlaps, so each such piece is covered after the round.
 
     Returns ``(tour, note, complete)``; ``complete`` is False when ``deadline`` (a
     :class:`solvers.Deadline`) passed before the route's coverage was measured in full, so the
@@ -90,7 +93,7 @@ def patch(problem, tour: WatchmanTour, max_rounds: int = 4, deadline=None) -> tu
     mesh = cover.mesh
     polys = cover.polygons
     added = 0
-    for _ in range(max_rounds):
+    for round_ in range(max_rounds):
         if deadline is not None and deadline.passed():
             return tour, _patched(added), False
         uncovered, _ = problem.uncovered_region(tour.polyline, deadline=deadline)
@@ -102,7 +105,7 @@ def patch(problem, tour: WatchmanTour, max_rounds: int = 4, deadline=None) -> tu
         pieces = sorted([g for g in getattr(uncovered, "geoms", [uncovered]) if g.area > 0],
                         key=lambda g: -g.area)
         rest = float(uncovered.area)
-        targets = []
+        targets, chosen = [], set()
         for g in pieces:
             if rest <= 0.5 * allowed:
                 break
@@ -111,10 +114,12 @@ def patch(problem, tour: WatchmanTour, max_rounds: int = 4, deadline=None) -> tu
             if not len(tri_idx):
                 continue
             ov = shapely.area(shapely.intersection(shapely.polygons(mesh.triangles[tri_idx]), g))
-            t = int(tri_idx[int(np.argmax(ov))])
-            j = int(cover.covering[t][0])
-            c = np.asarray(polys[j].centroid.coords[0])  # inside: the polygon is convex
-            targets.append(c)
+            tris = tri_idx[ov > 0] if round_ >= 2 else [tri_idx[int(np.argmax(ov))]]
+            for t in tris:
+                j = int(cover.covering[int(t)][0])
+                if j not in chosen:
+                    chosen.add(j)
+                    targets.append(np.asarray(polys[j].centroid.coords[0]))  # inside: the polygon is convex
         if not targets:
             break
         added += len(targets)

@@ -302,3 +302,19 @@ def test_decoupled_placements(small):
     assert ka.verdict.feasible and sc.verdict.feasible
     with pytest.raises(ValueError, match="placement"):
         small[4.0].solve("decoupled", placement="grid")
+
+
+def test_the_patch_covers_potholes_from_a_single_point(shared_instances):
+    """The coverage patch turns a one-point route on potholes at d = 2 m into a route that verifies
+    (it stopped after 4 rounds with 5 detours before, and som-wrp's 3-epoch ring there failed
+    verify() with 0.479 m² uncovered: from the third round every uncovered piece gets the cover
+    polygons of all the triangles it overlaps)."""
+    from formulations.watchman.routes import patch
+
+    m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
+    p = WatchmanRoute(m, 2.0)
+    start = np.asarray(p.cover_set().polygons[0].centroid.coords[0])
+    tour, note, complete = patch(p, WatchmanTour(start[None]))
+    assert complete and "detour" in note
+    v = p.verify(tour)
+    assert v.feasible, v.violations
