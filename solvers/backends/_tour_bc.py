@@ -42,11 +42,14 @@ TREE_EXACT = False
 
 #: the root cut loop's tailing-off test: stop when the bound rose by less than ``ROOT_TAIL_EPS``
 #: (relative) over ``ROOT_TAIL_ROUNDS`` rounds, or (with a time limit) after ``ROOT_SHARE`` of the time
-#: left.  d493 at 600 s: the old test (6 rounds, 1e-5) ended the root at 1.1 s with a 0.23 % gap and the
-#: tree at bound 34986; 30 rounds at 1e-6 (root 88 s, every family exhausted: 0.10 %) ended at 34997.
-ROOT_TAIL_ROUNDS = 30
-ROOT_TAIL_EPS = 1e-6
-ROOT_SHARE = 0.2
+#: left (1.0: no share of its own).  Tried and not kept (benchmarks/results/tsp.md, "root experiment"):
+#: 30 rounds at 1e-6 (every family exhausted; d493's root 88 s at a 0.10 % gap instead of 1.1 s at
+#: 0.23 %) ended d493 / d657 / gr666 at 600 s with lower bounds than this setting (34979 / 48849 /
+#: 294238 against 34986 / 48862 / 294321) and made the n <= 400 proofs slower (si175 38 s, pr299 49 s
+#: against 13 s, 27 s).
+ROOT_TAIL_ROUNDS = 6
+ROOT_TAIL_EPS = 1e-5
+ROOT_SHARE = 1.0
 
 
 def candidate_pairs(C, k, tours):
