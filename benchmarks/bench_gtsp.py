@@ -136,7 +136,7 @@ def main(argv=None) -> int:
                 f"Run {datetime.date.today().isoformat()}, mode {'quick' if args.quick else 'full'}; machine: "
                 f"2 cores shared with other jobs, load average (1/5/15 min) {start_load} at the start "
                 "(the `load` column: the 1-minute average when the row was written).  `gtsp` time limit "
-                f"{args.time_limit:g} s up to 200 nodes, {args.long_limit:g} s above (`nice -n 10`).\n\n"
+                f"{args.time_limit:g} s up to 200 nodes, {args.long_limit:g} s above.\n\n"
                 + "\n".join(HEAD + rows) + "\n\n"
                 "bound = proven lower bound (the length itself when OPTIMAL); gap to bound = "
                 "(length − bound) / length; seconds = the whole `solve` call (LKH's first incumbent included); "
