@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from ._gtsp_model import GtspCutModel, gsec_by_gomory_hu
+from ._gtsp_model import GtspCutModel, gsec_by_gomory_hu, violated_cluster_combs
 from ._shared import configured_highs
 
 __all__ = ["CUT_FAMILIES", "GtspLP"]
@@ -23,7 +23,11 @@ __all__ = ["CUT_FAMILIES", "GtspLP"]
 TREE_GSEC_ALONE = True
 
 #: The cut families of the ``"gtsp"`` LP, in the order of ``GtspLP.counts``.
-CUT_FAMILIES = ("subtour", "fan", "gsec", "blossom")
+CUT_FAMILIES = ("subtour", "fan", "gsec", "blossom", "comb")
+
+#: separate the cluster graph's combs (:func:`~solvers.backends._gtsp_model.violated_cluster_combs`)
+#: in rounds where the blossoms find none.
+COMBS = True
 
 
 class GtspLP:
@@ -68,6 +72,7 @@ class GtspLP:
         self.slack_age = np.zeros(0, dtype=np.int64)  # consecutive LP rounds each cut row has been slack
         self.gsec_start = 0
         self.lp_seconds = 0.0
+        self.cluster_order = None  # the incumbent's cluster sequence (segments for the combs)
         m = model.m
         self.npairs = m * (m - 1) // (2 if model.symmetric else 1)
 
@@ -199,6 +204,11 @@ class GtspLP:
         if blossoms:
             self.add_rows("blossom", blossoms)
             found = True
+        elif COMBS and not masks:
+            combs = violated_cluster_combs(model, x, self.cluster_order)
+            if combs:
+                self.add_rows("comb", combs)
+                found = True
         if not masks and (exact_gsec or not found or not TREE_GSEC_ALONE):
             sets = gsec_by_gomory_hu(model, x)
             examined = 0 if exact_gsec else self.npairs

@@ -11,9 +11,11 @@ import scipy.sparse as sp
 from ..forms import TourProblem
 from ..tours import violated_blossoms, violated_blossoms_by_threshold, violated_subtours
 from ..tours.blossoms import gomory_hu_cuts
+from ..tours.combs import segment_handles, segment_values, tooth_candidates, violated_combs
 from ..tours.gtsp import best_nodes_for_cluster_order, greedy_cluster_order, heuristic_gtsp_tour
 
-__all__ = ["GtspCutModel", "gsec_by_gomory_hu", "patch_subtours", "lp_guided_tour", "degree_bound"]
+__all__ = ["GtspCutModel", "gsec_by_gomory_hu", "violated_cluster_combs", "patch_subtours", "lp_guided_tour",
+           "degree_bound"]
 
 
 class GtspCutModel:
@@ -340,6 +342,39 @@ def gsec_by_gomory_hu(model: GtspCutModel, x: np.ndarray, tol: float = 1e-6) -> 
         cuts.append((value, mask))
     # (a violated set has x(delta(S)) < 2 (y(S & C_h) + y(C_l - S) - 1) <= 2, in edge terms)
     return model.violated_sets([mask for value, mask in cuts if value < 2.0 - 1e-5], x)
+
+
+def violated_cluster_combs(model: GtspCutModel, x: np.ndarray, cluster_order=None, tol: float = 1e-6):
+    r"""Comb inequalities of the cluster-contracted graph violated by ``x``: the TSP combs of
+    :func:`solvers.tours.combs.violated_combs` on the weights :math:`X_{hl} = x(C_h : C_l)` (valid: a
+    generalised tour is a Hamiltonian cycle on the clusters), teeth from the nearly tight sets of the
+    cluster graph and the segments of ``cluster_order`` (the incumbent's cluster sequence), handles
+    also from its segments.  A comb :math:`\sum_S X(E(S)) \le` ``rhs`` over cluster sets ``S`` is the
+    row with coefficient "in how many of the sets both end clusters lie" on every link.  Returns
+    ``(columns, values, upper bound)`` rows (none below 6 clusters: a comb has 3 teeth of 2)."""
+    if model.m < 6:
+        return []
+    xs = x[: model.L]
+    nz = xs > tol
+    a, b = model.cluster_of[model.i[nz]], model.cluster_of[model.j[nz]]
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    W = sp.coo_matrix((xs[nz], (lo, hi)), shape=(model.m, model.m)).tocsr().tocoo()
+    u, v, w = W.row.astype(np.int64), W.col.astype(np.int64), W.data
+    order = None if cluster_order is None else np.asarray(cluster_order)
+    seg = None if order is None else segment_values(order, u, v, w)
+    T, val = tooth_candidates(model.m, u, v, w, order, seg=seg)
+    H = segment_handles(order, u, v, w, seg=seg) if order is not None else ()
+    ca, cb = model.cluster_of[model.i], model.cluster_of[model.j]
+    rows = []
+    for sets, rhs in violated_combs(model.m, u, v, w, T, val, tol, handles=H):
+        coef = np.zeros(model.L)
+        for S in sets:
+            inside = np.zeros(model.m, dtype=bool)
+            inside[S] = True
+            coef += inside[ca] & inside[cb]
+        cols = np.flatnonzero(coef)
+        rows.append((cols, coef[cols], float(rhs)))
+    return rows
 
 
 def patch_subtours(model: GtspCutModel, tours: list[list[int]]) -> list[int]:

@@ -186,7 +186,7 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
     """The cut families of the root (cluster subtours, fans, generalised subtour elimination cuts,
     cluster-graph blossoms) are valid: each row found at points with subtours and at fractional
     points is satisfied by every generalised tour, and each is violated where it was found."""
-    from solvers.backends._gtsp_model import GtspCutModel, gsec_by_gomory_hu
+    from solvers.backends._gtsp_model import GtspCutModel, gsec_by_gomory_hu, violated_cluster_combs
 
     m = 6
     d, clusters = random_gtsp(seed, m, 2, symmetric)
@@ -210,7 +210,7 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
     ]
     if not symmetric:
         points = points[:-1]  # the blossom point has no directed counterpart with in = out degrees
-    found = {"subtour": 0, "gsec": 0, "fan": 0, "blossom": 0}
+    found = {"subtour": 0, "gsec": 0, "fan": 0, "blossom": 0, "comb": 0}
     for x in points:
         rows = [("subtour", model.cut_row(mask)) for mask in model.separate(x)]
         rows += [("gsec", model.gsec_row(ins, a, b)) for ins, a, b in model.separate_gsec(x)[0]]
@@ -219,6 +219,7 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
             rows.append(("fan", (np.concatenate([idx, [model.L + v]]), np.concatenate([np.ones(idx.size), [-1.0]]),
                                  0.0)))
         rows += [("blossom", row) for row in model.violated_cluster_blossoms(x)]
+        rows += [("comb", row) for row in violated_cluster_combs(model, x, model.cluster_of[first])]
         gh = gsec_by_gomory_hu(model, x)
         rows += [("gsec", model.gsec_row(ins, a, b)) for ins, a, b in gh]
         if _node_form_violated(model, x):  # the Gomory-Hu tree finds one whenever one exists
@@ -228,7 +229,7 @@ def test_every_separated_cut_holds_for_every_tour(seed, symmetric):
             assert (tours[:, cols] @ vals <= upper + 1e-9).all(), kind  # valid for every tour
             found[kind] += 1
     # (for arcs, fans are implied by the out-degree equations and the blossom point does not exist)
-    assert all(found[k] > 0 for k in (["subtour", "gsec"] + (["fan", "blossom"] if symmetric else []))), found
+    assert all(found[k] > 0 for k in (["subtour", "gsec"] + (["fan", "blossom", "comb"] if symmetric else []))), found
 
 
 def _node_form_violated(model, x) -> bool:
