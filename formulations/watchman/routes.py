@@ -75,15 +75,21 @@ def rotate_to_start(problem, polyline: np.ndarray) -> np.ndarray:
     return closed_polyline(body) if len(body) > 1 else body
 
 
+#: rounds of :func:`patch` with one cover polygon per uncovered piece before it takes them all (4: the
+#: patch's whole budget before, so every route it covered then is patched the same way)
+ONE_POLYGON_ROUNDS = 4
+
+
 def patch(problem, tour: WatchmanTour, max_rounds: int = 12, deadline=None) -> tuple[WatchmanTour, str, bool]:
     """Detour to the cover polygon of every uncovered piece until the route verifies.
 
     For each uncovered piece (largest first, until the rest is below half the tolerance) the
     target is a point inside a convex cover polygon (diameter ``≤ d``) of a mesh triangle the
-    piece overlaps most: from that point the whole polygon is d-visible.  From the third round on
-    (a route far from covering, e.g. a SOM ring after a few epochs: 76, 34, 7.0, 1.7 m² uncovered
-    on potholes at d = 2 m after rounds 0-3) every piece gets the cover polygons of *all* the mesh
-    triangles it overlaps, so each such piece is covered after the round.
+    piece overlaps most: from that point the whole polygon is d-visible.  After
+    :data:`ONE_POLYGON_ROUNDS` such rounds (a route far from covering, e.g. a SOM ring after a few
+    epochs: 76, 34, 7.0, 1.7, 0.48 m² uncovered on potholes at d = 2 m, tolerance 0.37 m²) every
+    piece gets the cover polygons of *all* the mesh triangles it overlaps, so each such piece is
+    covered after the round (routes that the first rounds cover are patched as before).
 
     Returns ``(tour, note, complete)``; ``complete`` is False when ``deadline`` (a
     :class:`solvers.Deadline`) passed before the route's coverage was measured in full, so the
@@ -114,7 +120,7 @@ def patch(problem, tour: WatchmanTour, max_rounds: int = 12, deadline=None) -> t
             if not len(tri_idx):
                 continue
             ov = shapely.area(shapely.intersection(shapely.polygons(mesh.triangles[tri_idx]), g))
-            tris = tri_idx[ov > 0] if round_ >= 2 else [tri_idx[int(np.argmax(ov))]]
+            tris = tri_idx[ov > 0] if round_ >= ONE_POLYGON_ROUNDS else [tri_idx[int(np.argmax(ov))]]
             for t in tris:
                 j = int(cover.covering[int(t)][0])
                 if j not in chosen:

@@ -307,8 +307,8 @@ def test_decoupled_placements(small):
 def test_the_patch_covers_potholes_from_a_single_point(shared_instances):
     """The coverage patch turns a one-point route on potholes at d = 2 m into a route that verifies
     (it stopped after 4 rounds with 5 detours before, and som-wrp's 3-epoch ring there failed
-    verify() with 0.479 m² uncovered: from the third round every uncovered piece gets the cover
-    polygons of all the triangles it overlaps)."""
+    verify() with 0.479 m² uncovered: after 4 rounds every uncovered piece gets the cover polygons
+    of all the triangles it overlaps)."""
     from formulations.watchman.routes import patch
 
     m = PolygonMap.read(shared_instances / "polygon_maps" / "potholes.txt")
