@@ -180,12 +180,12 @@ class GtspLP:
     # ------------------------------------------------------------------ separation
     def separate_round(self, x, exact_gsec: bool = True) -> bool:
         """One round of separation at the LP point ``x``: cluster subtour cuts, fans, the cluster
-        graph's blossoms and, when no cluster cut is violated, the generalised subtour elimination
-        cuts: those of a Gomory–Hu tree (``n - 1`` flows, :func:`~solvers.backends._gtsp_model.gsec_by_gomory_hu`),
-        then, when ``exact_gsec`` and the tree found none, the exact separation (one flow per cluster
+        graph's blossoms (else its combs) and, when no cluster cut is violated, the generalised subtour
+        elimination cuts: with ``exact_gsec`` (the root) the exact separation (one flow per cluster
         pair, in slices of about one LP solve's time, until a slice finds cuts or every pair has been
-        examined).  Without ``exact_gsec`` (the tree's nodes) the Gomory–Hu tree is only built when no
-        other family is violated.  Adds the rows; ``True`` when any was found."""
+        examined), else (the tree's nodes) those of a Gomory–Hu tree of the visited nodes
+        (:func:`~solvers.backends._gtsp_model.gsec_by_gomory_hu`), built only when no other family is
+        violated (:data:`TREE_GSEC_ALONE`).  Adds the rows; ``True`` when any was found."""
         model = self.model
         found = False
         masks = model.separate(x)
@@ -210,7 +210,8 @@ class GtspLP:
                 self.add_rows("comb", combs)
                 found = True
         if not masks and (exact_gsec or not found or not TREE_GSEC_ALONE):
-            sets = gsec_by_gomory_hu(model, x)
+            # the root (exact_gsec): one flow per cluster pair; the tree: the Gomory-Hu tree's cuts only
+            sets = [] if exact_gsec else gsec_by_gomory_hu(model, x)
             examined = 0 if exact_gsec else self.npairs
             while not sets and examined < self.npairs and not self.out_of_time():
                 budget = max(0.5, self.lp_seconds)
