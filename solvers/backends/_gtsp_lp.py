@@ -16,7 +16,7 @@ import numpy as np
 from ._gtsp_model import GtspCutModel, gsec_by_gomory_hu, violated_cluster_combs
 from ._shared import configured_highs
 
-__all__ = ["CUT_FAMILIES", "GtspLP"]
+__all__ = ["CUT_FAMILIES", "GtspLP", "proves"]
 
 #: in the tree, build the Gomory–Hu tree of the generalised subtour cuts only in rounds where no other
 #: family is violated.
@@ -28,6 +28,13 @@ CUT_FAMILIES = ("subtour", "fan", "gsec", "blossom", "comb")
 #: separate the cluster graph's combs (:func:`~solvers.backends._gtsp_model.violated_cluster_combs`)
 #: in rounds where the blossoms find none.
 COMBS = True
+
+
+def proves(lb: float, ub: float, step: float) -> bool:
+    """Whether the lower bound ``lb`` proves the tour of length ``ub`` optimal: with integer
+    distances (``step`` 1) a bound above ``ub - 1`` does, else (``step`` 0) one at ``ub``."""
+    tol = 1e-6 * max(1.0, abs(ub))
+    return lb > ub - step + tol if step else lb >= ub - tol
 
 
 class GtspLP:

@@ -14,8 +14,8 @@ from ..tours.blossoms import gomory_hu_cuts
 from ..tours.combs import segment_handles, segment_values, tooth_candidates, violated_combs
 from ..tours.gtsp import best_nodes_for_cluster_order, greedy_cluster_order, heuristic_gtsp_tour
 
-__all__ = ["GtspCutModel", "gsec_by_gomory_hu", "violated_cluster_combs", "patch_subtours", "lp_guided_tour",
-           "degree_bound"]
+__all__ = ["GtspCutModel", "cluster_support", "gsec_by_gomory_hu", "violated_cluster_combs", "patch_subtours",
+           "lp_guided_tour", "degree_bound"]
 
 
 class GtspCutModel:
@@ -266,12 +266,7 @@ class GtspCutModel:
         Returns ``(columns, values, upper bound)`` rows.
         """
 
-        xs = x[: self.L]
-        nz = xs > tol
-        a, b = self.cluster_of[self.i[nz]], self.cluster_of[self.j[nz]]
-        lo, hi = np.minimum(a, b), np.maximum(a, b)
-        W = sp.coo_matrix((xs[nz], (lo, hi)), shape=(self.m, self.m)).tocsr().tocoo()
-        u, v, w = W.row.astype(np.int64), W.col.astype(np.int64), W.data
+        u, v, w = cluster_support(self, x, tol)
         rows = []
         ca, cb = self.cluster_of[self.i], self.cluster_of[self.j]
         pair_key = np.minimum(ca, cb) * self.m + np.maximum(ca, cb)
@@ -344,6 +339,17 @@ def gsec_by_gomory_hu(model: GtspCutModel, x: np.ndarray, tol: float = 1e-6) -> 
     return model.violated_sets([mask for value, mask in cuts if value < 2.0 - 1e-5], x)
 
 
+def cluster_support(model: GtspCutModel, x: np.ndarray, tol: float = 1e-6):
+    """The support of the cluster-contracted graph at ``x``: edges ``u < v`` between clusters with
+    weights :math:`X_{uv} = x(C_u : C_v)` (arcs of both directions summed), from the links above ``tol``."""
+    xs = x[: model.L]
+    nz = xs > tol
+    a, b = model.cluster_of[model.i[nz]], model.cluster_of[model.j[nz]]
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    W = sp.coo_matrix((xs[nz], (lo, hi)), shape=(model.m, model.m)).tocsr().tocoo()
+    return W.row.astype(np.int64), W.col.astype(np.int64), W.data
+
+
 def violated_cluster_combs(model: GtspCutModel, x: np.ndarray, cluster_order=None, tol: float = 1e-6):
     r"""Comb inequalities of the cluster-contracted graph violated by ``x``: the TSP combs of
     :func:`solvers.tours.combs.violated_combs` on the weights :math:`X_{hl} = x(C_h : C_l)` (valid: a
@@ -354,12 +360,7 @@ def violated_cluster_combs(model: GtspCutModel, x: np.ndarray, cluster_order=Non
     ``(columns, values, upper bound)`` rows (none below 6 clusters: a comb has 3 teeth of 2)."""
     if model.m < 6:
         return []
-    xs = x[: model.L]
-    nz = xs > tol
-    a, b = model.cluster_of[model.i[nz]], model.cluster_of[model.j[nz]]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    W = sp.coo_matrix((xs[nz], (lo, hi)), shape=(model.m, model.m)).tocsr().tocoo()
-    u, v, w = W.row.astype(np.int64), W.col.astype(np.int64), W.data
+    u, v, w = cluster_support(model, x, tol)
     order = None if cluster_order is None else np.asarray(cluster_order)
     seg = None if order is None else segment_values(order, u, v, w)
     T, val = tooth_candidates(model.m, u, v, w, order, seg=seg)

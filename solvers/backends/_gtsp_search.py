@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from ._gtsp_lp import proves as bound_proves
 from ._gtsp_model import GtspCutModel, patch_subtours
 from ._shared import configured_highs
 
@@ -142,7 +143,7 @@ def gtsp_mip_search(model: GtspCutModel, base, pool, keep: np.ndarray, root_acti
     h.cbMipInterrupt.subscribe(on_interrupt)
 
     def proves(b):
-        return b > ub - step + 1e-6 * max(1.0, abs(ub)) if step else b >= ub - 1e-6 * max(1.0, abs(ub))
+        return bound_proves(b, ub, step)
 
     def cutoff():
         return ub - step + 0.5 if step else ub - 1e-9 * max(1.0, abs(ub))

@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from ._gtsp_lp import GtspLP
+from ._gtsp_lp import GtspLP, proves
 from ._gtsp_model import lp_guided_tour
 from ._gtsp_search import MipOutcome
 from ._shared import bound_changes, strong_branch
@@ -63,7 +63,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
     ub_tour = list(ub_tour)
 
     def closes(b):
-        return b > ub - step + 1e-6 * max(1.0, abs(ub)) if step else b >= ub - 1e-6 * max(1.0, abs(ub))
+        return proves(b, ub, step)
 
     heap = [(float(root_bound), 0, ())]
     counter = 1
@@ -95,8 +95,9 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
             hist.append(obj)
             if len(hist) == 1 and nodes % heuristic_every == 1:
                 cand = lp_guided_tour(model, x, D)
-                if tour_length(cand) < ub:
-                    ub_tour, ub = cand, tour_length(cand)
+                length = tour_length(cand)
+                if length < ub:
+                    ub_tour, ub = cand, length
                     found_tours += 1
                     if closes(obj):
                         state = "pruned"
@@ -116,8 +117,9 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
         if j is None:  # integral: one generalised tour, or cycles the next round cuts off
             cycles = model.subtours(x)
             if len(cycles) == 1 and len(cycles[0]) == model.m:
-                if tour_length(cycles[0]) < ub:
-                    ub_tour, ub = [int(v) for v in cycles[0]], tour_length(cycles[0])
+                length = tour_length(cycles[0])
+                if length < ub:
+                    ub_tour, ub = [int(v) for v in cycles[0]], length
                     found_tours += 1
                 continue
             lp.separate_round(x)

@@ -41,20 +41,20 @@ root alone proves 854.
 the first incumbent is LKH's tour of the Noon–Bean ATSP (:mod:`solvers.backends._gtsp_lkh`), when
 shorter than the built-in heuristic's: a proof then only has to lift the bound to the optimum.
 
-**Search** (when the root does not close the gap, or after ``root_time_share`` of the time limit).
-For symmetric distances (``search="auto"``, or ``"tree"``) a best-first branch-and-cut over the
-same LP, branching on the node variables ``y`` first and separating every family above at every
-node, the generalised subtour cuts there by the fundamental cuts of a Gomory–Hu tree
-(:mod:`solvers.backends._gtsp_tree`); the smallest bound of its open nodes is the bound at a time
-limit.  For asymmetric distances (or ``"mip"``), HiGHS's MIP on a fresh model with the columns that
-survived reduced-cost fixing, the root cuts and the cutoff "shorter than the incumbent"; an integer
-point with subtours (seen by HiGHS's improving-solution callback, which interrupts it; HiGHS 1.16 has
-no lazy-constraint callback) gets the cluster-union cut of each of its cycles, and the MIP is solved
-again, until it is infeasible (the incumbent is optimal) or its optimum is one tour (:mod:`solvers.backends._gtsp_search`).  The
-MIP's dual bound is valid throughout, so a time limit gives ``FEASIBLE`` with the best tour, that
-bound and ``termination == "time_limit"`` (before any LP is solved, the degree bound of
-:func:`~solvers.backends._gtsp_model.degree_bound`); the interrupt callback stops HiGHS at the
-deadline.
+**Search** (when the root does not close the gap, or after ``root_time_share`` of the time limit). For
+symmetric distances (``search="auto"``, or ``"tree"``) a best-first branch-and-cut over the same LP,
+branching on the node variables ``y`` first and separating every family above at every node, the
+generalised subtour cuts there by the fundamental cuts of a Gomory–Hu tree
+(:mod:`solvers.backends._gtsp_tree`); the smallest bound of its open nodes is the bound at a time limit.
+For asymmetric distances (or ``"mip"``), HiGHS's MIP on a fresh model with the columns that survived
+reduced-cost fixing, the root cuts and the cutoff "shorter than the incumbent"; an integer point with
+subtours (seen by HiGHS's improving-solution callback, which interrupts it; HiGHS 1.16 has no
+lazy-constraint callback) gets the cluster-union cut of each of its cycles, and the MIP is solved again,
+until it is infeasible (the incumbent is optimal) or its optimum is one tour
+(:mod:`solvers.backends._gtsp_search`). The MIP's dual bound is valid throughout, so a time limit gives
+``FEASIBLE`` with the best tour, that bound and ``termination == "time_limit"`` (before any LP is
+solved, the degree bound of :func:`~solvers.backends._gtsp_model.degree_bound`); the interrupt callback
+stops HiGHS at the deadline.
 
 Clusters of one node give the plain TSP; without ``clusters`` every node is its own cluster.
 
@@ -79,6 +79,7 @@ from ..result import Result, Status
 from ..tours.gtsp import cluster_distances, gtsp_clusters, heuristic_gtsp_tour
 from ._gtsp_lkh import lkh_gtsp_tour
 from ._gtsp_lp import GtspLP
+from ._gtsp_lp import proves as bound_proves
 from ._gtsp_model import GtspCutModel, degree_bound, lp_guided_tour
 from ._gtsp_search import gtsp_mip_search
 from ._gtsp_tree import gtsp_tree_search
@@ -207,7 +208,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
 
     def proves(lb):
         """True when the lower bound ``lb`` proves the incumbent optimal."""
-        return lb > ub - step + 1e-6 * max(1.0, abs(ub)) if step else lb >= ub - 1e-6 * max(1.0, abs(ub))
+        return bound_proves(lb, ub, step)
 
     D = cluster_distances(model.d, clusters)
     D = D + D.T
