@@ -41,15 +41,13 @@ from ._tour_lp import CutLP, SetCut, cut_coefficients
 TREE_EXACT = False
 
 #: the root cut loop's tailing-off test: stop when the bound rose by less than ``ROOT_TAIL_EPS``
-#: (relative) over ``ROOT_TAIL_ROUNDS`` rounds, or (with a time limit) after ``ROOT_SHARE`` of the time
-#: left (1.0: no share of its own).  Tried and not kept (benchmarks/results/tsp.md, "root experiment"):
-#: 30 rounds at 1e-6 (every family exhausted; d493's root 88 s at a 0.10 % gap instead of 1.1 s at
+#: (relative) over ``ROOT_TAIL_ROUNDS`` rounds.  Tried and not kept (benchmarks/results/tsp.md, "root
+#: experiment"): 30 rounds at 1e-6 (every family exhausted; d493's root 88 s at a 0.10 % gap instead of 1.1 s at
 #: 0.23 %) ended d493 / d657 / gr666 at 600 s with lower bounds than this setting (34979 / 48849 /
 #: 294238 against 34986 / 48862 / 294321) and made the n <= 400 proofs slower (si175 38 s, pr299 49 s
 #: against 13 s, 27 s).
 ROOT_TAIL_ROUNDS = 6
 ROOT_TAIL_EPS = 1e-5
-ROOT_SHARE = 1.0
 
 
 def candidate_pairs(C, k, tours):
@@ -102,10 +100,9 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True)
 
 
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
-             combs=True, handles=400, exact=True, stop_at=None):
-    """Separate and re-solve until no cut is found, the bound tails off or the clock passes ``stop_at``
-    (a ``time.perf_counter()`` value); ``(state, x, obj)``, state ``"ok"``, ``"pruned"``,
-    ``"infeasible"`` or ``"time"`` (no time left at all)."""
+             combs=True, handles=400, exact=True):
+    """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
+    ``"ok"``, ``"pruned"``, ``"infeasible"`` or ``"time"``."""
     hist = []
     x = obj = None
     for r in range(max_rounds):
@@ -121,8 +118,6 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
             return "pruned", x, obj
         hist.append(obj)
         if len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj)):
-            return "ok", x, obj
-        if stop_at is not None and time.perf_counter() > stop_at:
             return "ok", x, obj
         cuts = separate(lp, x, order, combs, handles=handles, exact=exact)
         if not cuts:
@@ -242,11 +237,9 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
 
     # -- root: cut, price, repeat
     priced_out = False
-    rem = remaining()
-    stop_at = None if rem is None else time.perf_counter() + ROOT_SHARE * rem
     for _ in range(50):
         state, x, obj = cut_loop(lp, remaining, ub_order, tail_rounds=ROOT_TAIL_ROUNDS, tail_eps=ROOT_TAIL_EPS,
-                                 max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS), stop_at=stop_at)
+                                 max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS))
         if state == "infeasible":
             # on a column subset infeasibility is not final: price with the phase-1 duals is not done here
             added = lp.add_edges(np.column_stack(np.triu_indices(N, 1)))
