@@ -22,6 +22,14 @@ __all__ = ["CUT_FAMILIES", "GtspLP", "proves"]
 #: family is violated.
 TREE_GSEC_ALONE = True
 
+#: at the root, the Gomory–Hu tree's generalised subtour cuts first, the exact pair separation only
+#: when they find none.
+ROOT_GOMORY_HU = False
+
+#: in the tree, the exact pair separation of the generalised subtour cuts where the Gomory–Hu tree
+#: finds none.
+TREE_EXACT_GSEC = True
+
 #: The cut families of the ``"gtsp"`` LP, in the order of ``GtspLP.counts``.
 CUT_FAMILIES = ("subtour", "fan", "gsec", "blossom", "comb")
 
@@ -217,9 +225,11 @@ class GtspLP:
                 self.add_rows("comb", combs)
                 found = True
         if not masks and (exact_gsec or not found or not TREE_GSEC_ALONE):
-            # the root (exact_gsec): one flow per cluster pair; the tree: the Gomory-Hu tree's cuts only
-            sets = [] if exact_gsec else gsec_by_gomory_hu(model, x)
-            examined = 0 if exact_gsec else self.npairs
+            # the Gomory-Hu tree's cuts (the tree's nodes, and the root with ROOT_GOMORY_HU), then the
+            # exact separation by one flow per cluster pair where they find none (the root, and the
+            # tree's nodes with TREE_EXACT_GSEC)
+            sets = gsec_by_gomory_hu(model, x) if (ROOT_GOMORY_HU or not exact_gsec) else []
+            examined = 0 if (exact_gsec or TREE_EXACT_GSEC) else self.npairs
             while not sets and examined < self.npairs and not self.out_of_time():
                 budget = max(0.5, self.lp_seconds)
                 rem = self.remaining()

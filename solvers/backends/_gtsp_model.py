@@ -10,9 +10,9 @@ import scipy.sparse as sp
 
 from ..forms import TourProblem
 from ..tours import violated_blossoms, violated_blossoms_by_threshold, violated_subtours
-from ..tours.blossoms import gomory_hu_cuts
 from ..tours.combs import segment_handles, segment_values, tooth_candidates, violated_combs
 from ..tours.gtsp import best_nodes_for_cluster_order, greedy_cluster_order, heuristic_gtsp_tour
+from ._gtsp_flow import SCALE, CutGraph, gomory_hu_tree_cuts
 
 __all__ = ["GtspCutModel", "cluster_support", "gsec_by_gomory_hu", "violated_cluster_combs", "patch_subtours",
            "lp_guided_tour", "degree_bound"]
@@ -169,9 +169,7 @@ class GtspCutModel:
         early at ``deadline`` or after ``max_sets`` sets.  Each set found is given its most violated
         pair.  Returns the list of ``(mask of S, h, l)`` and the number of pairs examined.
         """
-        from scipy.sparse.csgraph import breadth_first_order, maximum_flow
-
-        scale_int = 1_000_000
+        scale_int = SCALE
         n, m = self.n, self.m
         xs, y = x[: self.L], x[self.L:]
         nz = np.flatnonzero(xs > tol)
@@ -185,24 +183,19 @@ class GtspCutModel:
             br, bc, bcap = self.i[nz], self.j[nz], cap
         ycap = np.round(k * y * scale_int).astype(np.int64)
         s, t = n, n + 1
-        # one CSR structure for every pair: the support arcs, source -> v and v -> sink for every node;
-        # a pair only rewrites the capacities of its terminal arcs (0 elsewhere)
+        # one graph for every pair: the support arcs, source -> v and v -> sink for every node; a pair
+        # only rewrites the capacities of its terminal arcs (0 elsewhere)
         nodes = np.arange(n)
-        rows = np.concatenate([br, np.full(n, s), nodes])
-        cols = np.concatenate([bc, nodes, np.full(n, t)])
-        C = sp.csr_matrix((np.arange(1, rows.size + 1, dtype=np.float64), (rows, cols)), shape=(n + 2, n + 2))
-        slot = np.empty(rows.size, dtype=np.int64)
-        slot[C.data.astype(np.int64) - 1] = np.arange(rows.size)
-        src_slot, sink_slot = slot[br.size:br.size + n], slot[br.size + n:]
-        template = np.zeros(rows.size, dtype=np.int32)
-        template[slot[:br.size]] = bcap
-        C.data = template.copy()
+        graph = CutGraph(n + 2, np.concatenate([br, np.full(n, s), nodes]), np.concatenate([bc, nodes, np.full(n, t)]),
+                         np.concatenate([bcap, np.zeros(2 * n, dtype=np.int64)]))
+        src_arc, sink_arc = br.size + nodes, br.size + n + nodes
         visited = [np.asarray(c)[ycap[c] > 0] for c in self.clusters]
         pairs = [(a, b) for a in range(m) for b in range(m) if (a < b if self.symmetric else a != b)]
         pairs = pairs[start % len(pairs):] + pairs[: start % len(pairs)]
         found: dict[bytes, np.ndarray] = {}
         covered = np.zeros((m, m), dtype=bool)  # pairs already violated by a set found in this call
         examined = 0
+        last = np.zeros(0, dtype=np.int64)
         for a, b in pairs:
             if deadline is not None and time.perf_counter() > deadline:
                 break
@@ -210,18 +203,12 @@ class GtspCutModel:
             ca, cb = visited[a], visited[b]
             if ca.size == 0 or cb.size == 0 or covered[a, b]:
                 continue
-            data = template.copy()
-            data[src_slot[ca]] = ycap[ca]
-            data[sink_slot[cb]] = ycap[cb]
-            C.data = data
-            res = maximum_flow(C, s, t)
-            if res.flow_value >= k * scale_int * (1 - 1e-5):
+            graph.set_capacities(last, np.zeros(last.size, dtype=np.int64))
+            last = np.concatenate([src_arc[ca], sink_arc[cb]])
+            graph.set_capacities(last, np.concatenate([ycap[ca], ycap[cb]]))
+            value, ins = graph.min_cut(s, t)
+            if value >= k * scale_int * (1 - 1e-5):
                 continue
-            R = (C - res.flow).tocsr()
-            R.data[R.data < 0] = 0
-            R.eliminate_zeros()
-            ins = np.zeros(n + 2, dtype=bool)
-            ins[breadth_first_order(R, s, directed=True, return_predecessors=False)] = True
             ins = ins[:n]
             key = ins.tobytes()
             if key in found:
@@ -331,7 +318,7 @@ def gsec_by_gomory_hu(model: GtspCutModel, x: np.ndarray, tol: float = 1e-6) -> 
     a, b = local[model.i[nz]], local[model.j[nz]]
     ok = (a >= 0) & (b >= 0)
     cuts = []
-    for value, sub in gomory_hu_cuts(support.size, a[ok], b[ok], xs[nz][ok]):
+    for value, sub in gomory_hu_tree_cuts(support.size, a[ok], b[ok], xs[nz][ok]):
         mask = np.zeros(model.n, dtype=bool)
         mask[support[sub]] = True
         cuts.append((value, mask))

@@ -248,11 +248,12 @@ def _node_form_violated(model, x) -> bool:
 def test_the_search_after_a_short_root_matches_brute_force(search):
     """With the root cut loop stopped after two LP rounds, the branch-and-cut tree (branching on y
     first, cuts at every node) and the MIP search both reach the brute-force optimum; the tree
-    branches on some of these instances."""
+    branches on some of these instances (7 clusters of 2: with 5 clusters of 3 its first node's cuts
+    close every one)."""
     branched = 0
     for seed in range(4 if QUICK else 10):
         for symmetric in (True, False):
-            d, clusters = random_gtsp(seed, 5, 3, symmetric)
+            d, clusters = random_gtsp(seed, 7, 2, symmetric)
             tp = TourProblem(d, clusters=clusters)
             r = solve(tp, "gtsp", search=search, max_root_rounds=2, lkh_runs=0)
             assert r.status is Status.OPTIMAL, r.message
