@@ -7,7 +7,9 @@ it goes): for each instance
 * ``gtsp-lkh`` (the anchor, measured first on every instance): the Noon–Bean transformation solved by
   LKH through elkai (RUNS = 5), a heuristic without proof;
 * ``gtsp``: the exact branch-and-cut back-end on HiGHS (its first incumbent is LKH's with RUNS = 1,
-  included in its seconds) under ``--time-limit`` (``--long-limit`` above 200 nodes).
+  5 for asymmetric distances, included in its seconds) under ``--time-limit`` (``--long-limit``
+  above 200 nodes); the notes give its search after the root (``tree`` or ``mip``), the root bound
+  and the tree's node count.
 
 Instances: the GTSPLIB / GLNS files in ``../shared/instances/gtsp/glns_examples`` (``tiny``,
 ``39rat195``; the full run adds ``test``, 266 nodes, asymmetric, and ``107si535``) and GTSPLIB-style
@@ -113,6 +115,10 @@ def run(quick: bool, time_limit: float, long_limit: float, write) -> list[str]:
                        + (f"({r.message}) " if r.solution is None else "") +
                        f"(gap {gap} %, termination {r.termination!r}, returned after {secs:.1f} s, "
                        f"wall-clock bound {1.1 * limit + 1:g} s)")
+        mt = r.metrics or {}
+        if "search" in mt:
+            verdict += (f"; root bound {fmt(round(mt['root_bound'], 2))}, then the {mt['search']}"
+                        + (f" ({mt['nodes']} nodes)" if "nodes" in mt else f" ({mt.get('mip_rounds', 0)} MIP rounds)"))
         notes.append(f"* {inst.name}: {verdict}.")
         print(rows[-1], file=sys.stderr, flush=True)
         write(rows, notes)

@@ -199,8 +199,9 @@ class GtspLP:
         elimination cuts: with ``exact_gsec`` (the root) the exact separation (one flow per cluster
         pair, in slices of about one LP solve's time, until a slice finds cuts or every pair has been
         examined), else (the tree's nodes) those of a Gomory–Hu tree of the visited nodes
-        (:func:`~solvers.backends._gtsp_model.gsec_by_gomory_hu`), built only when no other family is
-        violated (:data:`TREE_GSEC_ALONE`).  Adds the rows; ``True`` when any was found."""
+        (:func:`~solvers.backends._gtsp_model.gsec_by_gomory_hu`), then the exact separation where
+        these find none (:data:`TREE_EXACT_GSEC`), only when no other family is violated
+        (:data:`TREE_GSEC_ALONE`).  Adds the rows; ``True`` when any was found."""
         model = self.model
         found = False
         masks = model.separate(x)

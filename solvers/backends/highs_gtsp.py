@@ -44,8 +44,9 @@ shorter than the built-in heuristic's: a proof then only has to lift the bound t
 **Search** (when the root does not close the gap, or after ``root_time_share`` of the time limit). For
 symmetric distances (``search="auto"``, or ``"tree"``) a best-first branch-and-cut over the same LP,
 branching on the node variables ``y`` first and separating every family above at every node, the
-generalised subtour cuts there by the fundamental cuts of a Gomory–Hu tree
-(:mod:`solvers.backends._gtsp_tree`); the smallest bound of its open nodes is the bound at a time limit.
+generalised subtour cuts there by the fundamental cuts of a Gomory–Hu tree, then (where they find
+none) exactly by one flow per cluster pair (:mod:`solvers.backends._gtsp_tree`; the flows are
+OR-Tools' when installed, :mod:`solvers.backends._gtsp_flow`); the smallest bound of its open nodes is the bound at a time limit.
 For asymmetric distances (or ``"mip"``), HiGHS's MIP on a fresh model with the columns that survived
 reduced-cost fixing, the root cuts and the cutoff "shorter than the incumbent"; an integer point with
 subtours (seen by HiGHS's improving-solution callback, which interrupts it; HiGHS 1.16 has no
@@ -92,10 +93,13 @@ BACKENDS = [
 
 _log = logging.getLogger(__name__)
 
-__all__ = ["LKH_MIN_CLUSTERS", "MIP_MAX_COLUMNS", "solve_gtsp"]
+__all__ = ["ASYMMETRIC_LKH_RUNS", "LKH_MIN_CLUSTERS", "MIP_MAX_COLUMNS", "solve_gtsp"]
 
 #: From this many clusters on, the first incumbent comes from LKH (when elkai is installed).
 LKH_MIN_CLUSTERS = 20
+
+#: LKH's RUNS for the first incumbent of an asymmetric instance (``lkh_runs=None``).
+ASYMMETRIC_LKH_RUNS = 5
 
 #: With a time limit, the root hands over to the MIP after ``root_time_share`` of it only when at most
 #: this many columns are left (a larger MIP takes longer to build and presolve than it can use), and a
@@ -105,7 +109,7 @@ MIP_MAX_COLUMNS = 40_000
 
 def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
                max_root_rounds: int = 1000, root_stall_rounds: int = 40, root_stall_tolerance: float = 1e-4,
-               root_time_share: float = 0.5, initial_tour=None, lkh_runs: int = 1, search: str = "auto",
+               root_time_share: float = 0.5, initial_tour=None, lkh_runs: int | None = None, search: str = "auto",
                **options) -> Result:
     """Solve a closed single-salesman (generalised) TSP exactly by branch-and-cut on HiGHS.
 
@@ -132,10 +136,13 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     initial_tour : sequence of int, optional
         A node order (e.g. from ``"gtsp-lkh"``) that replaces the built-in heuristic as the first
         incumbent when it is shorter.
-    lkh_runs : int
+    lkh_runs : int, optional
         Without ``initial_tour``, with at least ``LKH_MIN_CLUSTERS`` clusters and elkai installed,
         the first incumbent is LKH's tour of the Noon–Bean ATSP with this many RUNS (within 30 % of
-        the time limit), when shorter than the built-in heuristic's; 0 turns this off.
+        the time limit), when shorter than the built-in heuristic's; 0 turns this off.  Default:
+        1 for symmetric distances, ``ASYMMETRIC_LKH_RUNS`` for asymmetric ones (their proof is
+        HiGHS's MIP, which prunes by the incumbent: on GTSPLIB ``test`` RUNS = 1 gives 590447,
+        RUNS = 5 590299).
     search : {"auto", "tree", "mip"}
         After the root: ``"tree"`` the branch-and-cut of :mod:`solvers.backends._gtsp_tree`
         (branching on ``y`` first, every cut family at every node); ``"mip"`` HiGHS's MIP with the
@@ -198,6 +205,8 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     out_of_time, cuts_message = lp.out_of_time, lp.cuts_message
 
     ub_tour = heuristic_gtsp_tour(model.d, clusters)
+    if lkh_runs is None:
+        lkh_runs = 1 if model.symmetric else ASYMMETRIC_LKH_RUNS
     if initial_tour is None and lkh_runs and m >= LKH_MIN_CLUSTERS and importlib.util.find_spec("elkai"):
         budget = None if time_limit is None else 0.3 * remaining()
         initial_tour = lkh_gtsp_tour(model.d, clusters, seed=seed, runs=lkh_runs, time_limit=budget)
