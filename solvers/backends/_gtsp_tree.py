@@ -35,7 +35,13 @@ from ._shared import bound_changes, strong_branch
 __all__ = ["gtsp_tree_search"]
 
 
-def _branch_column(lp: GtspLP, x, candidates=5, iterations=40):
+#: strong branching: how many of the most fractional columns are tried, and with how many dual
+#: simplex iterations per child.
+STRONG_CANDIDATES = 5
+STRONG_ITERATIONS = 40
+
+
+def _branch_column(lp: GtspLP, x, candidates=None, iterations=None):
     """The model column to branch on at the LP point ``x``: strong branching
     (:func:`solvers.backends._shared.strong_branch`) among the ``candidates`` most fractional ``y``
     (else ``x``) columns; ``None`` when ``x`` is integral."""
@@ -46,8 +52,8 @@ def _branch_column(lp: GtspLP, x, candidates=5, iterations=40):
         cand = np.flatnonzero(frac[:L] > 1e-6)
     if cand.size == 0:
         return None
-    cand = cand[np.argsort(-frac[cand], kind="stable")][:candidates]
-    return int(strong_branch(lp.h, cand.tolist(), lp.position[cand], iterations))
+    cand = cand[np.argsort(-frac[cand], kind="stable")][:candidates or STRONG_CANDIDATES]
+    return int(strong_branch(lp.h, cand.tolist(), lp.position[cand], iterations or STRONG_ITERATIONS))
 
 
 def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, *, max_rounds=30,

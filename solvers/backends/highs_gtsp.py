@@ -93,12 +93,13 @@ BACKENDS = [
 
 _log = logging.getLogger(__name__)
 
-__all__ = ["ASYMMETRIC_LKH_RUNS", "LKH_MIN_CLUSTERS", "MIP_MAX_COLUMNS", "solve_gtsp"]
+__all__ = ["ASYMMETRIC_LKH_RUNS", "SYMMETRIC_LKH_RUNS", "LKH_MIN_CLUSTERS", "MIP_MAX_COLUMNS", "solve_gtsp"]
 
 #: From this many clusters on, the first incumbent comes from LKH (when elkai is installed).
 LKH_MIN_CLUSTERS = 20
 
-#: LKH's RUNS for the first incumbent of an asymmetric instance (``lkh_runs=None``).
+#: LKH's RUNS for the first incumbent of a symmetric and of an asymmetric instance (``lkh_runs=None``).
+SYMMETRIC_LKH_RUNS = 1
 ASYMMETRIC_LKH_RUNS = 5
 
 #: With a time limit, the root hands over to the MIP after ``root_time_share`` of it only when at most
@@ -206,7 +207,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
 
     ub_tour = heuristic_gtsp_tour(model.d, clusters)
     if lkh_runs is None:
-        lkh_runs = 1 if model.symmetric else ASYMMETRIC_LKH_RUNS
+        lkh_runs = SYMMETRIC_LKH_RUNS if model.symmetric else ASYMMETRIC_LKH_RUNS
     if initial_tour is None and lkh_runs and m >= LKH_MIN_CLUSTERS and importlib.util.find_spec("elkai"):
         budget = None if time_limit is None else 0.3 * remaining()
         initial_tour = lkh_gtsp_tour(model.d, clusters, seed=seed, runs=lkh_runs, time_limit=budget)
