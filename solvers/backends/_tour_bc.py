@@ -7,9 +7,12 @@ Separation, in order, each round: violated cuts of the pool; subtour cuts of tou
 (:func:`solvers.tours.combs.segment_cuts`) and of the support's components; exact subtour cuts by
 minimum cut (Stoer–Wagner on the support with its ``x_e = 1`` paths shrunk,
 :func:`solvers.tours.violated_subtours`); then blossoms (Padberg–Hong's odd components and
-Grötschel–Holland's thresholds) and combs with tight-set teeth (:func:`solvers.tours.combs.violated_combs`);
-when those find nothing, the exact blossom separation of Padberg–Rao in Letchford–Reinelt–Theis's
-form (:func:`solvers.tours.blossoms.exact_blossoms`, a Gomory–Hu tree of the support).
+Grötschel–Holland's thresholds), combs with tight-set teeth (:func:`solvers.tours.combs.violated_combs`)
+and the combs of the support with its tight sets shrunk (:func:`solvers.tours.shrink.shrunk_combs`: the
+blossoms of the shrunk graph, exactly at the root); when a round has found few cuts, the pool's nearly
+tight cuts tightened (:func:`solvers.tours.tighten.tighten`); when all those find nothing, the exact
+blossom separation of Padberg–Rao in Letchford–Reinelt–Theis's form
+(:func:`solvers.tours.blossoms.exact_blossoms`, a Gomory–Hu tree of the support).
 Every family used is counted in ``Result.metrics["cut_families"]``; the bound is an LP optimum over
 *all* edges (no negative reduced cost left) or, when the run stops early, the Lagrangian bound of the
 last duals, valid over all edges (``Result.metrics["bound_kind"]``).
@@ -19,6 +22,7 @@ References
 .. [1] Applegate, Bixby, Chvátal, Cook (2006), *The Traveling Salesman Problem: A Computational Study*,
    Princeton UP (core LP and pricing ch. 12, strong branching ch. 14).
 .. [2] Padberg, Rinaldi (1991), SIAM Review 33(1), 60–100.
+.. [3] Padberg, Rinaldi (1990), Math. Programming 47, 219–257 (combs from blossoms of a shrunk graph).
 """
 
 from __future__ import annotations
@@ -31,8 +35,10 @@ import numpy as np
 from ..tours import tour_from_edges, violated_blossoms, violated_blossoms_by_threshold, violated_subtours
 from ..tours.blossoms import exact_blossoms
 from ..tours.combs import segment_cuts, segment_handles, segment_values, tooth_candidates, violated_combs
-from ._tour_cuts import mip_search
+from ..tours.shrink import path_shrinking, shrunk_combs, tight_shrinking
+from ..tours.tighten import support_matrix, tighten
 from ._shared import bound_changes, strong_branch
+from ._tour_cuts import mip_search
 from ._tour_lp import CutLP, SetCut, cut_coefficients
 
 
@@ -46,6 +52,17 @@ TREE_EXACT = False
 #: 0.23 %) ended d493 / d657 / gr666 at 600 s with lower bounds than this setting (34979 / 48849 /
 #: 294238 against 34986 / 48862 / 294321) and made the n <= 400 proofs slower (si175 38 s, pr299 49 s
 #: against 13 s, 27 s).
+#: combs from the blossoms of the support with tight sets shrunk (:func:`solvers.tours.shrink.shrunk_combs`),
+#: every round after the comb heuristics; Padberg–Rao's exact separation on the shrunk graph only where the
+#: exact blossoms run (the root).  Root gaps at the root's tailing-off (one run each, load ~2): pr299 0.337 ->
+#: 0.153 %, rd400 0.256 -> 0.202 %, att532 0.286 -> 0.130 %, lin318 / pcb442 unchanged, d493 0.189 -> 0.233 %.
+SHRUNK_COMBS = True
+
+#: when a round has found fewer than this many cuts, the pool's nearly tight cuts (slack < 0.2, at most
+#: 50) are tightened (:func:`solvers.tours.tighten.tighten`: single-node moves within the atom pattern);
+#: 0 turns it off.  pr299 at 60 s (load ~3): proven in 49.0 s with it, open (48186) without.
+TIGHTEN = 10
+
 ROOT_TAIL_ROUNDS = 6
 ROOT_TAIL_EPS = 1e-5
 
@@ -93,6 +110,22 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True)
             if c.key not in seen:
                 seen.add(c.key)
                 cuts.append(c)
+    if combs and SHRUNK_COMBS:
+        labellings = [path_shrinking(N, u, v, x, tol), tight_shrinking(N, u, v, x, tol)]
+        for sets, rhs in shrunk_combs(N, u, v, x, labellings, tol, exact=exact):
+            c = SetCut(sets, rhs, "comb-shrunk")
+            if c.key not in seen:
+                seen.add(c.key)
+                cuts.append(c)
+    if TIGHTEN and len(cuts) < TIGHTEN:
+        W = support_matrix(N, u, v, x)
+        for c in lp.nearly_tight(x):
+            got = tighten(c.sets, c.rhs, W, tol)
+            if got is not None:
+                t = SetCut(got[0], got[1], "tighten")
+                if t.key not in seen:
+                    seen.add(t.key)
+                    cuts.append(t)
     if not cuts and exact:
         for H, teeth, rhs in exact_blossoms(N, u, v, x, tol):
             cuts.append(SetCut([np.flatnonzero(H)] + [np.array([u[e], v[e]]) for e in teeth], rhs, "blossom-exact"))

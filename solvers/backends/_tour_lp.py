@@ -157,11 +157,9 @@ class CutLP:
             self.cuts = [c for c, k in zip(self.cuts, keep) if k]
         return int(drop.size)
 
-    def violated_in_pool(self, x, tol=1e-6, limit=200):
-        """Cuts of the pool that are not LP rows and are violated at ``x``."""
+    def _pool_activity(self, x):
+        """``(cuts, lhs - rhs)`` of every cut of the pool at ``x`` (the coefficients kept up to date)."""
         allc = list(self.pool.values())
-        if len(allc) == len(self.cuts):
-            return []
         ncols = self.u.size
         if self._pc is None or self._pc[0] != ncols:
             self._pc = (ncols, cut_coefficients(allc, self.N, self.u, self.v), np.array([c.rhs for c in allc]))
@@ -169,7 +167,13 @@ class CutLP:
             new = allc[self._pc[1].shape[0]:]
             self._pc = (ncols, sp.vstack([self._pc[1], cut_coefficients(new, self.N, self.u, self.v)]).tocsr(),
                         np.concatenate([self._pc[2], [c.rhs for c in new]]))
-        viol = self._pc[1] @ x - self._pc[2]
+        return allc, self._pc[1] @ x - self._pc[2]
+
+    def violated_in_pool(self, x, tol=1e-6, limit=200):
+        """Cuts of the pool that are not LP rows and are violated at ``x``."""
+        if len(self.pool) == len(self.cuts):
+            return []
+        allc, viol = self._pool_activity(x)
         rows = {c.key for c in self.cuts}
         order = np.argsort(-viol)
         out = []
@@ -179,6 +183,15 @@ class CutLP:
             if allc[i].key not in rows:
                 out.append(allc[i])
         return out
+
+    def nearly_tight(self, x, slack=0.2, limit=50):
+        """The cuts of the pool (rows or not) with a slack below ``slack`` at ``x``, tightest first."""
+        if not self.pool:
+            return []
+        allc, viol = self._pool_activity(x)
+        idx = np.flatnonzero(viol > -slack)
+        idx = idx[np.argsort(-viol[idx], kind="stable")][:limit]
+        return [allc[i] for i in idx.tolist()]
 
     # ------------------------------------------------------------------ solving
     def run(self, seconds_left) -> bool:

@@ -60,7 +60,7 @@ def test_exact_backends_equal_brute_force(kw, asym):
     for method in HEURISTICS:
         if method == "ortools" and kw.get("fixed_edges"):
             continue
-        r = solve(tp, method, seed=1, time_limit=0.2)
+        r = solve(tp, method, seed=1, time_limit=1.0)  # 1 s: ortools had none after 0.2 s at load 3
         assert r.status is Status.FEASIBLE
         assert not tp.violations(r.solution)
         assert r.objective >= opt - 1e-9
