@@ -66,7 +66,7 @@ def tighten(sets, rhs, W: sp.csc_matrix, tol: float = 1e-6, max_moves: int = 50)
     present: dict = {}
     for c in code.tolist():
         present[c] = present.get(c, 0) + 1
-    XM = np.asarray((W @ M.astype(float)))  # x(v : S_i)
+    XM = np.asarray(W @ M.astype(float))  # x(v : S_i)
     lhs = float(np.where(M, 2.0 - XM, 0.0).sum())  # sum_i x(delta(S_i)) = sum_{v in S_i} (2 - x(v : S_i))
     start = lhs
     for _ in range(max_moves):
@@ -95,4 +95,4 @@ def tighten(sets, rhs, W: sp.csc_matrix, tol: float = 1e-6, max_moves: int = 50)
     if lhs >= mu - tol or lhs >= start - tol:
         return None
     out = [np.flatnonzero(M[:, i]) for i in range(k)]
-    return out, int(round(sum(s.size for s in out) - mu / 2))
+    return out, round(sum(s.size for s in out) - mu / 2)

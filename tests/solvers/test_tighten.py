@@ -31,7 +31,7 @@ def _perturbed_blossom(n, u, v, x, rng):
     found = exact_blossoms(n, u, v, x)
     if not found:
         return None
-    H, F, rhs = found[0]
+    H, F, _ = found[0]
     sets = [np.flatnonzero(H)] + [np.array([u[e], v[e]]) for e in F]
     M = np.zeros((n, len(sets)), bool)
     for i, s in enumerate(sets):
