@@ -11,8 +11,8 @@ import scipy.sparse as sp
 from ..forms import TourProblem
 from ..tours import violated_blossoms, violated_blossoms_by_threshold, violated_subtours
 from ..tours.combs import segment_handles, segment_values, tooth_candidates, violated_combs
+from ..tours.flows import SCALE, CutGraph, gomory_hu_tree_cuts
 from ..tours.gtsp import best_nodes_for_cluster_order, greedy_cluster_order, heuristic_gtsp_tour
-from ._gtsp_flow import SCALE, CutGraph, gomory_hu_tree_cuts
 
 __all__ = ["GtspCutModel", "cluster_support", "gsec_by_gomory_hu", "violated_cluster_combs", "patch_subtours",
            "lp_guided_tour", "degree_bound"]
@@ -304,7 +304,7 @@ class GtspCutModel:
 def gsec_by_gomory_hu(model: GtspCutModel, x: np.ndarray, tol: float = 1e-6) -> list[tuple[np.ndarray, int, int]]:
     r"""Generalised subtour elimination cuts violated by ``x`` among the ``n - 1`` fundamental cuts
     of a Gomory–Hu tree of the support graph (capacities :math:`x_e`, :math:`x_{ij} + x_{ji}` for
-    arcs; :func:`~solvers.backends._gtsp_flow.gomory_hu_tree_cuts`).  The tree holds a minimum cut between
+    arcs; :func:`~solvers.tours.flows.gomory_hu_tree_cuts`).  The tree holds a minimum cut between
     every two nodes, so every violated cut in the node form :math:`x(\delta(S)) \ge 2 (y_i + y_j -
     1)` is found (each set is then given its most violated cluster pair, which is at least as
     violated); the cluster form is only searched heuristically here (exactly by

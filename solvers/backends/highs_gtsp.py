@@ -46,7 +46,7 @@ symmetric distances (``search="auto"``, or ``"tree"``) a best-first branch-and-c
 branching on the node variables ``y`` first and separating every family above at every node, the
 generalised subtour cuts there by the fundamental cuts of a Gomory–Hu tree, then (where they find
 none) exactly by one flow per cluster pair (:mod:`solvers.backends._gtsp_tree`; the flows are
-OR-Tools' when installed, :mod:`solvers.backends._gtsp_flow`); the smallest bound of its open nodes is the bound at a time limit.
+OR-Tools' when installed, :mod:`solvers.tours.flows`); the smallest bound of its open nodes is the bound at a time limit.
 For asymmetric distances (or ``"mip"``), HiGHS's MIP on a fresh model with the columns that survived
 reduced-cost fixing, the root cuts and the cutoff "shorter than the incumbent"; an integer point with
 subtours (seen by HiGHS's improving-solution callback, which interrupts it; HiGHS 1.16 has no

@@ -6,6 +6,10 @@
 * :mod:`~solvers.tours.routes`: inter-route moves for several routes (relocate, exchange, 2-opt*);
 * :mod:`~solvers.tours.cuts`: tours from edge sets, subtour and blossom separation;
 * :mod:`~solvers.tours.blossoms`: exact blossom separation (Padberg–Rao on a Gomory–Hu tree);
+* :mod:`~solvers.tours.combs`: comb heuristics and segment subtour cuts;
+* :mod:`~solvers.tours.shrink`: combs from blossoms of the support with tight sets shrunk;
+* :mod:`~solvers.tours.tighten`: new violated cuts from nearly tight ones (single-node moves);
+* :mod:`~solvers.tours.flows`: repeated minimum cuts on one graph (OR-Tools or SciPy), Gomory–Hu trees;
 * :mod:`~solvers.tours.gtsp`: cluster-order helpers of the generalised TSP.
 
 The bridges between tour forms (open → closed, tour → MTZ MILP, GTSP → TSP) are in

@@ -10,9 +10,9 @@ with a given handle takes :math:`F = \\{e \\in \\delta(H) : x_e > 1/2\\}`, made 
 with the smallest :math:`|1 - 2x_e|` in or out.  Letchford, Reinelt and Theis (2008) showed that a
 violated blossom exists iff one exists whose handle is a fundamental cut of a Gomory–Hu tree of the
 support graph with capacities :math:`\\min(x_e, 1 - x_e)`; :func:`exact_blossoms` builds that tree
-(Gusfield's algorithm, ``n - 1`` maximum flows by :func:`scipy.sparse.csgraph.maximum_flow`) and
-checks all ``n - 1`` handles, so it finds a violated blossom whenever there is one (up to the
-flows' integer scaling, ``1e-7`` here).
+(Gusfield's algorithm, :func:`solvers.tours.flows.gomory_hu_tree_cuts`: ``n - 1`` maximum flows on
+one graph, OR-Tools' push–relabel when installed) and checks all ``n - 1`` handles, so it finds a
+violated blossom whenever there is one (up to the flows' integer scaling, ``1e-6``).
 
 References
 ----------
@@ -25,46 +25,10 @@ References
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 
-__all__ = ["gomory_hu_cuts", "exact_blossoms", "blossom_slack"]
+from .flows import gomory_hu_tree_cuts
 
-_SCALE = 1e7
-
-
-def gomory_hu_cuts(n: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> list[tuple[float, np.ndarray]]:
-    """The ``n - 1`` fundamental cuts of a Gomory–Hu tree of the undirected graph ``(u, v, w)``, as
-    ``(cut value, node mask of the side of the tree edge's child)`` (Gusfield's algorithm).
-
-    Examples
-    --------
-    >>> # a path 0 - 1 - 2 with capacities 3 and 1: the cuts between {0} and {1, 2} (3) and {0, 1} and {2} (1)
-    >>> sorted((float(c), m.nonzero()[0].tolist()) for c, m in gomory_hu_cuts(3, np.array([0, 1]),
-    ...                                                                       np.array([1, 2]), np.array([3., 1.])))
-    [(1.0, [2]), (3.0, [1, 2])]
-    """
-    cap = np.rint(np.asarray(w, float) * _SCALE).astype(np.int64)
-    keep = cap > 0
-    rows = np.concatenate([u[keep], v[keep]])
-    cols = np.concatenate([v[keep], u[keep]])
-    G = sp.csr_matrix((np.concatenate([cap[keep], cap[keep]]), (rows, cols)), shape=(n, n))
-    G.sum_duplicates()
-    G.sort_indices()
-    parent = np.zeros(n, dtype=np.int64)
-    cuts = []
-    for s in range(1, n):
-        t = int(parent[s])
-        res = maximum_flow(G, s, t)
-        residual = G - res.flow
-        residual.data[residual.data < 0] = 0
-        residual.eliminate_zeros()
-        side = np.zeros(n, dtype=bool)
-        side[breadth_first_order(residual, s, directed=True, return_predecessors=False)] = True
-        cuts.append((res.flow_value / _SCALE, side))
-        later = np.arange(n) > s
-        parent[later & side & (parent == t)] = s
-    return cuts
+__all__ = ["blossom_slack", "exact_blossoms"]
 
 
 def blossom_slack(H: np.ndarray, u: np.ndarray, v: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
@@ -118,7 +82,7 @@ def exact_blossoms(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: flo
     sup = np.flatnonzero(x > tol)
     us, vs, xs = u[sup], v[sup], x[sup]
     found = {}
-    for _, side in gomory_hu_cuts(n, us, vs, np.minimum(xs, 1 - xs)):
+    for _, side in gomory_hu_tree_cuts(n, us, vs, np.minimum(xs, 1 - xs)):
         H = side if 2 * side.sum() <= n else ~side
         if H.sum() < 2 or (~H).sum() < 2:
             continue

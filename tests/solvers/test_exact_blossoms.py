@@ -6,9 +6,8 @@ import itertools
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
-from solvers.tours.blossoms import blossom_slack, exact_blossoms, gomory_hu_cuts
+from solvers.tours.blossoms import blossom_slack, exact_blossoms
 
 
 def _edge_vector(n, u, v, pairs, value):
@@ -48,21 +47,6 @@ def brute_min(n, u, v, x):
             if F.size >= 3:
                 best = min(best, val)
     return best
-
-
-def test_gomory_hu_cuts_give_every_pairs_minimum_cut():
-    """Each pair's minimum cut (brute force over all cuts) equals the smallest tree cut separating it."""
-    rng = np.random.default_rng(3)
-    n = 7
-    u, v = np.array(list(itertools.combinations(range(n), 2))).T
-    w = rng.random(u.size) * (rng.random(u.size) < 0.6)
-    cuts = gomory_hu_cuts(n, u, v, w)
-    assert len(cuts) == n - 1
-    masks = [np.array([(k >> i) & 1 for i in range(n)], bool) for k in range(1, 2 ** n - 1)]
-    for s, t in itertools.combinations(range(n), 2):
-        brute = min(w[m[u] != m[v]].sum() for m in masks if m[s] != m[t])
-        tree = min(c for c, m in cuts if m[s] != m[t])
-        assert tree == pytest.approx(brute, abs=1e-6)
 
 
 @pytest.mark.parametrize("seed", range(30))

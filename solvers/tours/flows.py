@@ -1,6 +1,6 @@
-r"""Minimum ``s``–``t`` cuts on one fixed capacitated digraph, many times: the maximum flows of the
-``"gtsp"`` back-end's generalised subtour separation (one flow per cluster pair) and of its
-Gomory–Hu trees; not a back-end itself.
+r"""Minimum ``s``–``t`` cuts on one fixed capacitated digraph, many times, and Gomory–Hu trees: the
+maximum flows of the ``"gtsp"`` back-end's generalised subtour separation (one flow per cluster pair)
+and of the Gomory–Hu trees of the exact blossom separation (``"highs-bc"``) and of ``"gtsp"``.
 
 Each call of :func:`scipy.sparse.csgraph.maximum_flow` validates and transposes its matrix again
 (about 1.3 ms on a 200-node support graph, most of the separation's time); OR-Tools'
@@ -22,7 +22,7 @@ import importlib.util
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["CutGraph", "gomory_hu_tree_cuts", "SCALE"]
+__all__ = ["SCALE", "CutGraph", "gomory_hu_tree_cuts"]
 
 #: fractional capacities are scaled to integers by this factor (both flow codes take integers).
 SCALE = 1_000_000
