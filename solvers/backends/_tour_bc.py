@@ -52,6 +52,11 @@ TREE_EXACT = False
 #: 0.23 %) ended d493 / d657 / gr666 at 600 s with lower bounds than this setting (34979 / 48849 /
 #: 294238 against 34986 / 48862 / 294321) and made the n <= 400 proofs slower (si175 38 s, pr299 49 s
 #: against 13 s, 27 s).
+#: integer lengths: a node is pruned, an edge fixed out, a bound rounded up only when the LP value exceeds
+#: ``incumbent - 1`` (the next integer) by this much; HiGHS's LP values carry its feasibility tolerances,
+#: and with 1e-6 d657 (optimum 48912) was once closed at its incumbent 48913.
+PROOF_EPS = 1e-3
+
 #: combs from the blossoms of the support with tight sets shrunk (:func:`solvers.tours.shrink.shrunk_combs`),
 #: every round after the comb heuristics; Padberg–Rao's exact separation on the shrunk graph only where the
 #: exact blossoms run (the root).  Root gaps at the root's tailing-off (one run each, load ~2): pr299 0.337 ->
@@ -190,7 +195,7 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
     base_hi = np.asarray(lp_.col_upper_, dtype=float).copy()
 
     def cutoff():
-        return ub - 1 + 1e-6 if integral else ub - 1e-9 * max(1.0, abs(ub))
+        return ub - 1 + PROOF_EPS if integral else ub - 1e-9 * max(1.0, abs(ub))
 
     heap = [(root_lb, 0, ())]
     counter = 1
@@ -258,7 +263,7 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     bound, kind = trivial, "none"
 
     def rounded(b):
-        return float(np.ceil(b - 1e-6)) if integral else float(b)
+        return float(np.ceil(b - PROOF_EPS)) if integral else float(b)
 
     def proves(b):
         return np.isfinite(ub) and (rounded(b) >= ub - 1e-6 if integral else b >= ub - 1e-9 * max(1.0, abs(ub)))
@@ -301,7 +306,7 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     # -- reduced-cost fixing over all edges against the incumbent
     R = lp.full_reduced_costs()
     out = np.zeros(0, dtype=np.int64)
-    slack = (ub - 1 - obj + 1e-6) if integral else (ub - obj + 1e-9 * max(1.0, abs(ub)))
+    slack = (ub - 1 - obj + PROOF_EPS) if integral else (ub - obj + 1e-9 * max(1.0, abs(ub)))
     if np.isfinite(ub):
         iu = np.triu_indices(N, 1)
         keep = R[iu] <= slack

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["support_matrix", "tighten"]
+__all__ = ["comb_shaped", "support_matrix", "tighten"]
 
 
 def support_matrix(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: float = 1e-9) -> sp.csc_matrix:
@@ -37,10 +37,27 @@ def support_matrix(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: flo
     return sp.csc_matrix((np.concatenate([w, w]), (np.concatenate([a, b]), np.concatenate([b, a]))), shape=(n, n))
 
 
+def comb_shaped(M: np.ndarray) -> bool:
+    """Whether the node-by-set membership ``M`` is one set (a subtour cut) or a handle (column 0) and an
+    odd number of at least three pairwise disjoint teeth, each meeting the handle and its complement:
+    the cuts whose validity on the graphical TSP the moves rely on (a blossom whose teeth share a node
+    is valid for tours but not of this shape, and is left alone)."""
+    k = M.shape[1]
+    if k == 1:
+        return True
+    if k < 4 or k % 2:
+        return False
+    H, T = M[:, 0], M[:, 1:]
+    if (T.sum(axis=1) > 1).any():
+        return False
+    return bool((T & H[:, None]).any(axis=0).all() and (T & ~H[:, None]).any(axis=0).all())
+
+
 def tighten(sets, rhs, W: sp.csc_matrix, tol: float = 1e-6, max_moves: int = 50):
     r"""The cut ``(sets, rhs)`` (rows :math:`\sum_i x(E(S_i)) \le` ``rhs``, an inequality valid on the
-    graphical TSP) tightened at the point whose support matrix is ``W`` (see the module doc); returns
-    ``(sets, rhs)`` of a violated cut of the same atom pattern, or ``None``.
+    graphical TSP: a subtour cut or a comb, :func:`comb_shaped`; other cuts give ``None``) tightened at
+    the point whose support matrix is ``W`` (see the module doc); returns ``(sets, rhs)`` of a violated
+    cut of the same atom pattern, or ``None``.
 
     Examples
     --------
@@ -60,6 +77,8 @@ def tighten(sets, rhs, W: sp.csc_matrix, tol: float = 1e-6, max_moves: int = 50)
     M = np.zeros((n, k), dtype=bool)
     for i, s in enumerate(sets):
         M[np.asarray(s, dtype=np.int64), i] = True
+    if not comb_shaped(M):
+        return None
     mu = 2.0 * M.sum() - 2.0 * float(rhs)
     bits = np.int64(1) << np.arange(k, dtype=np.int64)
     code = M.astype(np.int64) @ bits

@@ -5,7 +5,7 @@ point, keeps the atom pattern of the cut it came from, and holds for every tour 
 import numpy as np
 
 from solvers.tours.blossoms import exact_blossoms
-from solvers.tours.tighten import support_matrix, tighten
+from solvers.tours.tighten import comb_shaped, support_matrix, tighten
 from tests.solvers.test_exact_blossoms import degree_point
 from tests.solvers.test_shrunk_combs import _all_tours, _lhs, _max_over_tours, inflated_point
 
@@ -82,3 +82,18 @@ def test_tightened_cuts_are_violated_valid_and_of_the_same_pattern():
         assert _atoms(sets, n) == _atoms(cut[0], n)
         assert _max_over_tours(tours, sets, n) <= rhs + 1e-9  # valid for every tour
     assert found >= 15, found  # not vacuous (24 of the 300 trials)
+
+
+def test_only_subtour_cuts_and_combs_are_tightened():
+    """A blossom whose two teeth share a node is valid for tours but not a comb: tightening leaves it
+    alone (its moves rely on validity on the graphical TSP), and so it does with an even tooth count."""
+    u = np.array([0, 1, 0, 3, 4, 3, 0, 1, 2])
+    v = np.array([1, 2, 2, 4, 5, 5, 3, 4, 5])
+    W = support_matrix(6, u, v, np.array([.5] * 6 + [1.0] * 3))
+    H = np.array([0, 1, 2])
+    assert tighten([H, np.array([0, 3]), np.array([0, 4]), np.array([2, 5])], 4, W) is None
+    assert tighten([H, np.array([0, 3]), np.array([1, 4])], 4, W) is None
+    M = np.zeros((6, 4), bool)
+    for i, s in enumerate([H, [0, 3], [1, 4], [2, 5]]):
+        M[s, i] = True
+    assert comb_shaped(M) and comb_shaped(M[:, :1]) and not comb_shaped(M[:, :3])
