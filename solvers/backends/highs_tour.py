@@ -431,8 +431,8 @@ def _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, 
         return Result(Status.INFEASIBLE, message="no tour satisfies the fixed edges", metrics=metrics,
                       termination="infeasible")
     if order is None:
-        return Result(Status.NO_SOLUTION, bound=bound, message=msg, metrics=metrics,
-                      termination="time_limit" if status == "time" else "other")
+        return Result(Status.NO_SOLUTION, bound=bound, message=("stopped at the time limit; " + msg) if status == "time"
+                      else msg, metrics=metrics, termination="time_limit" if status == "time" else "other")
     tour = red.decode(to_order(list(order)))
     if sym_slack:  # a symmetrised matrix: the better direction under the original one
         back = red.decode(to_order(list(order)[::-1]))
@@ -444,5 +444,6 @@ def _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, 
         return Result(Status.OPTIMAL, solution=tour, objective=obj, bound=obj, message=msg, metrics=metrics,
                       termination="optimal")
     b = None if bound is None else float(min(bound, obj))
-    return Result(Status.FEASIBLE, solution=tour, objective=obj, bound=b, message=msg + "; stopped at the time limit",
+    # the stop reason first: the cut counts make the rest long
+    return Result(Status.FEASIBLE, solution=tour, objective=obj, bound=b, message="stopped at the time limit; " + msg,
                   metrics=metrics, termination="time_limit")
