@@ -41,17 +41,10 @@ from ._shared import bound_changes, strong_branch
 from ._tour_cuts import mip_search
 from ._tour_lp import CutLP, SetCut, cut_coefficients
 
-
 #: exact blossom separation at tree nodes too (it always runs at the root).  Off: on gr229 / pr299 /
 #: rd400 / si175 at 60 s (load ~4.7) root-only proved 3 of 4 (rd400 0.079 %), every node 1 of 4, none 2 of 4.
 TREE_EXACT = False
 
-#: the root cut loop's tailing-off test: stop when the bound rose by less than ``ROOT_TAIL_EPS``
-#: (relative) over ``ROOT_TAIL_ROUNDS`` rounds.  Tried and not kept (benchmarks/results/tsp.md, "root
-#: experiment"): 30 rounds at 1e-6 (every family exhausted; d493's root 88 s at a 0.10 % gap instead of 1.1 s at
-#: 0.23 %) ended d493 / d657 / gr666 at 600 s with lower bounds than this setting (34979 / 48849 /
-#: 294238 against 34986 / 48862 / 294321) and made the n <= 400 proofs slower (si175 38 s, pr299 49 s
-#: against 13 s, 27 s).
 #: integer lengths: a node is pruned, an edge fixed out, a bound rounded up only when the LP value exceeds
 #: ``incumbent - 1`` (the next integer) by this much; HiGHS's LP values carry its feasibility tolerances,
 #: and with 1e-6 d657 (optimum 48912) was once closed at its incumbent 48913.
@@ -59,8 +52,9 @@ PROOF_EPS = 1e-3
 
 #: combs from the blossoms of the support with tight sets shrunk (:func:`solvers.tours.shrink.shrunk_combs`),
 #: every round after the comb heuristics; Padberg–Rao's exact separation on the shrunk graph only where the
-#: exact blossoms run (the root).  Root gaps at the root's tailing-off (one run each, load ~2): pr299 0.337 ->
-#: 0.153 %, rd400 0.256 -> 0.202 %, att532 0.286 -> 0.130 %, lin318 / pcb442 unchanged, d493 0.189 -> 0.233 %.
+#: exact blossoms run (the root).  Root gaps at the root's tailing-off (one run each, load ~2, tightening off):
+#: pr299 0.337 -> 0.161 %, rd400 0.256 -> 0.237 %, att532 0.286 -> 0.189 %, d493 0.189 -> 0.121 %, lin318
+#: 0.069 -> 0.067 %, pcb442 0.096 -> 0.102 % (benchmarks/results/tsp.md).
 SHRUNK_COMBS = True
 
 #: when a round has found fewer than this many cuts, the pool's nearly tight cuts (slack < 0.2, at most
@@ -68,6 +62,12 @@ SHRUNK_COMBS = True
 #: 0 turns it off.  pr299 at 60 s (load ~3): proven in 49.0 s with it, open (48186) without.
 TIGHTEN = 10
 
+#: the root cut loop's tailing-off test: stop when the bound rose by less than ``ROOT_TAIL_EPS``
+#: (relative) over ``ROOT_TAIL_ROUNDS`` rounds.  Tried and not kept (benchmarks/results/tsp.md, "root
+#: experiment"): 30 rounds at 1e-6 (every family exhausted; d493's root 88 s at a 0.10 % gap instead of 1.1 s at
+#: 0.23 %) ended d493 / d657 / gr666 at 600 s with lower bounds than this setting (34979 / 48849 /
+#: 294238 against 34986 / 48862 / 294321) and made the n <= 400 proofs slower (si175 38 s, pr299 49 s
+#: against 13 s, 27 s).
 ROOT_TAIL_ROUNDS = 6
 ROOT_TAIL_EPS = 1e-5
 
