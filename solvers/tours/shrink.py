@@ -131,17 +131,16 @@ def tight_shrinking(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, tol: fl
     return labels
 
 
-def _expand(labels, handle, teeth):
+def _expand(order, start, handle, teeth):
     """The comb ``(sets, rhs)`` of the shrunk comb with ``handle`` and ``teeth`` (arrays of shrunk
-    nodes) in the original nodes, or ``None`` when two teeth share a shrunk node."""
+    nodes) in the original nodes, or ``None`` when two teeth share a shrunk node; ``order`` lists the
+    nodes grouped by shrunk node, shrunk node ``a`` owning ``order[start[a]:start[a + 1]]``."""
     ends = np.concatenate([np.asarray(t) for t in teeth])
     if np.unique(ends).size != ends.size:
         return None
-    inv = np.argsort(labels, kind="stable")
-    start = np.searchsorted(labels[inv], np.arange(labels.max() + 2))
 
     def members(S):
-        return np.sort(np.concatenate([inv[start[a]: start[a + 1]] for a in np.asarray(S).tolist()]))
+        return np.sort(np.concatenate([order[start[a]: start[a + 1]] for a in np.asarray(S).tolist()]))
 
     sets = [members(handle)] + [members(T) for T in teeth]
     t = len(teeth)
@@ -183,13 +182,15 @@ def shrunk_combs(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, labellings
         if exact and not found:
             found = exact_blossoms(k, U, V, X, tol, max_cuts=max_cuts)
         shrunk = [([np.flatnonzero(H)] + [np.array([U[e], V[e]]) for e in np.asarray(F).tolist()]) for H, F, _ in found]
+        order = np.argsort(labels, kind="stable")  # the nodes grouped by shrunk node, once per labelling
+        start = np.concatenate([[0], np.cumsum(counts)])
         if combs:
             T, val = tooth_candidates(k, U, V, X)
             shrunk += [sets for sets, _ in violated_combs(k, U, V, X, T, val, tol)]
         for sets in shrunk:
             if len(sets) < 4 or all(counts[S].max() < 2 for S in sets):
                 continue
-            comb = _expand(labels, sets[0], sets[1:])
+            comb = _expand(order, start, sets[0], sets[1:])
             if comb is None:
                 continue
             key = tuple(tuple(s.tolist()) for s in comb[0])
