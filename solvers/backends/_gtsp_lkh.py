@@ -23,7 +23,7 @@ import numpy as np
 
 from ..reductions.noon_bean import decode_atsp_order, noon_bean_matrix
 from ..tours.gtsp import best_nodes_for_cluster_order
-from ._shared import run_in_child
+from ._shared import lkh_seed, run_in_child
 
 __all__ = ["lkh_gtsp_tour"]
 
@@ -32,7 +32,7 @@ def lkh_gtsp_tour(d: np.ndarray, clusters, *, seed: int | None = None, runs: int
                   max_trials: int | None = None, time_limit: float | None = None) -> list[int] | None:
     """A GTSP tour (one node per cluster, as a node order) by LKH on the Noon–Bean ATSP of ``d``.
 
-    ``runs``, ``max_trials`` and ``seed`` are LKH's RUNS, MAX_TRIALS and SEED (default 1); LKH's
+    ``runs``, ``max_trials`` and ``seed`` are LKH's RUNS, MAX_TRIALS and SEED (:func:`lkh_seed`); LKH's
     TIME_LIMIT is half of ``time_limit`` (it covers the search only) and the child is killed at
     ``time_limit``.  Returns None when LKH did not finish in time.  Needs at least two clusters.
 
@@ -49,7 +49,7 @@ def lkh_gtsp_tour(d: np.ndarray, clusters, *, seed: int | None = None, runs: int
     t0 = time.perf_counter()
     n = d.shape[0]
     mat, _ = noon_bean_matrix(d, clusters)
-    params = f"RUNS = {int(runs)}\nPROBLEM_FILE = :stdin:\nSEED = {int(seed or 1)}\n"
+    params = f"RUNS = {int(runs)}\nPROBLEM_FILE = :stdin:\nSEED = {lkh_seed(seed)}\n"
     if max_trials is not None:
         params += f"MAX_TRIALS = {int(max_trials)}\n"
     left = None if time_limit is None else max(0.05, float(time_limit) - (time.perf_counter() - t0))

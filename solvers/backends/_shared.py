@@ -396,6 +396,19 @@ def run_in_child(fn, args: tuple, time_limit: float | None):
     return True, payload
 
 
+def lkh_seed(seed: int | None) -> int:
+    """LKH's ``SEED`` for ``seed``: LKH-3 reads ``SEED = 0`` as "take the seed from the clock", so
+    ``None`` and 0 map to 1 and other values are taken modulo 2³¹ − 1 (LKH's generator), a result of
+    0 again becoming 1.  Runs with the same ``seed`` then give the same tour.
+
+    Examples
+    --------
+    >>> lkh_seed(None), lkh_seed(0), lkh_seed(7)
+    (1, 1, 7)
+    """
+    return int(seed) % 2147483647 or 1 if seed is not None else 1
+
+
 def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, runs: int = 1,
                     time_limit: float | None = None, max_trials: int | None = None,
                     initial_period: int | None = None) -> list[int]:
@@ -425,7 +438,7 @@ def lkh_closed_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, r
         d = np.where(keep, d - K, d)
         np.fill_diagonal(d, 0.0)
     D, _ = integer_matrix(d, 1e7)
-    params = [f"RUNS = {int(runs)}", "PROBLEM_FILE = :stdin:", f"SEED = {int(seed) if seed is not None else 1}"]
+    params = [f"RUNS = {int(runs)}", "PROBLEM_FILE = :stdin:", f"SEED = {lkh_seed(seed)}"]
     if time_limit is not None:
         params.append(f"TIME_LIMIT = {max(float(time_limit), 0.01):.3f}")
     if max_trials is not None:

@@ -7,8 +7,8 @@ unscaled matrix.  Open paths, a fixed start or end go through :func:`solvers.tou
 (zero-cost return arcs or a contraction, so no fixed edge is needed: elkai crashes on TSPLIB's
 ``FIXED_EDGES_SECTION``; fixed edges of the problem itself are enforced by making them cheaper by
 ``4 max d + 1`` (negative costs; an offset on all other edges instead misleads LKH's ascent): more than a 2-opt move that brings a missing fixed edge in can cost, so
-LKH keeps them; the answer is checked and an order without them is an ``ERROR``).  ``seed`` is LKH's
-``SEED``; ``time_limit`` is LKH's ``TIME_LIMIT`` (seconds, checked between trials; it does not
+LKH keeps them; the answer is checked and an order without them is an ``ERROR``).  ``seed`` gives LKH's
+``SEED`` (``lkh_seed``: never 0, which LKH reads as the clock); ``time_limit`` is LKH's ``TIME_LIMIT`` (seconds, checked between trials; it does not
 cover LKH's preprocessing, the subgradient ascent for the candidate sets, so a run can exceed it);
 ``runs`` (default 1), ``max_trials`` and ``initial_period`` (the ascent's length, ``n / 2`` by
 default: most of the time on an explicit matrix of n ≈ 1000) are LKH's parameters.  LKH proves

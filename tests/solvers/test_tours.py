@@ -337,3 +337,32 @@ def test_two_nodes():
     for method in ["highs-bc", "mtz"] + HEURISTICS:
         r = solve(tp, method, time_limit=0.2)
         assert r.objective == pytest.approx(7.0), method
+
+
+_LKH_SEED0 = """
+import sys, numpy as np
+sys.path.insert(0, {root!r})
+from solvers.backends._shared import lkh_closed_tour
+rng = np.random.default_rng(3)
+centres = rng.uniform(0, 1000, (8, 2))
+pts = np.round(centres[rng.integers(0, 8, 300)] + rng.normal(0, 15, (300, 2)))
+d = np.rint(np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1)))
+print(lkh_closed_tour(d, seed=0, max_trials=5, initial_period=10))
+"""
+
+
+@pytest.mark.skipif(not installed("elkai"), reason="needs elkai (extra navopt[lkh])")
+def test_lkh_seed_zero_is_reproducible_across_processes():
+    """LKH-3 reads SEED = 0 as the clock's seed; ``seed=0`` must still give one tour every time
+    (two processes over a second apart, on clustered points where short runs differ by seed)."""
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    code = _LKH_SEED0.format(root=str(Path(__file__).resolve().parents[2]))
+    tours = []
+    for _ in range(2):
+        tours.append(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+        time.sleep(1.1)
+    assert tours[0] == tours[1] and tours[0].startswith("[")
