@@ -94,18 +94,16 @@ def stoer_wagner_phase_cuts(W: np.ndarray, threshold: float) -> list[np.ndarray]
         idx = np.flatnonzero(active)
         a = idx[0]
         key = W[a].copy()
-        inset = ~active.copy()
-        inset[a] = True
-        key[inset] = -np.inf
+        key[~active] = -np.inf  # stays -inf: W is finite
+        key[a] = -np.inf
         prev = a
         last = a
         for _step in range(len(idx) - 1):
-            v = int(np.argmax(key))
+            v = int(key.argmax())
             prev, last = last, v
             cut_value = key[v]
-            inset[v] = True
             key += W[v]
-            key[inset] = -np.inf
+            key[v] = -np.inf
         s, t = prev, last
         if cut_value < threshold:
             mask = members[t].copy()

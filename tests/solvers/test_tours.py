@@ -195,6 +195,22 @@ def test_stoer_wagner_finds_the_minimum_cut():
     assert any(set(np.flatnonzero(c)) in ({3, 4}, {0, 1, 2}) for c in cuts)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_stoer_wagner_phase_cuts_against_brute_force(seed):
+    """The lightest phase cut is the global minimum cut (every subset of 9 nodes tried), and every cut
+    returned is lighter than the threshold, its weight recomputed from ``W``."""
+    rng = np.random.default_rng(seed)
+    k = 9
+    W = np.triu(rng.uniform(0, 1, (k, k)) * (rng.uniform(size=(k, k)) < 0.5), 1)
+    W = W + W.T
+    best = min(W[np.ix_(m, ~m)].sum() for r in range(1, k) for c in itertools.combinations(range(k), r)
+               for m in [np.isin(np.arange(k), c)])
+    cuts = stoer_wagner_phase_cuts(W, best + 0.5)
+    weights = [W[np.ix_(m, ~m)].sum() for m in cuts]
+    assert cuts and min(weights) == pytest.approx(best)
+    assert max(weights) < best + 0.5
+
+
 def test_violated_subtours_on_a_fractional_point():
     # two triangles joined by two half edges: x(delta(S)) = 1 < 2
     u = np.array([0, 1, 2, 3, 4, 5, 0, 2])
