@@ -120,7 +120,7 @@ def tooth_candidates(n, u, v, x, order=None, max_len=12, tol=1e-6, seg=None):
     return sets, np.asarray(vals)
 
 
-def _repaired(H, Tm, tsize, teeth_vals, as_lists, n, rounds=3):
+def _repaired(H, Tm, tsize, teeth_vals, n, rounds=3):
     """Handles grown from ``H``: nodes outside ``H`` shared by two tight teeth join it (Padberg & Hong's
     repair of teeth meeting outside the handle), ``rounds`` times."""
     out = []
@@ -184,10 +184,10 @@ def violated_combs(n, u, v, x, teeth_sets, teeth_vals, tol=1e-6, thresholds=(1e-
     """
     if not len(teeth_sets):
         return []
-    rows = np.concatenate([np.full(len(s), k) for k, s in enumerate(teeth_sets)])
+    rows = np.repeat(np.arange(len(teeth_sets)), [len(s) for s in teeth_sets])
     Tm = sp.csr_matrix((np.ones(rows.size), (rows, np.concatenate(teeth_sets))), shape=(len(teeth_sets), n))
     tsize = np.asarray(Tm.sum(axis=1)).ravel()
-    as_lists = [np.asarray(t).tolist() for t in teeth_sets]
+    as_lists: dict = {}  # tooth index -> its nodes as a list, made when a handle first meets the tooth
     sup = x > tol
     us, vs, xs = u[sup], v[sup], x[sup]
     out, seen = [], set()
@@ -200,7 +200,7 @@ def violated_combs(n, u, v, x, teeth_sets, teeth_vals, tol=1e-6, thresholds=(1e-
             continue
         seen.add(key)
         if fix:  # the fractional components only, not their repairs or the segment handles
-            queue.extend((G, False) for G in _repaired(H, Tm, tsize, teeth_vals, as_lists, n))
+            queue.extend((G, False) for G in _repaired(H, Tm, tsize, teeth_vals, n))
         hu, hv = H[us], H[vs]
         h_cut = float(xs[hu != hv].sum())
         inter = Tm @ H.astype(float)
@@ -209,7 +209,9 @@ def violated_combs(n, u, v, x, teeth_sets, teeth_vals, tol=1e-6, thresholds=(1e-
         used: set = set()
         teeth = []
         for k in ok[:max_teeth].tolist():  # every disjoint tooth with x(delta(T)) < 3 adds to the violation
-            s = as_lists[k]
+            s = as_lists.get(k)
+            if s is None:
+                s = as_lists[k] = np.asarray(teeth_sets[k]).tolist()
             if used.isdisjoint(s):
                 teeth.append(k)
                 used.update(s)
