@@ -146,10 +146,10 @@ def mip_search(h, N, u, v, cost, fixed, integral, ub_x, lb, drop, pool, threads,
     k = keep.size
     ku, kv, kfixed = u[keep], v[keep], fixed[keep]
     # root cuts tight at the root LP optimum, restricted to the kept columns
-    rows = np.asarray(h.getSolution().row_value)[N:]
     if pool:
         P = sp.vstack([A for A, _ in pool]).tocsr()
         prhs = np.concatenate([r for _, r in pool])
+        rows = P @ np.asarray(h.getSolution().col_value)  # the pool's own activity (h's rows may differ in form)
         tight = rows >= prhs - 1e-6 if rows.size == prhs.size else np.ones(prhs.size, dtype=bool)
         P, prhs = P[tight][:, keep], prhs[tight]
     else:

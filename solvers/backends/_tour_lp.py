@@ -5,7 +5,10 @@ Every cut is stored as a list of node sets ``S_1..S_k`` with a right-hand side `
 :math:`\\sum_i x(E(S_i)) \\le b` (a subtour constraint is one set, a blossom or comb its handle and
 teeth, :mod:`solvers.tours.combs`).  The coefficient of an edge is the number of sets holding both of its
 ends, so a column added later (pricing) gets its coefficients in every row, and the reduced cost of
-every edge of the matrix is one sparse product :math:`M^\\top \\operatorname{diag}(\\pi) M`.
+every edge of the matrix is one sparse product :math:`M^\\top \\operatorname{diag}(\\pi) M`.  In HiGHS a
+large set enters its row as :math:`-x(\\delta(S))/2` instead, with :math:`|S|` on the right-hand side
+(equal on the degree equations, and far sparser: :func:`row_forms`); :meth:`CutLP.duals` turns the
+duals back to the set form, so pricing, fixing and the bound are computed as above.
 
 References
 ----------
@@ -25,30 +28,30 @@ from ._shared import configured_highs
 class SetCut:
     """A row :math:`\\sum_i x(E(S_i)) \\le` ``rhs`` with ``family`` naming its separator."""
 
-    __slots__ = ("sets", "rhs", "family", "age", "key")
+    __slots__ = ("sets", "rhs", "family", "age", "key", "delta", "shift")
 
     def __init__(self, sets, rhs, family):
         self.sets = [np.asarray(s, dtype=np.int64) for s in sets]
         self.rhs = float(rhs)
         self.family = family
         self.age = 0
+        # the LP row's form, set when the cut becomes a row (:func:`row_forms`): per set, x(delta(S))
+        # instead of x(E(S)); ``shift`` is what that moves the row's right-hand side by
+        self.delta = np.zeros(len(self.sets), dtype=bool)
+        self.shift = 0.0
         self.key = (tuple(tuple(np.sort(s).tolist()) for s in self.sets), self.rhs)
 
 
 def set_matrix(cuts, N):
     """``(M, owner)``: the sparse set-by-node membership matrix of ``cuts`` and each set's cut index."""
-    rows, cols, owner = [], [], []
-    r = 0
-    for c, cut in enumerate(cuts):
-        for s in cut.sets:
-            rows.append(np.full(s.size, r))
-            cols.append(s)
-            owner.append(c)
-            r += 1
-    if not r:
+    sets = [s for cut in cuts for s in cut.sets]
+    if not sets:
         return sp.csr_matrix((0, N)), np.zeros(0, dtype=np.int64)
-    rows, cols = np.concatenate(rows), np.concatenate(cols)
-    return sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(r, N)), np.asarray(owner)
+    r = len(sets)
+    rows = np.repeat(np.arange(r), [s.size for s in sets])
+    cols = np.concatenate(sets)
+    owner = np.repeat(np.arange(len(cuts)), [len(cut.sets) for cut in cuts])
+    return sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(r, N)), owner
 
 
 def cut_coefficients(cuts, N, a, b):
@@ -59,6 +62,50 @@ def cut_coefficients(cuts, N, a, b):
     both = M[:, a].multiply(M[:, b])  # set x edge: 1 when both ends are in the set
     agg = sp.csr_matrix((np.ones(owner.size), (owner, np.arange(owner.size))), shape=(len(cuts), owner.size))
     return (agg @ both).tocsr()
+
+
+def _ends(cuts, N, a, b):
+    """``(M, owner, both, cross)``: :func:`set_matrix` and, per set and edge ``a[k]-b[k]``, whether both
+    ends lie in the set and whether exactly one does (sparse 0/1 matrices)."""
+    M, owner = set_matrix(cuts, N)
+    Mu, Mv = M[:, a], M[:, b]
+    both = Mu.multiply(Mv)
+    cross = (Mu + Mv - 2 * both).tocsr()
+    cross.eliminate_zeros()
+    return M, owner, both.tocsr(), cross
+
+
+def row_forms(cuts, N, a, b) -> None:
+    """Choose each set's form in the LP row of its cut (``cut.delta``, ``cut.shift``): with the degree
+    equations, :math:`x(E(S)) = |S| - x(\delta(S))/2`, so a set may enter its row as
+    :math:`-x(\delta(S))/2` with ``|S|`` moved to the right-hand side.  The form with fewer nonzeros
+    over the edges ``a-b`` is taken: a large set has many edges inside and few crossing (Concorde
+    keeps every cut in the crossing form).  The LP is the same; its rows are sparser."""
+    if not cuts or len(a) == 0:
+        return
+    _, owner, both, cross = _ends(cuts, N, a, b)
+    flags = np.diff(cross.indptr) < np.diff(both.indptr)
+    sizes = np.array([s.size for c in cuts for s in c.sets], dtype=float)
+    start = 0
+    for c in cuts:
+        k = len(c.sets)
+        c.delta = flags[start: start + k].copy()
+        c.shift = float(sizes[start: start + k][c.delta].sum())
+        start += k
+
+
+def lp_coefficients(cuts, N, a, b):
+    """Sparse ``len(cuts) x len(a)``: the LP rows of ``cuts`` over the edges ``a-b`` in their chosen forms
+    (:func:`row_forms`): +1 per set holding both ends, -1/2 per crossing-form set holding one."""
+    if not cuts or len(a) == 0:
+        return sp.csr_matrix((len(cuts), len(a)))
+    M, owner, both, cross = _ends(cuts, N, a, b)
+    flags = np.concatenate([c.delta for c in cuts]).astype(float)
+    per_set = sp.diags(1.0 - flags) @ both + sp.diags(-0.5 * flags) @ cross
+    agg = sp.csr_matrix((np.ones(owner.size), (owner, np.arange(owner.size))), shape=(len(cuts), owner.size))
+    out = (agg @ per_set).tocsr()
+    out.eliminate_zeros()
+    return out
 
 
 class CutLP:
@@ -110,7 +157,7 @@ class CutLP:
         fixed = {e for e in self.fixed_pairs}
         lo = np.array([1.0 if (int(p), int(q)) in fixed else 0.0 for p, q in zip(a, b)])
         deg = sp.csr_matrix((np.ones(2 * k), (np.concatenate([a, b]), np.tile(np.arange(k), 2))), shape=(self.N, k))
-        A = sp.vstack([deg, cut_coefficients(self.cuts, self.N, a, b)]).tocsc()
+        A = sp.vstack([deg, lp_coefficients(self.cuts, self.N, a, b)]).tocsc()
         self.h.addCols(k, c, lo, np.ones(k), A.nnz, A.indptr[:-1].astype(np.int32), A.indices.astype(np.int32),
                        A.data.astype(float))
         return k
@@ -132,8 +179,9 @@ class CutLP:
             new.append(c)
         if not new:
             return 0
-        A = cut_coefficients(new, self.N, self.u, self.v).tocsr()
-        self.h.addRows(len(new), np.full(len(new), -self.inf), np.array([c.rhs for c in new]), A.nnz,
+        row_forms(new, self.N, self.u, self.v)
+        A = lp_coefficients(new, self.N, self.u, self.v)
+        self.h.addRows(len(new), np.full(len(new), -self.inf), np.array([c.rhs - c.shift for c in new]), A.nnz,
                        A.indptr[:-1].astype(np.int32), A.indices.astype(np.int32), A.data.astype(float))
         self.cuts += new
         return len(new)
@@ -145,7 +193,7 @@ class CutLP:
         sol = self.h.getSolution()
         act = np.asarray(sol.row_value)[self.N:]
         dual = np.asarray(sol.row_dual)[self.N:]
-        rhs = np.array([c.rhs for c in self.cuts])
+        rhs = np.array([c.rhs - c.shift for c in self.cuts])  # the rows' own right-hand sides
         slack = (rhs - act > 1e-6) & (np.abs(dual) < 1e-9)
         for c, s in zip(self.cuts, slack):
             c.age = c.age + 1 if s else 0
@@ -222,9 +270,18 @@ class CutLP:
         return float(self.h.getInfo().objective_function_value)
 
     def duals(self):
-        """``(y, pi)``: degree-row and cut-row duals."""
+        """``(y, pi)``: degree-row and cut-row duals of the rows in the E(S) form (:class:`SetCut`).  A
+        row holding a set in the crossing form is the E(S) row minus half the degree rows of the set's
+        nodes (:func:`row_forms`): its dual is the same, and each of those nodes' degree dual is
+        moved by half of it, which is undone here."""
         d = np.asarray(self.h.getSolution().row_dual)
-        return d[: self.N], np.minimum(d[self.N:], 0.0)  # a <= row's multiplier is <= 0
+        y, pi = d[: self.N].copy(), np.minimum(d[self.N:], 0.0)  # a <= row's multiplier is <= 0
+        if self.cuts and any(c.shift for c in self.cuts):
+            M, owner = set_matrix(self.cuts, self.N)
+            flags = np.concatenate([c.delta for c in self.cuts])
+            w = np.where(flags, pi[owner], 0.0)
+            y -= 0.5 * (M.T @ w)
+        return y, pi
 
     def full_reduced_costs(self):
         """The ``N x N`` reduced costs of every edge of ``C`` at the current duals (``inf`` for no edge)."""

@@ -121,3 +121,58 @@ def test_potholes_geodesic_goals_match_mtz(shared_instances):
     mtz = solve(p, "mtz")
     assert bc.status is Status.OPTIMAL and mtz.status is Status.OPTIMAL
     assert bc.objective == pytest.approx(mtz.objective, rel=1e-9)
+
+
+def _root_lp(n=60, seed=4):
+    """A CutLP on a random Euclidean instance after a root cut loop (crossing-form rows included)."""
+    from solvers.backends._tour_bc import candidate_pairs, cut_loop
+    from solvers.backends._tour_lp import CutLP
+
+    rng = np.random.default_rng(seed)
+    p = rng.uniform(0, 1000, (n, 2))
+    C = np.rint(np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1)))
+    np.fill_diagonal(C, np.inf)
+    lp = CutLP(C, candidate_pairs(C, 6, []), [], 1, 0, {})
+    state, x, obj = cut_loop(lp, lambda: None, None)
+    assert state == "ok"
+    return lp, x, obj
+
+
+def test_crossing_form_rows_are_the_set_form_rows_on_the_degree_space():
+    """Every LP row in its chosen form equals the x(E(S)) form minus its shift at every x with all degrees 2
+    (the LP's point and a tour's), and the crossing form is really used."""
+    from solvers.backends._tour_lp import cut_coefficients, lp_coefficients
+
+    lp, x, _ = _root_lp()
+    assert lp.cuts and any(c.delta.any() for c in lp.cuts) and any((~c.delta).any() for c in lp.cuts)
+    A_lp = lp_coefficients(lp.cuts, lp.N, lp.u, lp.v)
+    A_set = cut_coefficients(lp.cuts, lp.N, lp.u, lp.v)
+    shift = np.array([c.shift for c in lp.cuts])
+    tour = np.zeros(lp.u.size)
+    order = np.arange(lp.N)
+    for a, b in zip(order, np.roll(order, -1)):  # a tour over the LP's columns where they exist
+        k = lp.col[a, b]
+        if k >= 0:
+            tour[k] = 1.0
+    deg = np.bincount(lp.u, tour, lp.N) + np.bincount(lp.v, tour, lp.N)
+    for point, ok in ((x, True), (tour, bool(np.all(deg == 2)))):
+        if ok:
+            assert np.allclose(A_lp @ point, A_set @ point - shift, atol=1e-7)
+    assert A_lp.nnz < A_set.nnz
+
+
+def test_lagrangian_bound_matches_the_lp_when_priced_out():
+    """The duals turned back to the x(E(S)) form give reduced costs whose Lagrangian bound is the LP
+    optimum when no edge prices out, and never above it."""
+    from solvers.backends._tour_bc import cut_loop
+
+    lp, x, obj = _root_lp()
+    assert lp.lagrangian_bound() <= obj + 1e-6
+    R = lp.full_reduced_costs()
+    while lp.price(R):
+        state, x, obj = cut_loop(lp, lambda: None, None)
+        R = lp.full_reduced_costs()
+    assert lp.lagrangian_bound(R) == pytest.approx(obj, abs=1e-6)
+    # the LP's own reduced costs (HiGHS's column duals, crossing-form rows) agree with the recomputed ones
+    col_dual = np.asarray(lp.h.getSolution().col_dual)
+    assert np.allclose(col_dual, R[lp.u, lp.v], atol=1e-6)
