@@ -22,7 +22,7 @@ from ..forms import FlowNetwork, LinearProgram
 from ..result import Result, Status
 from ..solving import check_options, unknown_options_error
 
-__all__ = ["strong_branch", "bound_changes", "new_highs", "set_thread_pool", "configured_highs", "resolve_limit",
+__all__ = ["strong_branch", "strong_branch_scores", "bound_changes", "new_highs", "set_thread_pool", "configured_highs", "resolve_limit",
            "solve_without_columns", "nonempty_rows", "integer_scale", "IntegerFlowData", "integer_flow_data",
            "scaled_input",
            "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",
@@ -491,41 +491,59 @@ def integer_scalable_flow_only(net: FlowNetwork) -> str | None:
     return None
 
 
-def strong_branch(h, cand, cols, iterations: int = 60):
+def strong_branch(h, cand, cols, iterations: int = 60, with_score: bool = False):
     """Strong branching on a solved HiGHS LP ``h``: of the candidates ``cand`` (HiGHS columns
     ``cols``), the one whose weaker child bound (the column fixed at 0 and at 1, ``iterations`` dual
     simplex iterations each from the current basis) is highest, ties broken by the stronger child
     (Applegate, Bixby, Chvátal, Cook 2006, *The Traveling Salesman Problem*, ch. 14).  The LP's
-    bounds and basis are restored."""
+    bounds and basis are restored.  ``with_score``: ``(best, score)``, the score comparable with
+    :func:`strong_branch_scores`'s."""
+    cand, cols = list(cand), np.asarray(cols, dtype=np.int64)
+    if len(cand) == 1 and not with_score:
+        return cand[0]
+    lp = h.getLp()
+    lower, upper = np.asarray(lp.col_lower_)[cols].tolist(), np.asarray(lp.col_upper_)[cols].tolist()
+
+    def child(k, side):
+        col = int(cols[k])
+        if side is None:
+            h.changeColBounds(col, lower[k], upper[k])
+        else:
+            h.changeColBounds(col, float(side), float(side))
+
+    scores = strong_branch_scores(h, len(cand), child, (0.0, 1.0), iterations)
+    k = int(np.argmax(scores))
+    return (cand[k], float(scores[k])) if with_score else cand[k]
+
+
+def strong_branch_scores(h, count: int, child, sides, iterations: int = 60) -> np.ndarray:
+    """The strong-branching score of each of ``count`` branchings on a solved HiGHS LP ``h``:
+    ``child(k, side)`` imposes side ``side`` (one of ``sides``) of branching ``k`` and
+    ``child(k, None)`` undoes it; each side gets ``iterations`` dual simplex iterations from the
+    current basis.  Score: the weaker child's bound rise x 1000 plus the stronger's (``inf`` when a
+    side is infeasible).  The basis is restored."""
     import highspy
 
     infeasible = highspy.HighsModelStatus.kInfeasible
-    cand, cols = list(cand), np.asarray(cols, dtype=np.int64)
-    if len(cand) == 1:
-        return cand[0]
     basis = h.getBasis()
-    lp = h.getLp()
-    lower, upper = np.asarray(lp.col_lower_)[cols], np.asarray(lp.col_upper_)[cols]
     base = float(h.getInfo().objective_function_value)
     h.setOptionValue("simplex_iteration_limit", int(iterations))
-    best, best_score = cand[0], -np.inf
+    scores = np.full(count, -np.inf)
     try:
-        for j, col, lo0, hi0 in zip(cand, cols.tolist(), lower.tolist(), upper.tolist()):
+        for k in range(count):
             vals = []
-            for val in (0.0, 1.0):
-                h.changeColBounds(col, val, val)
+            for side in sides:
+                child(k, side)
                 h.run()
                 vals.append(np.inf if h.getModelStatus() == infeasible else float(h.getInfo().objective_function_value))
                 h.setBasis(basis)
-            h.changeColBounds(col, lo0, hi0)
+            child(k, None)
             d0, d1 = max(vals[0] - base, 0.0), max(vals[1] - base, 0.0)
-            score = min(d0, d1) * 1e3 + max(d0, d1) if np.isfinite(max(d0, d1)) else np.inf
-            if score > best_score:
-                best, best_score = j, score
+            scores[k] = min(d0, d1) * 1e3 + max(d0, d1) if np.isfinite(max(d0, d1)) else np.inf
     finally:
         h.setOptionValue("simplex_iteration_limit", 2147483647)
         h.setBasis(basis)
-    return best
+    return scores
 
 
 def bound_changes(current: dict, want: dict, base_lo, base_hi):

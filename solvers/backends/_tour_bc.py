@@ -13,7 +13,10 @@ blossoms of the shrunk graph, exactly at the root); when a round has found few c
 tight cuts tightened (:func:`solvers.tours.tighten.tighten`); when all those find nothing, the exact
 blossom separation of Padberg–Rao in Letchford–Reinelt–Theis's form
 (:func:`solvers.tours.blossoms.exact_blossoms`, a Gomory–Hu tree of the support).
-Every family used is counted in ``Result.metrics["cut_families"]``; the bound is an LP optimum over
+Branching fixes an edge; with ``SUBTOUR_BRANCHING`` (off by default) a segment S of the incumbent tour
+with x(delta(S)) near 3 may be branched on instead, x(delta(S)) = 2 against x(delta(S)) >= 4, whichever
+strong branching scores higher (the row of S's subtour constraint, pinned in the LP, gets the child's
+bounds).  Every family used is counted in ``Result.metrics["cut_families"]``; the bound is an LP optimum over
 *all* edges (no negative reduced cost left) or, when the run stops early, the Lagrangian bound of the
 last duals, valid over all edges (``Result.metrics["bound_kind"]``).
 
@@ -37,7 +40,7 @@ from ..tours.blossoms import exact_blossoms
 from ..tours.combs import segment_cuts, segment_handles, segment_values, tooth_candidates, violated_combs
 from ..tours.shrink import path_shrinking, shrunk_combs, tight_shrinking
 from ..tours.tighten import support_matrix, tighten
-from ._shared import bound_changes, strong_branch
+from ._shared import bound_changes, strong_branch, strong_branch_scores
 from ._tour_cuts import mip_search
 from ._tour_lp import CutLP, SetCut, cut_coefficients
 
@@ -70,6 +73,13 @@ TIGHTEN = 10
 #: against 13 s, 27 s).
 ROOT_TAIL_ROUNDS = 6
 ROOT_TAIL_EPS = 1e-5
+
+#: branching on subtour sets beside edges (ABCC ch. 14): for the ``SUBTOUR_CANDIDATES`` segments S of the
+#: incumbent tour with x(delta(S)) nearest 3, the children x(delta(S)) = 2 and x(delta(S)) >= 4 are scored by
+#: the same strong branching as the edges, and the best of both kinds is taken.  Off: an experiment
+#: (benchmarks/results/tsp.md), not what the tables ran.
+SUBTOUR_BRANCHING = False
+SUBTOUR_CANDIDATES = 4
 
 
 def candidate_pairs(C, k, tours):
@@ -166,7 +176,7 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
     return "ok", x, obj
 
 
-def choose_branch(lp: CutLP, x, candidates=6, iterations=60):
+def choose_branch(lp: CutLP, x, candidates=6, iterations=60, with_score=False):
     """The fractional column to branch on: strong branching (:func:`solvers.backends._shared.strong_branch`)
     among the ``candidates`` most fractional ones; ``None`` when ``x`` is integral."""
     frac = np.abs(x - np.round(x))
@@ -174,7 +184,66 @@ def choose_branch(lp: CutLP, x, candidates=6, iterations=60):
     if cand.size == 0:
         return None
     cand = cand[np.argsort(-frac[cand], kind="stable")][:candidates]
+    if with_score:
+        j, score = strong_branch(lp.h, cand.tolist(), cand, iterations, with_score=True)
+        return int(j), score
     return int(strong_branch(lp.h, cand.tolist(), cand, iterations))
+
+
+def subtour_candidates(lp: CutLP, x, order, count=SUBTOUR_CANDIDATES):
+    """Node sets for subtour branching: the segments of ``order`` (3 to n/2 nodes) whose
+    x(delta(S)) is nearest 3, at most ``count``, none with x(delta(S)) outside (2.2, 3.8)."""
+    if order is None or count <= 0:
+        return []
+    s, L, c = segment_values(order, lp.u, lp.v, x)
+    ok = np.flatnonzero((L >= 3) & (c > 2.2) & (c < 3.8))
+    ok = ok[np.argsort(np.abs(c[ok] - 3.0), kind="stable")][:count]
+    order = np.asarray(order)
+    return [np.sort(order[s[k]: s[k] + L[k]]) for k in ok.tolist()]
+
+
+def _branch_row_bounds(lp: CutLP, cut, side) -> None:
+    """The row of the subtour constraint ``cut`` of S bounded for a subtour branching child: ``side`` 2 is
+    x(delta(S)) = 2, 4 is x(delta(S)) >= 4, None the constraint itself (x(delta(S)) >= 2)."""
+    m = cut.rhs + 1  # |S|
+    if side is None:
+        lp.set_row_bounds(cut, -np.inf, m - 1)
+    elif side == 2:
+        lp.set_row_bounds(cut, m - 1, m - 1)
+    else:
+        lp.set_row_bounds(cut, -np.inf, m - 2)
+
+
+def subtour_branch(lp: CutLP, x, order, active=(), iterations=60):
+    """``(cut, score)``: the best subtour set to branch on by strong branching (the row of its subtour
+    constraint, added to the LP and pinned, bounded to x(delta(S)) = 2 and to >= 4 in turn), or
+    ``(None, -inf)``.  Sets whose rows are branched on at this node (cut keys ``active``) are skipped."""
+    rows, was_pinned = [], []
+    for S in subtour_candidates(lp, x, order):
+        c = SetCut([S], S.size - 1, "subtour")
+        if c.key in active:
+            continue
+        lp.add_cuts([c])
+        c = lp.pool[c.key]
+        was_pinned.append(c.pinned)
+        c.pinned = True
+        rows.append(c)
+    if not rows:
+        return None, -np.inf
+    lp.run(None)  # the new rows are slack: the same optimum, a basis with them
+    scores = strong_branch_scores(lp.h, len(rows), lambda k, side: _branch_row_bounds(lp, rows[k], side), (2, 4),
+                                  iterations)
+    k = int(np.argmax(scores))
+    for i, (c, p) in enumerate(zip(rows, was_pinned)):
+        if i != k:
+            c.pinned = p  # the others may leave the LP again (purge)
+    return rows[k], float(scores[k])
+
+
+def _set_branch_rows(lp: CutLP, current: dict, want: dict) -> None:
+    """Move the subtour branching rows from the node ``current`` (cut key -> 2 or 4) to ``want``."""
+    for key in set(current) | set(want):
+        _branch_row_bounds(lp, lp.pool[key], want.get(key))
 
 
 def is_tour_x(lp: CutLP, x):
@@ -200,6 +269,7 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
     heap = [(root_lb, 0, ())]
     counter = 1
     current: dict = {}
+    current_rows: dict = {}  # subtour branching rows of the node: cut key -> 2 or 4
     nodes = 0
     while heap:
         node_lb, _, fixes = heapq.heappop(heap)
@@ -210,11 +280,14 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             heapq.heappush(heap, (node_lb, 0, fixes))
             break
         nodes += 1
-        want = dict(fixes)
+        want = {j: val for j, val in fixes if not isinstance(j, tuple)}
+        want_rows = {j[1]: val for j, val in fixes if isinstance(j, tuple)}
         idx, lo, hi = bound_changes(current, want, base_lo, base_hi)
         if idx.size:
             lp.h.changeColsBounds(idx.size, idx.astype(np.int32), lo, hi)
-        current = want
+        if current_rows or want_rows:
+            _set_branch_rows(lp, current_rows, want_rows)
+        current, current_rows = want, want_rows
         state, x, obj = cut_loop(lp, remaining, order, cutoff(), max_rounds=30, tail_rounds=3, tail_eps=1e-5,
                                    handles=100, exact=TREE_EXACT)
         if state == "time":
@@ -227,19 +300,28 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             if obj < ub - 1e-9:
                 ub, ub_x = float(lp.cost @ np.round(x)), np.round(x)
             continue
-        j = choose_branch(lp, x)
-        if j is None:  # integral with subtours (the cut loop tailed off first): cut them off, solve again
+        got = choose_branch(lp, x, with_score=True)
+        if got is None:  # integral with subtours (the cut loop tailed off first): cut them off, solve again
             lp.add_cuts(separate(lp, x, order))
             heapq.heappush(heap, (max(obj, node_lb), counter, fixes))
             counter += 1
             continue
-        for val in (1.0, 0.0):
-            heapq.heappush(heap, (max(obj, node_lb), counter, fixes + ((j, val),)))
+        j, score = got
+        children = [((j, 1.0),), ((j, 0.0),)]
+        if SUBTOUR_BRANCHING:
+            cut, s_score = subtour_branch(lp, x, order, active=current_rows)
+            if cut is not None and s_score > score:
+                children = [((("S", cut.key), 2),), ((("S", cut.key), 4),)]
+                stats["subtour_branches"] = stats.get("subtour_branches", 0) + 1
+        for extra in children:
+            heapq.heappush(heap, (max(obj, node_lb), counter, fixes + extra))
             counter += 1
     stats["nodes"] = nodes
     if current:  # back to the root bounds
         idx = np.array(sorted(current), dtype=np.int32)
         lp.h.changeColsBounds(idx.size, idx, base_lo[idx], base_hi[idx])
+    if current_rows:
+        _set_branch_rows(lp, current_rows, {})
     open_lbs = [n[0] for n in heap if n[0] < cutoff()]
     if not open_lbs:
         return ub, ub_x, ub, True
@@ -329,6 +411,8 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     stats: dict = {}
     ub2, ub_x, b, closed = branch_and_cut(lp, remaining, ub_order, integral, ub, None, obj, stats)
     metrics["nodes"] = stats.get("nodes", 0)
+    if stats.get("subtour_branches"):
+        metrics["subtour_branches"] = stats["subtour_branches"]
     order = ub_order
     if ub_x is not None and ub2 < ub - 1e-9:
         sel = ub_x > 0.5

@@ -28,7 +28,7 @@ from ._shared import configured_highs
 class SetCut:
     """A row :math:`\\sum_i x(E(S_i)) \\le` ``rhs`` with ``family`` naming its separator."""
 
-    __slots__ = ("sets", "rhs", "family", "age", "key", "delta", "shift")
+    __slots__ = ("sets", "rhs", "family", "age", "key", "delta", "shift", "pinned")
 
     def __init__(self, sets, rhs, family):
         self.sets = [np.asarray(s, dtype=np.int64) for s in sets]
@@ -39,6 +39,7 @@ class SetCut:
         # instead of x(E(S)); ``shift`` is what that moves the row's right-hand side by
         self.delta = np.zeros(len(self.sets), dtype=bool)
         self.shift = 0.0
+        self.pinned = False  # a branching row of the tree: never purged
         self.key = (tuple(tuple(np.sort(s).tolist()) for s in self.sets), self.rhs)
 
 
@@ -196,7 +197,7 @@ class CutLP:
         rhs = np.array([c.rhs - c.shift for c in self.cuts])  # the rows' own right-hand sides
         slack = (rhs - act > 1e-6) & (np.abs(dual) < 1e-9)
         for c, s in zip(self.cuts, slack):
-            c.age = c.age + 1 if s else 0
+            c.age = c.age + 1 if s and not c.pinned else 0
         drop = np.flatnonzero(np.array([c.age > max_age for c in self.cuts]))
         if drop.size:
             self.h.deleteRows(drop.size, (self.N + drop).astype(np.int32))
@@ -335,6 +336,13 @@ class CutLP:
         cols = np.asarray(cols, dtype=np.int32)
         if cols.size:
             self.h.changeColsBounds(cols.size, cols, np.zeros(cols.size), np.zeros(cols.size))
+
+    def set_row_bounds(self, cut, lo: float, hi: float) -> None:
+        """Bounds ``lo <= x(E(S_1)) + ... <= hi`` on the row of ``cut`` (a row of the LP), in the set form
+        (moved by the row's ``shift`` for HiGHS)."""
+        k = next(i for i, c in enumerate(self.cuts) if c is cut)
+        self.h.changeRowBounds(self.N + k, lo - cut.shift if np.isfinite(lo) else -self.inf,
+                               hi - cut.shift if np.isfinite(hi) else self.inf)
 
     def family_counts(self) -> dict:
         out: dict = {}

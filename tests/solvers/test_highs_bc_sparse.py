@@ -176,3 +176,18 @@ def test_lagrangian_bound_matches_the_lp_when_priced_out():
     # the LP's own reduced costs (HiGHS's column duals, crossing-form rows) agree with the recomputed ones
     col_dual = np.asarray(lp.h.getSolution().col_dual)
     assert np.allclose(col_dual, R[lp.u, lp.v], atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["pr76", "pr136"])
+def test_subtour_branching_proves_the_tsplib_optimum(shared_instances, name, monkeypatch):
+    """With ``SUBTOUR_BRANCHING`` on, the tree branches on x(delta(S)) = 2 against >= 4 for some nodes
+    (counted in the metrics, so the check is not vacuous) and still proves TSPLIB's optimum."""
+    from solvers.backends import _tour_bc
+    from solvers.backends.highs_tour import solve_branch_and_cut
+
+    monkeypatch.setattr(_tour_bc, "SUBTOUR_BRANCHING", True)
+    inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
+    r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
+    assert r.status is Status.OPTIMAL, r.message
+    assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
+    assert r.metrics.get("subtour_branches", 0) > 0
