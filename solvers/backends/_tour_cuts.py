@@ -150,7 +150,7 @@ def mip_search(h, N, u, v, cost, fixed, integral, ub_x, lb, drop, pool, threads,
         P = sp.vstack([A for A, _ in pool]).tocsr()
         prhs = np.concatenate([r for _, r in pool])
         rows = P @ np.asarray(h.getSolution().col_value)  # the pool's own activity (h's rows may differ in form)
-        tight = rows >= prhs - 1e-6 if rows.size == prhs.size else np.ones(prhs.size, dtype=bool)
+        tight = rows >= prhs - 1e-6
         P, prhs = P[tight][:, keep], prhs[tight]
     else:
         P, prhs = sp.csr_matrix((0, k)), np.zeros(0)

@@ -61,19 +61,24 @@ def cut_coefficients(cuts, N, a, b):
     if M.shape[0] == 0 or len(a) == 0:
         return sp.csr_matrix((len(cuts), len(a)))
     both = M[:, a].multiply(M[:, b])  # set x edge: 1 when both ends are in the set
-    agg = sp.csr_matrix((np.ones(owner.size), (owner, np.arange(owner.size))), shape=(len(cuts), owner.size))
-    return (agg @ both).tocsr()
+    return _per_cut(owner, both, len(cuts))
+
+
+def _per_cut(owner, per_set, n_cuts):
+    """The set-by-edge matrix ``per_set`` summed over the sets of each cut (``owner``: each set's cut)."""
+    agg = sp.csr_matrix((np.ones(owner.size), (owner, np.arange(owner.size))), shape=(n_cuts, owner.size))
+    return (agg @ per_set).tocsr()
 
 
 def _ends(cuts, N, a, b):
-    """``(M, owner, both, cross)``: :func:`set_matrix` and, per set and edge ``a[k]-b[k]``, whether both
-    ends lie in the set and whether exactly one does (sparse 0/1 matrices)."""
+    """``(owner, both, cross)``: each set's cut (:func:`set_matrix`) and, per set and edge ``a[k]-b[k]``,
+    whether both ends lie in the set and whether exactly one does (sparse 0/1 matrices)."""
     M, owner = set_matrix(cuts, N)
     Mu, Mv = M[:, a], M[:, b]
     both = Mu.multiply(Mv)
     cross = (Mu + Mv - 2 * both).tocsr()
     cross.eliminate_zeros()
-    return M, owner, both.tocsr(), cross
+    return owner, both.tocsr(), cross
 
 
 def row_forms(cuts, N, a, b) -> None:
@@ -84,7 +89,7 @@ def row_forms(cuts, N, a, b) -> None:
     keeps every cut in the crossing form).  The LP is the same; its rows are sparser."""
     if not cuts or len(a) == 0:
         return
-    _, owner, both, cross = _ends(cuts, N, a, b)
+    _, both, cross = _ends(cuts, N, a, b)
     flags = np.diff(cross.indptr) < np.diff(both.indptr)
     sizes = np.array([s.size for c in cuts for s in c.sets], dtype=float)
     start = 0
@@ -100,11 +105,9 @@ def lp_coefficients(cuts, N, a, b):
     (:func:`row_forms`): +1 per set holding both ends, -1/2 per crossing-form set holding one."""
     if not cuts or len(a) == 0:
         return sp.csr_matrix((len(cuts), len(a)))
-    M, owner, both, cross = _ends(cuts, N, a, b)
+    owner, both, cross = _ends(cuts, N, a, b)
     flags = np.concatenate([c.delta for c in cuts]).astype(float)
-    per_set = sp.diags(1.0 - flags) @ both + sp.diags(-0.5 * flags) @ cross
-    agg = sp.csr_matrix((np.ones(owner.size), (owner, np.arange(owner.size))), shape=(len(cuts), owner.size))
-    out = (agg @ per_set).tocsr()
+    out = _per_cut(owner, sp.diags(1.0 - flags) @ both + sp.diags(-0.5 * flags) @ cross, len(cuts))
     out.eliminate_zeros()
     return out
 
