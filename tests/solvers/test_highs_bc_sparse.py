@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from scipy.sparse.csgraph import shortest_path
 
 from instances.tsplib import read_tsplib
@@ -145,19 +146,20 @@ def test_crossing_form_rows_are_the_set_form_rows_on_the_degree_space():
 
     lp, x, _ = _root_lp()
     assert lp.cuts and any(c.delta.any() for c in lp.cuts) and any((~c.delta).any() for c in lp.cuts)
+    order = np.arange(lp.N)
+    lp.add_edges(np.column_stack([order, np.roll(order, -1)]))  # the tour's columns, added after the rows
+    x = np.concatenate([x, np.zeros(lp.u.size - x.size)])
     A_lp = lp_coefficients(lp.cuts, lp.N, lp.u, lp.v)
     A_set = cut_coefficients(lp.cuts, lp.N, lp.u, lp.v)
     shift = np.array([c.shift for c in lp.cuts])
     tour = np.zeros(lp.u.size)
-    order = np.arange(lp.N)
-    for a, b in zip(order, np.roll(order, -1)):  # a tour over the LP's columns where they exist
-        k = lp.col[a, b]
-        if k >= 0:
-            tour[k] = 1.0
-    deg = np.bincount(lp.u, tour, lp.N) + np.bincount(lp.v, tour, lp.N)
-    for point, ok in ((x, True), (tour, bool(np.all(deg == 2)))):
-        if ok:
-            assert np.allclose(A_lp @ point, A_set @ point - shift, atol=1e-7)
+    tour[lp.col[order, np.roll(order, -1)]] = 1.0
+    for point in (x, tour):
+        assert np.allclose(A_lp @ point, A_set @ point - shift, atol=1e-7)
+    # the columns added later carry the rows' forms in HiGHS too
+    lp_rows = lp.h.getLp().a_matrix_
+    A_h = sp.csc_matrix((lp_rows.value_, lp_rows.index_, lp_rows.start_), shape=(lp.N + len(lp.cuts), lp.u.size))
+    assert np.allclose(A_h[lp.N:] @ tour, A_set @ tour - shift, atol=1e-7)
     assert A_lp.nnz < A_set.nnz
 
 
