@@ -38,6 +38,7 @@ import numpy as np
 from ..tours import tour_from_edges, violated_blossoms, violated_blossoms_by_threshold, violated_subtours
 from ..tours.blossoms import exact_blossoms
 from ..tours.combs import segment_cuts, segment_handles, segment_values, tooth_candidates, violated_combs
+from ..tours.local_cuts import local_cuts, set_form
 from ..tours.shrink import path_shrinking, shrunk_combs, tight_shrinking
 from ..tours.tighten import support_matrix, tighten
 from ._shared import bound_changes, strong_branch, strong_branch_scores
@@ -80,6 +81,16 @@ ROOT_TAIL_EPS = 1e-5
 #: (benchmarks/results/tsp.md), not what the tables ran.
 SUBTOUR_BRANCHING = False
 SUBTOUR_CANDIDATES = 4
+
+
+#: local cuts (:mod:`solvers.tours.local_cuts`) at the root: seeds tried per round, when the other families
+#: find nothing or the bound tails off, at most ``LOCAL_CUTS_ROUNDS`` rounds per root cut loop; 0: off.
+#: ``LOCAL_CUTS_SIZE`` classes per shrunk graph, ``LOCAL_CUTS_SHRINK`` the shrinking of its nodes
+LOCAL_CUTS = 0
+LOCAL_CUTS_ROUNDS = 40
+LOCAL_CUTS_SHARE = 0.25  # of the time left when the root begins, at most, for the local cut separation
+LOCAL_CUTS_SIZE = 11
+LOCAL_CUTS_SHRINK = "path"
 
 
 def candidate_pairs(C, k, tours):
@@ -135,6 +146,8 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True)
     if TIGHTEN and len(cuts) < TIGHTEN:
         W = support_matrix(N, u, v, x)
         for c in lp.nearly_tight(x):
+            if not c.unit:
+                continue
             got = tighten(c.sets, c.rhs, W, tol)
             if got is not None:
                 t = SetCut(got[0], got[1], "tighten")
@@ -147,11 +160,29 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True)
     return cuts
 
 
+def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
+    """Violated local cuts at ``x`` (:func:`solvers.tours.local_cuts.local_cuts`, ``LOCAL_CUTS`` seeds), no
+    new seed tried after ``seconds``."""
+    out, seen = [], set()
+    deadline = None if seconds is None else time.perf_counter() + seconds
+    for classes, a, b in local_cuts(lp.N, lp.u, lp.v, x, order, size=LOCAL_CUTS_SIZE, tries=LOCAL_CUTS, tol=tol,
+                                    shrink=LOCAL_CUTS_SHRINK or None, deadline=deadline):
+        sets, w, r = set_form(classes, a, b)
+        c = SetCut(sets, r, "local", weights=w)
+        if c.key not in seen:
+            seen.add(c.key)
+            out.append(c)
+    return out
+
+
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
-             combs=True, handles=400, exact=True):
+             combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None):
     """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
-    ``"ok"``, ``"pruned"``, ``"infeasible"`` or ``"time"``."""
+    ``"ok"``, ``"pruned"``, ``"infeasible"`` or ``"time"``.  Where the other families find nothing or the
+    bound tails off, up to ``local_rounds`` rounds of local cuts (:func:`separate_local`) go on, for at
+    most ``local_seconds`` in all."""
     hist = []
+    local_end = None if local_seconds is None else time.perf_counter() + local_seconds
     x = obj = None
     for r in range(max_rounds):
         if not lp.run(remaining()):
@@ -165,9 +196,15 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
         if obj >= cutoff:
             return "pruned", x, obj
         hist.append(obj)
-        if len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj)):
-            return "ok", x, obj
-        cuts = separate(lp, x, order, combs, handles=handles, exact=exact)
+        tailed = len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj))
+        cuts = [] if tailed else separate(lp, x, order, combs, handles=handles, exact=exact)
+        if not cuts and local_rounds > 0 and (local_end is None or time.perf_counter() < local_end):
+            local_rounds -= 1
+            left = [t for t in (remaining(), None if local_end is None else local_end - time.perf_counter())
+                    if t is not None]
+            cuts = separate_local(lp, x, order, min(left) if left else None)
+            if cuts:
+                hist = hist[-1:]
         if not cuts:
             return "ok", x, obj
         lp.add_cuts(cuts)
@@ -357,9 +394,13 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
 
     # -- root: cut, price, repeat
     priced_out = False
+    rem = remaining()
+    local_end = None if rem is None else time.perf_counter() + LOCAL_CUTS_SHARE * rem
     for _ in range(50):
+        left = None if local_end is None else max(0.0, local_end - time.perf_counter())
         state, x, obj = cut_loop(lp, remaining, ub_order, tail_rounds=ROOT_TAIL_ROUNDS, tail_eps=ROOT_TAIL_EPS,
-                                 max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS))
+                                 max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS),
+                                 local_rounds=LOCAL_CUTS_ROUNDS if LOCAL_CUTS else 0, local_seconds=left)
         if state == "infeasible":
             # on a column subset infeasibility is not final: price with the phase-1 duals is not done here
             added = lp.add_edges(np.column_stack(np.triu_indices(N, 1)))

@@ -26,12 +26,15 @@ from ._shared import configured_highs
 
 
 class SetCut:
-    """A row :math:`\\sum_i x(E(S_i)) \\le` ``rhs`` with ``family`` naming its separator."""
+    """A row :math:`\\sum_i w_i x(E(S_i)) \\le` ``rhs`` with ``family`` naming its separator; the weights
+    ``w`` are 1 (``weights=None``: subtours, blossoms, combs) or, for a local cut
+    (:mod:`solvers.tours.local_cuts`), any reals."""
 
-    __slots__ = ("sets", "rhs", "family", "age", "key", "delta", "shift", "pinned")
+    __slots__ = ("sets", "rhs", "family", "age", "key", "delta", "shift", "pinned", "weights")
 
-    def __init__(self, sets, rhs, family):
+    def __init__(self, sets, rhs, family, weights=None):
         self.sets = [np.asarray(s, dtype=np.int64) for s in sets]
+        self.weights = np.ones(len(self.sets)) if weights is None else np.asarray(weights, dtype=float)
         self.rhs = float(rhs)
         self.family = family
         self.age = 0
@@ -41,10 +44,18 @@ class SetCut:
         self.shift = 0.0
         self.pinned = False  # a branching row of the tree: never purged
         self.key = (tuple(tuple(np.sort(s).tolist()) for s in self.sets), self.rhs)
+        if weights is not None:
+            self.key += (tuple(self.weights.tolist()),)
+
+    @property
+    def unit(self) -> bool:
+        """Every set of weight 1 (the comb form that :func:`solvers.tours.tighten.tighten` takes)."""
+        return bool(np.all(self.weights == 1.0))
 
 
 def set_matrix(cuts, N):
-    """``(M, owner)``: the sparse set-by-node membership matrix of ``cuts`` and each set's cut index."""
+    """``(M, owner)``: the sparse set-by-node membership matrix of ``cuts`` and each set's cut index
+    (the sets' weights: :func:`set_weights`)."""
     sets = [s for cut in cuts for s in cut.sets]
     if not sets:
         return sp.csr_matrix((0, N)), np.zeros(0, dtype=np.int64)
@@ -55,18 +66,24 @@ def set_matrix(cuts, N):
     return sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(r, N)), owner
 
 
+def set_weights(cuts) -> np.ndarray:
+    """The weight of every set of ``cuts``, in :func:`set_matrix`'s order."""
+    return np.concatenate([c.weights for c in cuts]) if cuts else np.zeros(0)
+
+
 def cut_coefficients(cuts, N, a, b):
     """Sparse ``len(cuts) x len(a)`` matrix: the coefficient of edge ``a[k]-b[k]`` in each cut."""
     M, owner = set_matrix(cuts, N)
     if M.shape[0] == 0 or len(a) == 0:
         return sp.csr_matrix((len(cuts), len(a)))
     both = M[:, a].multiply(M[:, b])  # set x edge: 1 when both ends are in the set
-    return _per_cut(owner, both, len(cuts))
+    return _per_cut(owner, both, cuts)
 
 
-def _per_cut(owner, per_set, n_cuts):
-    """The set-by-edge matrix ``per_set`` summed over the sets of each cut (``owner``: each set's cut)."""
-    agg = sp.csr_matrix((np.ones(owner.size), (owner, np.arange(owner.size))), shape=(n_cuts, owner.size))
+def _per_cut(owner, per_set, cuts):
+    """The set-by-edge matrix ``per_set`` summed over the sets of each cut with their weights (``owner``:
+    each set's cut)."""
+    agg = sp.csr_matrix((set_weights(cuts), (owner, np.arange(owner.size))), shape=(len(cuts), owner.size))
     return (agg @ per_set).tocsr()
 
 
@@ -91,7 +108,7 @@ def row_forms(cuts, N, a, b) -> None:
         return
     _, both, cross = _ends(cuts, N, a, b)
     flags = np.diff(cross.indptr) < np.diff(both.indptr)
-    sizes = np.array([s.size for c in cuts for s in c.sets], dtype=float)
+    sizes = np.array([s.size for c in cuts for s in c.sets], dtype=float) * set_weights(cuts)
     start = 0
     for c in cuts:
         k = len(c.sets)
@@ -107,7 +124,7 @@ def lp_coefficients(cuts, N, a, b):
         return sp.csr_matrix((len(cuts), len(a)))
     owner, both, cross = _ends(cuts, N, a, b)
     flags = np.concatenate([c.delta for c in cuts]).astype(float)
-    out = _per_cut(owner, sp.diags(1.0 - flags) @ both + sp.diags(-0.5 * flags) @ cross, len(cuts))
+    out = _per_cut(owner, sp.diags(1.0 - flags) @ both + sp.diags(-0.5 * flags) @ cross, cuts)
     out.eliminate_zeros()
     return out
 
@@ -283,7 +300,7 @@ class CutLP:
         if self.cuts and any(c.shift for c in self.cuts):
             M, owner = set_matrix(self.cuts, self.N)
             flags = np.concatenate([c.delta for c in self.cuts])
-            w = np.where(flags, pi[owner], 0.0)
+            w = np.where(flags, pi[owner] * set_weights(self.cuts), 0.0)
             y -= 0.5 * (M.T @ w)
         return y, pi
 
@@ -293,7 +310,7 @@ class CutLP:
         R = self.C - y[:, None] - y[None, :]
         if self.cuts and np.any(pi != 0):
             M, owner = set_matrix(self.cuts, self.N)
-            w = pi[owner]
+            w = pi[owner] * set_weights(self.cuts)
             nz = np.flatnonzero(w != 0)
             if nz.size:
                 Mw = M[nz]

@@ -1,0 +1,155 @@
+"""Local cuts (``solvers.tours.local_cuts``, issue 19): the oracle against brute force, every cut valid
+for every tour of a small graph (all tours enumerated), the weighted set form equal to the cut edge by
+edge, and ``highs-bc`` with local cuts proving TSPLIB optima."""
+
+from __future__ import annotations
+
+from itertools import permutations
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import shortest_path
+
+from instances.tsplib import read_tsplib
+from solvers import Status
+from solvers.tours.local_cuts import graphical_tour, local_cuts, separate_shrunk, set_form, shrunk_point
+
+
+def _brute_graphical_tour(A):
+    """The cheapest closed walk through every node: the cheapest Hamiltonian cycle of the shortest-path
+    closure (plain triple loop), all orders enumerated."""
+    k = A.shape[0]
+    D = [[float(A[i][j]) for j in range(k)] for i in range(k)]
+    for m in range(k):
+        for i in range(k):
+            for j in range(k):
+                D[i][j] = min(D[i][j], D[i][m] + D[m][j])
+    return min(sum(D[t[i]][t[(i + 1) % k]] for i in range(k)) for t in ((0,) + p for p in permutations(range(1, k))))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_graphical_tour_is_the_cheapest_closed_walk(seed):
+    rng = np.random.default_rng(seed)
+    k = 7
+    A = rng.integers(0, 9, (k, k)).astype(float)
+    A = np.triu(A, 1)
+    A = A + A.T
+    value, Y = graphical_tour(A)
+    assert value == pytest.approx(_brute_graphical_tour(A))
+    # the walk: even degrees, connected, every node visited, costing its value
+    assert np.all(Y.sum(axis=1) % 2 == 0) and np.all(Y.sum(axis=1) >= 2)
+    assert (shortest_path((Y > 0).astype(float), unweighted=True) < np.inf).all()
+    assert float((A * Y).sum() / 2) == pytest.approx(value)
+
+
+def _fractional_point():
+    """A 9-node point with all degrees 2 and every subtour constraint satisfied that is not a convex
+    combination of tours: two triangles of 1/2 joined by a matching of 1s, one matching edge stretched
+    into the path 2-6-7-8-5 (the blossom with handle {0, 1, 2} is violated)."""
+    edges = [(0, 1, .5), (1, 2, .5), (0, 2, .5), (3, 4, .5), (4, 5, .5), (3, 5, .5), (0, 3, 1), (1, 4, 1),
+             (2, 6, 1), (6, 7, 1), (7, 8, 1), (8, 5, 1)]
+    u, v, x = (np.array(c) for c in zip(*edges))
+    return 9, u.astype(np.int64), v.astype(np.int64), x.astype(float)
+
+
+def _all_tours(n):
+    for p in permutations(range(1, n)):
+        if p[0] < p[-1]:
+            yield (0,) + p
+
+
+@pytest.mark.parametrize("shrink", ["path", None])
+def test_local_cuts_are_violated_and_valid_for_every_tour(shrink):
+    n, u, v, x = _fractional_point()
+    cuts = local_cuts(n, u, v, x, size=6 if shrink else 9, shrink=shrink)
+    assert cuts  # not vacuous
+    tours = np.array(list(_all_tours(n)))
+    for classes, a, b in cuts:
+        lab = np.empty(n, dtype=np.int64)
+        for c, members in enumerate(classes):
+            lab[members] = c
+        assert sorted(np.concatenate(classes).tolist()) == list(range(n))
+        K = a[lab[:, None], lab[None, :]]  # the cut's coefficient of every edge
+        lhs = K[tours, np.roll(tours, -1, axis=1)].sum(axis=1)
+        assert lhs.min() >= b - 1e-9  # valid: no tour violates it
+        X = shrunk_point(lab, len(classes), u, v, x)
+        assert float((a * X).sum() / 2) < b - 1e-6  # violated by the point
+        assert np.array_equal(a, np.round(a)) and b == round(b)
+
+
+def test_separation_finds_no_cut_for_a_tour():
+    X = np.zeros((6, 6))
+    for i in range(6):
+        X[i, (i + 1) % 6] = X[(i + 1) % 6, i] = 1.0
+    _, value = separate_shrunk(X)
+    assert value >= 1 - 1e-6
+
+
+def test_set_form_is_the_cut_edge_by_edge():
+    """The weighted sets give every edge the coefficient -a(class, class) (0 inside a class), exactly, in
+    the rows of the LP (``cut_coefficients``), so a column priced in later is right too."""
+    from solvers.backends._tour_lp import SetCut, cut_coefficients
+
+    rng = np.random.default_rng(3)
+    n = 12
+    lab = np.array([0, 0, 0, 1, 2, 2, 3, 4, 4, 4, 0, 3])
+    classes = [np.flatnonzero(lab == c) for c in range(5)]
+    a = rng.integers(0, 5, (5, 5)).astype(float)
+    a = np.triu(a, 1)
+    a = a + a.T
+    sets, w, r = set_form(classes, a, 7.0)
+    cut = SetCut(sets, r, "local", weights=w)
+    iu, iv = np.triu_indices(n, 1)
+    got = cut_coefficients([cut], n, iu, iv).toarray()[0]
+    assert np.array_equal(got, -a[lab[iu], lab[iv]])
+    assert cut.rhs == -7.0 and not cut.unit
+
+
+@pytest.mark.parametrize("name", ["pr76", "kroA100"])
+def test_highs_bc_with_local_cuts_proves_the_tsplib_optimum(shared_instances, name, monkeypatch):
+    """With local cuts on at the root, they are used (counted among the cut families: the check is not
+    vacuous) and TSPLIB's optimum is proven."""
+    from solvers.backends import _tour_bc
+    from solvers.backends.highs_tour import solve_branch_and_cut
+
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 12)
+    monkeypatch.setattr(_tour_bc, "ROOT_TAIL_ROUNDS", 1)  # stall early, so that local cuts are asked for
+    inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
+    r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
+    assert r.status is Status.OPTIMAL, r.message
+    assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
+    assert r.metrics["cut_families"].get("local", 0) > 0
+
+
+def test_local_cut_rows_price_and_bound_like_the_set_form(monkeypatch):
+    """Local cuts as LP rows (weighted sets, crossing forms among them): HiGHS's rows equal the set form minus
+    the shift on a tour, its reduced costs equal the recomputed ones, and the Lagrangian bound is the LP
+    optimum once nothing prices out."""
+    import scipy.sparse as sp
+
+    from solvers.backends import _tour_bc
+    from solvers.backends._tour_lp import cut_coefficients
+    from tests.solvers.test_highs_bc_sparse import _root_lp
+
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 30)
+    lp, x, obj = _root_lp(n=80, seed=1)
+    cuts = _tour_bc.separate_local(lp, x, None)
+    assert cuts and all(c.family == "local" and not c.unit for c in cuts)
+    lp.add_cuts(cuts)
+    assert any(c.delta.any() for c in cuts)  # some set in the crossing form
+    state, _, obj2 = _tour_bc.cut_loop(lp, lambda: None, None, local_rounds=5)
+    assert state == "ok" and obj2 > obj + 1e-6  # the local cuts raise the bound
+    R = lp.full_reduced_costs()
+    while lp.price(R):
+        state, _, obj2 = _tour_bc.cut_loop(lp, lambda: None, None)
+        R = lp.full_reduced_costs()
+    assert lp.lagrangian_bound(R) == pytest.approx(obj2, abs=1e-6)
+    assert np.allclose(np.asarray(lp.h.getSolution().col_dual), R[lp.u, lp.v], atol=1e-6)
+    order = np.arange(lp.N)
+    lp.add_edges(np.column_stack([order, np.roll(order, -1)]))
+    tour = np.zeros(lp.u.size)
+    tour[lp.col[order, np.roll(order, -1)]] = 1.0
+    rows = lp.h.getLp().a_matrix_
+    A_h = sp.csc_matrix((rows.value_, rows.index_, rows.start_), shape=(lp.N + len(lp.cuts), lp.u.size))
+    shift = np.array([c.shift for c in lp.cuts])
+    assert np.allclose(A_h[lp.N:] @ tour, cut_coefficients(lp.cuts, lp.N, lp.u, lp.v) @ tour - shift, atol=1e-7)
