@@ -12,7 +12,9 @@ and the combs of the support with its tight sets shrunk (:func:`solvers.tours.sh
 blossoms of the shrunk graph, exactly at the root); when a round has found few cuts, the pool's nearly
 tight cuts tightened (:func:`solvers.tours.tighten.tighten`); when all those find nothing, the exact
 blossom separation of Padberg–Rao in Letchford–Reinelt–Theis's form
-(:func:`solvers.tours.blossoms.exact_blossoms`, a Gomory–Hu tree of the support).
+(:func:`solvers.tours.blossoms.exact_blossoms`, a Gomory–Hu tree of the support).  At the root, when
+those find nothing or the bound tails off, local cuts (``LOCAL_CUTS``; :mod:`solvers.tours.local_cuts`):
+facets of the graphical TSP of a shrunk graph of about 11 nodes, found by an exact oracle.
 Branching fixes an edge; with ``SUBTOUR_BRANCHING`` (off by default) a segment S of the incumbent tour
 with x(delta(S)) near 3 may be branched on instead, x(delta(S)) = 2 against x(delta(S)) >= 4, whichever
 strong branching scores higher (the row of S's subtour constraint, pinned in the LP, gets the child's
@@ -23,7 +25,7 @@ last duals, valid over all edges (``Result.metrics["bound_kind"]``).
 References
 ----------
 .. [1] Applegate, Bixby, Chvátal, Cook (2006), *The Traveling Salesman Problem: A Computational Study*,
-   Princeton UP (core LP and pricing ch. 12, strong branching ch. 14).
+   Princeton UP (core LP and pricing ch. 12, local cuts ch. 10, strong branching ch. 14).
 .. [2] Padberg, Rinaldi (1991), SIAM Review 33(1), 60–100.
 .. [3] Padberg, Rinaldi (1990), Math. Programming 47, 219–257 (combs from blossoms of a shrunk graph).
 """
@@ -86,7 +88,7 @@ SUBTOUR_CANDIDATES = 4
 #: local cuts (:mod:`solvers.tours.local_cuts`) at the root: seeds tried per round, when the other families
 #: find nothing or the bound tails off, at most ``LOCAL_CUTS_ROUNDS`` rounds per root cut loop; 0: off.
 #: ``LOCAL_CUTS_SIZE`` classes per shrunk graph, ``LOCAL_CUTS_SHRINK`` the shrinking of its nodes
-LOCAL_CUTS = 0
+LOCAL_CUTS = 30
 LOCAL_CUTS_ROUNDS = 40
 LOCAL_CUTS_SHARE = 0.25  # of the time left when the root begins, at most, for the local cut separation
 LOCAL_CUTS_SIZE = 11

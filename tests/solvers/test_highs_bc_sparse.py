@@ -25,7 +25,8 @@ def test_proven_optimum_is_tsplib_optimum(shared_instances, name):
     assert inst.tour_length(r.solution) == inst.known_optimum == r.objective
     assert r.bound == r.objective  # the proof's bound is the length
     fams = r.metrics["cut_families"]
-    assert fams and all(k in {"subtour", "subtour-segment", "blossom", "blossom-exact", "comb", "comb-shrunk", "tighten"}
+    assert fams and all(k in {"subtour", "subtour-segment", "blossom", "blossom-exact", "comb", "comb-shrunk", "tighten",
+                              "local"}
                         for k in fams)
     assert r.metrics["bound_kind"] in {"lp-all-edges", "branch-and-cut tree closed"}
     assert "cuts:" in r.message
