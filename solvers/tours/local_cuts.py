@@ -189,7 +189,13 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
         nz = np.flatnonzero(y)
         h.addRow(1.0, inf, nz.size, idx[nz], y[nz].astype(float))
 
+    hops = None
     for Y in walks:
+        if np.any((Y > 0) & (X <= tol) & ~np.eye(k, dtype=bool)):  # a pair off the support: walk its path
+            if hops is None:
+                S = np.where(X > tol, 1.0, np.inf)
+                hops = _closure(S)
+            Y = _on_support(Y, X > tol, hops)
         add(Y)
     sol = np.zeros(ne)
     for _ in range(max_rows):
@@ -206,6 +212,23 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
             return None
         sol = np.maximum(np.asarray(h.getSolution().col_value), 0.0)
     return None
+
+
+def _on_support(Y: np.ndarray, on: np.ndarray, hops: np.ndarray) -> np.ndarray:
+    """The walk ``Y`` with every use of a pair outside the support ``on`` replaced by a shortest path of the
+    support (``hops``: its hop distances): a walk again, through the same nodes."""
+    Y = Y.copy()
+    k = Y.shape[0]
+    for i, j in zip(*np.nonzero(np.triu((Y > 0) & ~on, 1))):
+        m = Y[i, j]
+        Y[i, j] = Y[j, i] = 0.0
+        p = i
+        while p != j:
+            q = next(r for r in range(k) if on[p, r] and hops[r, j] == hops[p, j] - 1)
+            Y[p, q] += m
+            Y[q, p] += m
+            p = q
+    return Y
 
 
 def _closure(A: np.ndarray) -> np.ndarray:

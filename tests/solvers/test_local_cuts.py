@@ -153,3 +153,19 @@ def test_local_cut_rows_price_and_bound_like_the_set_form(monkeypatch):
     A_h = sp.csc_matrix((rows.value_, rows.index_, rows.start_), shape=(lp.N + len(lp.cuts), lp.u.size))
     shift = np.array([c.shift for c in lp.cuts])
     assert np.allclose(A_h[lp.N:] @ tour, cut_coefficients(lp.cuts, lp.N, lp.u, lp.v) @ tour - shift, atol=1e-7)
+
+
+def test_a_starting_walk_off_the_support_does_not_change_the_separation():
+    """A starting walk through pairs outside the support (a tour's image) enters the LP along support paths:
+    the blocker minimum is the same as without it (it would be higher if the walk cut off blocker points)."""
+    n, u, v, x = _fractional_point()
+    X = shrunk_point(np.arange(n), n, u, v, x)
+    order = np.array([0, 3, 4, 1, 2, 6, 7, 8, 5])  # uses 5-0, off the support
+    Y = np.zeros((n, n))
+    for p, q in zip(order, np.roll(order, -1)):
+        Y[p, q] += 1
+        Y[q, p] += 1
+    assert Y[5, 0] > 0 and X[5, 0] == 0
+    _, plain = separate_shrunk(X)
+    _, started = separate_shrunk(X, walks=[Y])
+    assert started == pytest.approx(plain, abs=1e-7) and plain < 1 - 1e-3
