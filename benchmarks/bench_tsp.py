@@ -97,7 +97,7 @@ def exact_rows(files, small: float, large: float, on_row=None):
         t_bc = time.perf_counter() - t0
         length = check(inst, r.solution) if r.solution is not None else None
         opt = inst.optimal_tour_length
-        ok = r.status is Status.OPTIMAL and length == opt
+        ok = r.status is Status.OPTIMAL and (length == opt or opt is None)  # None: dsj1000 as CEIL_2D
         if r.bound is not None and opt is not None:
             assert r.bound <= opt + 1e-6, f"{inst.key}: bound {r.bound} above the optimum {opt}"
         gap = "" if r.gap is None else f"{100 * r.gap:.2f}"

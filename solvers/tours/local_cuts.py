@@ -148,11 +148,12 @@ def _held_karp(D: np.ndarray) -> list[int]:
     return [0] + order[::-1]
 
 
-def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walks=()):
+def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walks=(), deadline: float | None = None):
     r"""``(a, value)``: the minimum of :math:`a^\top \bar x` over the blocker of the graphical tours of
     :math:`K_k` (module doc), ``a`` a symmetric ``k x k`` matrix; ``None`` when the row generation did not
-    end within ``max_rows`` walks.  ``value < 1`` means ``X`` is outside the graphical TSP polyhedron.
-    ``walks``: graphical tours to start the LP with (``k x k`` matrices).
+    end within ``max_rows`` walks or by ``deadline`` (a :func:`time.perf_counter` value).  ``value < 1``
+    means ``X`` is outside the graphical TSP polyhedron.  ``walks``: graphical tours to start the LP with
+    (``k x k`` matrices).
 
     Only the weights of the support of ``X`` are LP columns: a walk through another pair ``ij`` costs no less
     than one through a shortest ``i``-``j`` path of the support, so the oracle runs on the support, and
@@ -198,7 +199,9 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
             Y = _on_support(Y, X > tol, hops)
         add(Y)
     sol = np.zeros(ne)
-    for _ in range(max_rows):
+    for r in range(max_rows):
+        if deadline is not None and r % 20 == 19 and time.perf_counter() > deadline:
+            return None
         A = np.full((k, k), np.inf)
         A[su, sv] = A[sv, su] = sol
         value, Y = graphical_tour(A)
@@ -268,8 +271,8 @@ def local_cuts(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, order=None, 
     ``"tight"`` tight sets, :func:`solvers.tours.shrink.tight_shrinking`, which may hide a violation
     a comb shows; ``None`` no shrinking) with the most fractional
     value on their edges, each region grown by the heaviest connection to it; seeds already inside a
-    region are skipped.  ``order`` (a tour) gives one starting walk of the separation LP.  No new seed is
-    tried after ``deadline`` (a :func:`time.perf_counter` value).
+    region are skipped.  ``order`` (a tour) gives one starting walk of the separation LP.  Nothing runs past
+    ``deadline`` (a :func:`time.perf_counter` value) by more than 20 oracle calls.
 
     Examples
     --------
@@ -332,7 +335,7 @@ def local_cuts(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, order=None, 
         walks = []
         if tour_lab is not None:
             walks.append(_walk_of(cl[tour_lab], kk))
-        got = separate_shrunk(X, walks=walks)
+        got = separate_shrunk(X, walks=walks, deadline=deadline)
         if got is None or got[1] >= 1 - min_violation:
             continue
         a = _integral(got[0])

@@ -25,9 +25,8 @@ def test_proven_optimum_is_tsplib_optimum(shared_instances, name):
     assert inst.tour_length(r.solution) == inst.known_optimum == r.objective
     assert r.bound == r.objective  # the proof's bound is the length
     fams = r.metrics["cut_families"]
-    assert fams and all(k in {"subtour", "subtour-segment", "blossom", "blossom-exact", "comb", "comb-shrunk", "tighten",
-                              "local"}
-                        for k in fams)
+    known = {"subtour", "subtour-segment", "blossom", "blossom-exact", "comb", "comb-shrunk", "tighten", "local"}
+    assert fams and all(k in known for k in fams)
     assert r.metrics["bound_kind"] in {"lp-all-edges", "branch-and-cut tree closed"}
     assert "cuts:" in r.message
     # the start is reported: LKH's tour (elkai is installed with the extras), never longer than the result's
@@ -194,3 +193,4 @@ def test_subtour_branching_proves_the_tsplib_optimum(shared_instances, name, mon
     assert r.status is Status.OPTIMAL, r.message
     assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
     assert r.metrics.get("subtour_branches", 0) > 0
+

@@ -11,7 +11,7 @@ import pytest
 from scipy.sparse.csgraph import shortest_path
 
 from instances.tsplib import read_tsplib
-from solvers import Status
+from solvers import Status, solve
 from solvers.tours.local_cuts import graphical_tour, local_cuts, separate_shrunk, set_form, shrunk_point
 
 
@@ -169,3 +169,26 @@ def test_a_starting_walk_off_the_support_does_not_change_the_separation():
     _, plain = separate_shrunk(X)
     _, started = separate_shrunk(X, walks=[Y])
     assert started == pytest.approx(plain, abs=1e-7) and plain < 1 - 1e-3
+
+
+def test_local_cuts_stop_at_the_deadline():
+    import time
+
+    n, u, v, x = _fractional_point()
+    assert local_cuts(n, u, v, x, size=9, shrink=None, deadline=time.perf_counter()) == []
+    X = shrunk_point(np.arange(n), n, u, v, x)
+    assert separate_shrunk(X, deadline=time.perf_counter() - 1.0) is None  # it needs more than 20 walks here
+
+
+def test_highs_bc_with_local_cuts_holds_a_short_time_limit(shared_instances):
+    """ts225's root stalls at once, so local cuts run; the run still ends within limit * 1.1 + 1 s with a
+    valid bound."""
+    import time
+
+    inst = read_tsplib(shared_instances / "tsplib" / "ts225.tsp")
+    t0 = time.perf_counter()
+    r = solve(inst.to_tour_problem(), "highs-bc", time_limit=4.0, seed=0)
+    elapsed = time.perf_counter() - t0
+    assert elapsed <= 4.0 * 1.1 + 1.0, elapsed
+    assert r.status is Status.FEASIBLE and r.bound <= inst.known_optimum
+    assert r.metrics["cut_families"].get("local", 0) > 0
