@@ -98,11 +98,15 @@ def test_branch_and_cut_mid_size_and_heuristics_never_below(n):
 
 
 @pytest.mark.parametrize("seed", [11, 25, 32])
-def test_mip_phase_without_start_solution_equals_mtz(seed):
+def test_mip_phase_without_start_solution_equals_mtz(seed, monkeypatch):
     """Asymmetric instances whose root bound does not prove the heuristic tour: the MIP phase runs on
     a fresh HiGHS model with the reduced-cost-fixed edges deleted and the incumbent kept outside
     HiGHS (no ``setSolution``; a cutoff instead), with subtour re-solves; its answer is the MTZ
-    optimum whether the incumbent is LKH's, local search's or absent."""
+    optimum whether the incumbent is LKH's, local search's or absent.  Local cuts are off: with them
+    the root alone proves these three."""
+    from solvers.backends import _tour_bc
+
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 0)
     n = 11
     d = euclid(n, seed) + np.random.default_rng(seed + 1).integers(0, 300, (n, n))
     tp = TourProblem(d)
