@@ -297,7 +297,7 @@ class CutLP:
         moved by half of it, which is undone here."""
         d = np.asarray(self.h.getSolution().row_dual)
         y, pi = d[: self.N].copy(), np.minimum(d[self.N:], 0.0)  # a <= row's multiplier is <= 0
-        if self.cuts and any(c.shift for c in self.cuts):
+        if self.cuts and any(c.delta.any() for c in self.cuts):  # weighted sets may shift by 0 in all
             M, owner = set_matrix(self.cuts, self.N)
             flags = np.concatenate([c.delta for c in self.cuts])
             w = np.where(flags, pi[owner] * set_weights(self.cuts), 0.0)

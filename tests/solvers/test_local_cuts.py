@@ -192,3 +192,24 @@ def test_highs_bc_with_local_cuts_holds_a_short_time_limit(shared_instances):
     assert elapsed <= 4.0 * 1.1 + 1.0, elapsed
     assert r.status is Status.FEASIBLE and r.bound <= inst.known_optimum
     assert r.metrics["cut_families"].get("local", 0) > 0
+
+
+def test_dual_conversion_with_crossing_sets_whose_shifts_cancel():
+    """A weighted row whose crossing-form sets shift its right-hand side by 0 in all (+|S| - |T| with
+    |S| = |T|) still has its duals turned back: HiGHS's reduced costs equal the recomputed ones (the
+    conversion used to run only when some row had a nonzero shift)."""
+    from solvers.backends._tour_lp import SetCut, cut_coefficients
+    from tests.solvers.test_highs_bc_sparse import _root_lp
+
+    lp, x, _ = _root_lp(n=60, seed=2)
+    lp.purge(max_age=-1)  # drop every other row, so this one alone decides the conversion
+    S, T = np.arange(0, 50), np.arange(10, 60)
+    probe = SetCut([S, T], 0.0, "probe", weights=[1.0, -1.0])
+    act = float((cut_coefficients([probe], lp.N, lp.u, lp.v) @ x)[0])
+    row = SetCut([S, T], act - 0.5, "probe", weights=[1.0, -1.0])  # binding: not a TSP cut, a test row
+    lp.add_cuts([row])
+    assert row.delta.all() and row.shift == 0.0 and len(lp.cuts) == 1
+    lp.run(None)
+    R = lp.full_reduced_costs()
+    assert abs(lp.duals()[1][0]) > 1e-6  # the row binds
+    assert np.allclose(np.asarray(lp.h.getSolution().col_dual), R[lp.u, lp.v], atol=1e-6)
