@@ -180,16 +180,19 @@ def test_local_cuts_stop_at_the_deadline():
     assert separate_shrunk(X, deadline=time.perf_counter() - 1.0) is None  # it needs more than 20 walks here
 
 
-def test_highs_bc_with_local_cuts_holds_a_short_time_limit(shared_instances):
-    """ts225's root stalls at once, so local cuts run; the run still ends within limit * 1.1 + 1 s with a
-    valid bound."""
+def test_highs_bc_with_local_cuts_holds_a_short_time_limit(shared_instances, monkeypatch):
+    """ts225's root stalls at once, so local cuts run, here with 90 % of the time theirs; the run still ends
+    within limit * 1.1 + 1 s with a valid bound."""
     import time
 
+    from solvers.backends import _tour_bc
+
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_SHARE", 0.9)
     inst = read_tsplib(shared_instances / "tsplib" / "ts225.tsp")
     t0 = time.perf_counter()
-    r = solve(inst.to_tour_problem(), "highs-bc", time_limit=4.0, seed=0)
+    r = solve(inst.to_tour_problem(), "highs-bc", time_limit=10.0, seed=0)
     elapsed = time.perf_counter() - t0
-    assert elapsed <= 4.0 * 1.1 + 1.0, elapsed
+    assert elapsed <= 10.0 * 1.1 + 1.0, elapsed
     assert r.status is Status.FEASIBLE and r.bound <= inst.known_optimum
     assert r.metrics["cut_families"].get("local", 0) > 0
 
