@@ -22,9 +22,10 @@ cut
 holds for every tour whatever the LP's tolerances were (:func:`local_cuts`).  In set form (the rows of
 :mod:`solvers.backends._tour_lp`), :math:`x(C_i : C_j) = x(E(C_i \cup C_j)) - x(E(C_i)) - x(E(C_j))`.
 
-The classes are grown around a fractional part of the support with tight sets shrunk first
-(:func:`solvers.tours.shrink.tight_shrinking`), ``k`` at most about 10 so that Held–Karp stays a few
-milliseconds; ABCC grow them much larger with Concorde's own TSP code as the oracle.
+The classes are grown around a fractional part of the support with its paths of 1-edges shrunk first
+(:func:`solvers.tours.shrink.path_shrinking`), ``k`` about 11 so that Held–Karp stays a few
+milliseconds (at most :data:`MAX_CLASSES`); ABCC grow them much larger with Concorde's own TSP code as
+the oracle.
 
 References
 ----------
@@ -45,7 +46,11 @@ import numpy as np
 
 from .shrink import path_shrinking, shrunk_support, tight_shrinking
 
-__all__ = ["graphical_tour", "local_cuts", "separate_shrunk", "set_form", "shrunk_point"]
+__all__ = ["MAX_CLASSES", "graphical_tour", "local_cuts", "separate_shrunk", "set_form", "shrunk_point"]
+
+#: the most nodes :func:`graphical_tour` takes (Held–Karp's table has 2^(k-1) (k-1) entries)
+MAX_CLASSES = 16
+SHRINKINGS = ("path", "tight", None)
 
 
 def shrunk_point(labels: np.ndarray, k: int, u: np.ndarray, v: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -80,14 +85,10 @@ def graphical_tour(A: np.ndarray) -> tuple[float, np.ndarray]:
     """
     A = np.asarray(A, dtype=float)
     k = A.shape[0]
-    D = A.copy()
-    np.fill_diagonal(D, 0.0)
-    nxt = np.tile(np.arange(k), (k, 1))  # nxt[i, j]: the node after i on a shortest i-j path
-    for m in range(k):
-        via = D[:, m:m + 1] + D[m:m + 1, :]
-        better = via < D
-        D = np.where(better, via, D)
-        nxt = np.where(better, nxt[:, m:m + 1], nxt)
+    if A.ndim != 2 or A.shape[1] != k or k > MAX_CLASSES:
+        raise ValueError(f"graphical_tour: A must be a square matrix of at most {MAX_CLASSES} nodes, "
+                         f"got shape {A.shape}")
+    D, nxt = _closure_next(A)
     Y = np.zeros((k, k))
     if k < 2:
         return 0.0, Y
@@ -236,11 +237,23 @@ def _on_support(Y: np.ndarray, on: np.ndarray, hops: np.ndarray) -> np.ndarray:
 
 def _closure(A: np.ndarray) -> np.ndarray:
     """The shortest-path closure of the weights ``A`` (``inf``: no edge), zero diagonal."""
+    return _closure_next(A)[0]
+
+
+def _closure_next(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(D, nxt)``: the shortest-path closure of the weights ``A`` (``inf``: no edge; a 0 is a free edge,
+    which SciPy's dense graphs would read as none) by Floyd–Warshall, and ``nxt[i, j]`` the node after
+    ``i`` on a shortest ``i``-``j`` path."""
     D = np.asarray(A, dtype=float).copy()
     np.fill_diagonal(D, 0.0)
-    for m in range(D.shape[0]):
-        D = np.minimum(D, D[:, m:m + 1] + D[m:m + 1, :])
-    return D
+    k = D.shape[0]
+    nxt = np.tile(np.arange(k), (k, 1))
+    for m in range(k):
+        via = D[:, m:m + 1] + D[m:m + 1, :]
+        better = via < D
+        D = np.where(better, via, D)
+        nxt = np.where(better, nxt[:, m:m + 1], nxt)
+    return D, nxt
 
 
 def _integral(a: np.ndarray, max_den: int = 64, max_coef: int = 1000) -> np.ndarray:
@@ -288,6 +301,10 @@ def local_cuts(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, order=None, 
     >>> bool(lhs < b)
     True
     """
+    if shrink not in SHRINKINGS:
+        raise ValueError(f"local_cuts: shrink must be one of {SHRINKINGS}, got {shrink!r}")
+    if not 4 <= size <= MAX_CLASSES:
+        raise ValueError(f"local_cuts: size must be between 4 and {MAX_CLASSES} classes, got {size!r}")
     sup = x > tol
     u, v, x = u[sup], v[sup], x[sup]
     lab = (tight_shrinking if shrink == "tight" else path_shrinking)(n, u, v, x, tol) if shrink else np.arange(n)

@@ -216,3 +216,13 @@ def test_dual_conversion_with_crossing_sets_whose_shifts_cancel():
     R = lp.full_reduced_costs()
     assert abs(lp.duals()[1][0]) > 1e-6  # the row binds
     assert np.allclose(np.asarray(lp.h.getSolution().col_dual), R[lp.u, lp.v], atol=1e-6)
+
+
+def test_bad_input_is_refused_before_any_separation():
+    n, u, v, x = _fractional_point()
+    with pytest.raises(ValueError, match="shrink"):
+        local_cuts(n, u, v, x, shrink="tigth")
+    with pytest.raises(ValueError, match="size"):
+        local_cuts(n, u, v, x, size=40)  # Held-Karp's table would need 2^39 rows
+    with pytest.raises(ValueError, match="square"):
+        graphical_tour(np.zeros((3, 4)))
