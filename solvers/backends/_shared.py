@@ -22,7 +22,8 @@ from ..forms import FlowNetwork, LinearProgram
 from ..result import Result, Status
 from ..solving import check_options, unknown_options_error
 
-__all__ = ["strong_branch", "strong_branch_scores", "bound_changes", "new_highs", "set_thread_pool", "configured_highs", "resolve_limit",
+__all__ = ["strong_branch", "strong_branch_scores", "bound_changes", "new_highs", "set_thread_pool", "configured_highs",
+           "resolve_limit",
            "solve_without_columns", "nonempty_rows", "integer_scale", "IntegerFlowData", "integer_flow_data",
            "scaled_input",
            "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",

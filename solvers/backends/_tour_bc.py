@@ -163,17 +163,14 @@ def separate(lp: CutLP, x, order, combs=True, tol=1e-6, handles=400, exact=True)
 
 
 def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
-    """Violated local cuts at ``x`` (:func:`solvers.tours.local_cuts.local_cuts`, ``LOCAL_CUTS`` seeds), no
-    new seed tried after ``seconds``."""
-    out, seen = [], set()
+    """Violated local cuts at ``x`` (:func:`solvers.tours.local_cuts.local_cuts`, ``LOCAL_CUTS`` seeds) as
+    weighted set rows, the separation stopped after ``seconds``."""
     deadline = None if seconds is None else time.perf_counter() + seconds
+    out = []
     for classes, a, b in local_cuts(lp.N, lp.u, lp.v, x, order, size=LOCAL_CUTS_SIZE, tries=LOCAL_CUTS, tol=tol,
                                     shrink=LOCAL_CUTS_SHRINK or None, deadline=deadline):
         sets, w, r = set_form(classes, a, b)
-        c = SetCut(sets, r, "local", weights=w)
-        if c.key not in seen:
-            seen.add(c.key)
-            out.append(c)
+        out.append(SetCut(sets, r, "local", weights=w))
     return out
 
 
