@@ -129,18 +129,32 @@ def solve_mtz_highs(tp: TourProblem, *, time_limit=None, seed=None, threads=None
 # ----------------------------------------------------------------------------- heuristic upper bound
 
 
+def lkh_runs(n: int) -> int:
+    """LKH's ``RUNS`` for the starting tour of an ``n``-node branch-and-cut: one below 400 nodes, then
+    one more per 200 nodes.  A run costs 2-4 s at 500 nodes, against a 600 s limit in the benchmark; with
+    seed 1, d493's first run ends 2 above the optimum and the best of three finds it
+    (``benchmarks/results/tsp.md``).
+
+    Examples
+    --------
+    >>> lkh_runs(100), lkh_runs(493), lkh_runs(1002)
+    (1, 3, 6)
+    """
+    return 1 if n < 400 else 1 + n // 200
+
+
 def heuristic_tour(d: np.ndarray, fixed_edges=(), *, seed: int | None = None, time_limit: float | None = None,
                    info: dict | None = None) -> list[int]:
-    """A good closed tour of matrix ``d`` for an upper bound: LKH (elkai) when installed, else
-    nearest neighbour followed by 2-opt and Or-opt.  With ``time_limit`` LKH runs in a child process
-    killed at the limit (its subgradient ascent cannot be interrupted), the local search then
-    taking over with what is left.  ``info["start"]`` says which gave the tour."""
+    """A good closed tour of matrix ``d`` for an upper bound: LKH (elkai) when installed, with
+    :func:`lkh_runs` runs, else nearest neighbour followed by 2-opt and Or-opt.  With ``time_limit`` LKH
+    runs in a child process killed at the limit (its subgradient ascent cannot be interrupted), the
+    local search then taking over with what is left.  ``info["start"]`` says which gave the tour."""
     n = d.shape[0]
     t0 = time.perf_counter()
     info = {} if info is None else info
     info["start"] = "local search (no LKH)"
     if n >= 5 and find_backend("lkh", TourProblem).installed:
-        kw = {"seed": seed, "runs": 1, "initial_period": min(max(n // 2, 1), 100)}
+        kw = {"seed": seed, "runs": lkh_runs(n), "initial_period": min(max(n // 2, 1), 100)}
         info["start"] = "local search (the LKH child returned no tour)"
         try:
             if time_limit is None:
