@@ -177,7 +177,8 @@ def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
              combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None):
     """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
-    ``"ok"``, ``"pruned"``, ``"infeasible"`` or ``"time"``.  Where the other families find nothing or the
+    ``"ok"``, ``"pruned"``, ``"infeasible"``, ``"time"`` or ``"error"`` (HiGHS's status of the failed LP in
+    ``lp.failure``).  Where the other families find nothing or the
     bound tails off, up to ``local_rounds`` rounds of local cuts (:func:`separate_local`) go on, for at
     most ``local_seconds`` in all."""
     hist = []
@@ -189,8 +190,9 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
         st = lp.status()
         if st == "infeasible":
             return "infeasible", None, None
-        if st != "optimal":
-            return "time", x, obj
+        if st != "optimal":  # "time", or an LP that failed twice (CutLP.run): the caller stops with it
+            lp.failure = None if st == "time" else st
+            return "time" if st == "time" else "error", x, obj
         x, obj = lp.x(), lp.objective()
         if obj >= cutoff:
             return "pruned", x, obj
@@ -326,8 +328,10 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
         current, current_rows = want, want_rows
         state, x, obj = cut_loop(lp, remaining, order, cutoff(), max_rounds=30, tail_rounds=3, tail_eps=1e-5,
                                    handles=100, exact=TREE_EXACT)
-        if state == "time":
+        if state in ("time", "error"):  # the node stays open: its bound is still valid
             heapq.heappush(heap, (node_lb, 0, fixes))
+            if state == "error":
+                stats["stop_reason"] = f"HiGHS returned {lp.failure!r} on the LP of node {nodes}"
             break
         if state in ("infeasible", "pruned"):
             continue
@@ -368,8 +372,9 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
                           extra_tours=(), tree="own"):
     """Root, fixing and search on the ``N x N`` symmetric cost matrix ``C`` (``inf``: no edge).
 
-    Returns ``(status, order_or_None, bound, metrics)`` with status ``"optimal"``, ``"time"`` or
-    ``"infeasible"``; ``order`` is a closed order on ``0..N-1`` (the incumbent when nothing better was
+    Returns ``(status, order_or_None, bound, metrics)`` with status ``"optimal"``, ``"time"``,
+    ``"infeasible"`` or ``"error"`` (the search stopped before the time limit, ``metrics["stop_reason"]``
+    says why; the bound holds); ``order`` is a closed order on ``0..N-1`` (the incumbent when nothing better was
     found)."""
     t0 = time.perf_counter()
     N = C.shape[0]
@@ -406,13 +411,15 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
             if added:
                 continue
             return finish("infeasible", None, "infeasible")
-        if state == "time":
+        if state == "error":
+            metrics["stop_reason"] = f"HiGHS returned {lp.failure!r} on the root LP"
+        if state in ("time", "error"):
             if x is not None:
                 try:
                     bound, kind = max(bound, lp.lagrangian_bound()), "lagrangian"
                 except Exception:  # pragma: no cover - no duals
                     pass
-            return finish("time", rounded(bound) if kind != "none" else None, kind)
+            return finish(state, rounded(bound) if kind != "none" else None, kind)
         R = lp.full_reduced_costs()
         bound, kind = max(bound, lp.lagrangian_bound(R)), "lagrangian"
         if lp.price(R) == 0:
@@ -422,6 +429,9 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     metrics["root_bound"] = float(bound)
     metrics["seconds_root"] = time.perf_counter() - t0
     if not priced_out:
+        if remaining() is None or remaining() > 0:
+            metrics["stop_reason"] = "pricing added edges in each of 50 rounds"
+            return finish("error", rounded(bound), kind)
         return finish("time", rounded(bound), kind)
     if proves(bound):
         return finish("optimal", ub, kind)
@@ -453,6 +463,8 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     metrics["nodes"] = stats.get("nodes", 0)
     if stats.get("subtour_branches"):
         metrics["subtour_branches"] = stats["subtour_branches"]
+    if stats.get("stop_reason"):
+        metrics["stop_reason"] = stats["stop_reason"]
     order = ub_order
     if ub_x is not None and ub2 < ub - 1e-9:
         sel = ub_x > 0.5
@@ -460,7 +472,8 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
         ub = ub2
     if closed:
         return finish("optimal", ub, "branch-and-cut tree closed", order)
-    return finish("time", rounded(max(bound, b)), "branch-and-cut open nodes", order)
+    return finish("error" if "stop_reason" in metrics else "time", rounded(max(bound, b)), "branch-and-cut open nodes",
+                  order)
 
 
 def _mip_tree(lp, obj, ub, ub_order, integral, remaining, threads, seed, options, metrics, finish, rounded, bound,

@@ -265,12 +265,19 @@ class CutLP:
     # ------------------------------------------------------------------ solving
     def run(self, seconds_left) -> bool:
         """Solve (warm start); ``False`` when no time is left.  HiGHS's LP time limit counts the object's
-        total run time, hence the offset."""
+        total run time, hence the offset.  A solve that ends neither optimal, infeasible nor at the time
+        limit (HiGHS's "Unknown" or a solve error after numerical trouble in the warm-started simplex) is
+        repeated once from scratch (``clearSolver``); :meth:`status` then reports what the second solve
+        gave, and ``self.retries`` counts the repeats."""
         if seconds_left is not None:
             if seconds_left <= 0:
                 return False
             self.h.setOptionValue("time_limit", float(self.h.getRunTime() + seconds_left))
         self.h.run()
+        if self.status() not in ("optimal", "infeasible", "time"):
+            self.retries = getattr(self, "retries", 0) + 1
+            self.h.clearSolver()
+            self.h.run()
         return True
 
     def status(self) -> str:

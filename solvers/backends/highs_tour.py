@@ -444,9 +444,11 @@ def _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, 
     if status == "infeasible":
         return Result(Status.INFEASIBLE, message="no tour satisfies the fixed edges", metrics=metrics,
                       termination="infeasible")
+    stop = ("stopped at the time limit; " if status == "time" else
+            f"stopped before the time limit: {metrics['stop_reason']}; " if status == "error" else "")
+    termination = {"time": "time_limit", "error": "error"}.get(status, "other")
     if order is None:
-        return Result(Status.NO_SOLUTION, bound=bound, message=("stopped at the time limit; " + msg) if status == "time"
-                      else msg, metrics=metrics, termination="time_limit" if status == "time" else "other")
+        return Result(Status.NO_SOLUTION, bound=bound, message=stop + msg, metrics=metrics, termination=termination)
     tour = red.decode(to_order(list(order)))
     if sym_slack:  # a symmetrised matrix: the better direction under the original one
         back = red.decode(to_order(list(order)[::-1]))
@@ -459,5 +461,5 @@ def _sparse_search(tp, red, N, u, v, cost, fixed, to_order, ub_order, integral, 
                       termination="optimal")
     b = None if bound is None else float(min(bound, obj))
     # the stop reason first: the cut counts make the rest long
-    return Result(Status.FEASIBLE, solution=tour, objective=obj, bound=b, message="stopped at the time limit; " + msg,
-                  metrics=metrics, termination="time_limit")
+    return Result(Status.FEASIBLE, solution=tour, objective=obj, bound=b, message=stop + msg, metrics=metrics,
+                  termination=termination)

@@ -194,3 +194,18 @@ def test_subtour_branching_proves_the_tsplib_optimum(shared_instances, name, mon
     assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
     assert r.metrics.get("subtour_branches", 0) > 0
 
+
+
+def test_a_failed_lp_is_reported_as_an_error_not_as_the_time_limit():
+    # HiGHS stopped by its iteration limit on every solve (also the cold repeat of CutLP.run): the search
+    # ends at once, well before its 30 s, and says why instead of claiming the time limit
+    p = np.random.default_rng(3).random((40, 2))
+    d = np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1))
+    r = solve(TourProblem(d), "highs-bc", time_limit=30, seed=0, simplex_iteration_limit=5)
+    assert r.termination == "error"
+    assert "stopped before the time limit: HiGHS returned 'Iteration limit reached' on the root LP" in r.message
+    assert "time limit;" not in r.message
+    assert r.status is Status.FEASIBLE  # LKH's start stays the answer
+    assert r.bound is None or r.bound <= r.objective + 1e-9
+    best = solve(TourProblem(d), "highs-bc", time_limit=60, seed=0)
+    assert best.status is Status.OPTIMAL and r.objective >= best.objective - 1e-9
