@@ -394,6 +394,8 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     def finish(status, b, k, order=None):
         metrics.update(cut_families=lp.family_counts(), lp_rows=len(lp.cuts), lp_columns=int(lp.u.size),
                        bound_kind=k, seconds_root=metrics.get("seconds_root", time.perf_counter() - t0))
+        if getattr(lp, "retries", 0):
+            metrics["lp_retries"] = lp.retries  # LPs solved again from scratch (CutLP.run)
         return status, order if order is not None else ub_order, b, metrics
 
     # -- root: cut, price, repeat

@@ -206,6 +206,7 @@ def test_a_failed_lp_is_reported_as_an_error_not_as_the_time_limit():
     assert "stopped before the time limit: HiGHS returned 'Iteration limit reached' on the root LP" in r.message
     assert "time limit;" not in r.message
     assert r.status is Status.FEASIBLE  # LKH's start stays the answer
+    assert r.metrics["lp_retries"] == 1
     assert r.bound is None or r.bound <= r.objective + 1e-9
     best = solve(TourProblem(d), "highs-bc", time_limit=60, seed=0)
     assert best.status is Status.OPTIMAL and r.objective >= best.objective - 1e-9
