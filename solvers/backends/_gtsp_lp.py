@@ -154,7 +154,9 @@ class GtspLP:
 
     # ------------------------------------------------------------------ solving
     def run(self) -> str:
-        """Solve (warm start); ``"optimal"``, ``"infeasible"``, ``"time"`` or HiGHS's status text."""
+        """Solve (warm start); ``"optimal"``, ``"infeasible"``, ``"time"`` or HiGHS's status text.  A solve
+        that ends otherwise is repeated once from scratch (``clearSolver``), as in
+        :meth:`solvers.backends._tour_lp.CutLP.run`; ``self.retries`` counts the repeats."""
         rem = self.remaining()
         if rem is not None:  # HiGHS's time_limit counts the object's total run time, hence the offset
             if rem <= 0:
@@ -162,6 +164,10 @@ class GtspLP:
             self.h.setOptionValue("time_limit", float(self.h.getRunTime() + max(rem, 1e-3)))
         t = time.perf_counter()
         self.h.run()
+        if self.status() not in ("optimal", "infeasible", "time"):
+            self.retries = getattr(self, "retries", 0) + 1
+            self.h.clearSolver()
+            self.h.run()
         self.lp_seconds = time.perf_counter() - t
         return self.status()
 

@@ -62,8 +62,8 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
 
     ``ub_tour``/``ub`` the incumbent, ``root_bound`` the root's bound, ``step`` 1 for integer
     distances (else 0), ``D`` the symmetric cluster distances of the LP-guided heuristic.  Returns a
-    :class:`~solvers.backends._gtsp_search.MipOutcome` with ``state`` ``"optimal"`` or
-    ``"time_limit"`` and the proven bound."""
+    :class:`~solvers.backends._gtsp_search.MipOutcome` with ``state`` ``"optimal"``, ``"time_limit"`` or
+    ``"stopped"`` (a node's LP failed, the message says how) and the proven bound."""
     model = lp.model
     t0 = time.perf_counter()
     ub_tour = list(ub_tour)
@@ -75,6 +75,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
     counter = 1
     current: dict = {}
     nodes = found_tours = 0
+    failure = ""  # why the search stopped before the time limit (an LP that failed twice, GtspLP.run)
     while heap:
         node_lb, _, fixes = heapq.heappop(heap)
         if closes(node_lb):
@@ -92,7 +93,9 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
         for _ in range(max_rounds):
             st = lp.run()
             if st != "optimal":
-                state = "infeasible" if st == "infeasible" else "time"
+                state = st if st in ("infeasible", "time") else "stopped"
+                if state == "stopped":
+                    failure = f"stopped before the time limit: HiGHS returned {st!r} on the LP of node {nodes}"
                 break
             x, obj = lp.solution_values(), lp.objective()
             if closes(obj):
@@ -113,7 +116,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
             if not lp.separate_round(x, exact_gsec=False):
                 break
             lp.purge_slack_cuts()
-        if state == "time":
+        if state in ("time", "stopped"):  # the node stays open: its bound is still valid
             heapq.heappush(heap, (node_lb, 0, fixes))
             break
         if state in ("infeasible", "pruned"):
@@ -147,4 +150,6 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
     bound = float(min(min(open_lbs), ub))
     if step:
         bound = float(np.ceil(bound - 1e-6))
+    if failure:
+        return MipOutcome("stopped", ub_tour, ub, bound, f"{failure}; {msg}", rounds=nodes)
     return MipOutcome("time_limit", ub_tour, ub, bound, msg, rounds=nodes)

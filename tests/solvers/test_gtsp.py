@@ -369,3 +369,15 @@ def test_flow_rows_keep_every_tour_and_cut_off_subtours(symmetric):
     assert h.getInfo().objective_function_value == pytest.approx(brute_force(d, clusters))
 
 
+
+
+def test_a_failed_lp_in_the_tree_is_reported_not_called_the_time_limit():
+    # HiGHS stopped by its iteration limit on every LP (also the cold repeat of GtspLP.run): the tree
+    # stops at its first node, well before its 30 s, and says why; the bound stays valid
+    d, clusters = random_gtsp(0, 7, 2, True)
+    tp = TourProblem(d, clusters=clusters)
+    r = solve(tp, "gtsp", search="tree", max_root_rounds=2, lkh_runs=0, simplex_iteration_limit=3, time_limit=30)
+    assert r.status is Status.FEASIBLE and r.termination == "other"
+    assert "stopped before the time limit: HiGHS returned 'Iteration limit reached' on the LP of node 1" in r.message
+    assert "time limit in" not in r.message
+    assert r.bound <= brute_force(d, clusters) <= r.objective == pytest.approx(tp.length(r.solution))
