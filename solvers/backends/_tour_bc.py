@@ -333,7 +333,19 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             if state == "error":
                 stats["stop_reason"] = f"HiGHS returned {lp.failure!r} on the LP of node {nodes}"
             break
-        if state in ("infeasible", "pruned"):
+        if state == "infeasible":
+            continue
+        if not current_rows:  # the safe bound (CutLP.column_bound; branching rows change the rows' rhs)
+            lo, hi = base_lo.copy(), base_hi.copy()
+            for j, val in want.items():
+                lo[j] = hi[j] = val
+            safe = lp.column_bound(lo, hi)
+            if safe >= cutoff():
+                continue
+            if state == "pruned":  # the LP's value said prune, the Lagrangian bound does not: branch on
+                stats["unsafe_prunes"] = stats.get("unsafe_prunes", 0) + 1
+            obj = min(obj, safe)
+        elif state == "pruned":
             continue
         t = is_tour_x(lp, x)
         if t is not None:
@@ -423,10 +435,11 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
                     pass
             return finish(state, rounded(bound) if kind != "none" else None, kind)
         R = lp.full_reduced_costs()
-        bound, kind = max(bound, lp.lagrangian_bound(R)), "lagrangian"
-        if lp.price(R) == 0:
+        last = lp.lagrangian_bound(R)  # at the duals that reduced-cost fixing below uses
+        bound, kind = max(bound, last), "lagrangian"
+        if lp.price(R) == 0:  # the bound stays the Lagrangian one, equal to the LP's value up to tolerances
             priced_out = True
-            bound, kind = max(bound, obj), "lp-all-edges"
+            kind = "lp-all-edges"
             break
     metrics["root_bound"] = float(bound)
     metrics["seconds_root"] = time.perf_counter() - t0
@@ -440,7 +453,7 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     # -- reduced-cost fixing over all edges against the incumbent
     R = lp.full_reduced_costs()
     out = np.zeros(0, dtype=np.int64)
-    slack = (ub - 1 - obj + PROOF_EPS) if integral else (ub - obj + 1e-9 * max(1.0, abs(ub)))
+    slack = (ub - 1 - last + PROOF_EPS) if integral else (ub - last + 1e-9 * max(1.0, abs(ub)))
     if np.isfinite(ub):
         iu = np.triu_indices(N, 1)
         keep = R[iu] <= slack
@@ -461,8 +474,10 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
         return _mip_tree(lp, obj, ub, ub_order, integral, remaining, threads, seed, options, metrics, finish, rounded,
                          bound, out)
     stats: dict = {}
-    ub2, ub_x, b, closed = branch_and_cut(lp, remaining, ub_order, integral, ub, None, obj, stats)
+    ub2, ub_x, b, closed = branch_and_cut(lp, remaining, ub_order, integral, ub, None, bound, stats)
     metrics["nodes"] = stats.get("nodes", 0)
+    if stats.get("unsafe_prunes"):
+        metrics["unsafe_prunes"] = stats["unsafe_prunes"]
     if stats.get("subtour_branches"):
         metrics["subtour_branches"] = stats["subtour_branches"]
     if stats.get("stop_reason"):

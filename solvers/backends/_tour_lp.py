@@ -343,6 +343,19 @@ class CutLP:
             fixed_term += max(0.0, float(R[a, b]))
         return float(2.0 * y.sum() + (pi @ rhs if rhs.size else 0.0) + r[r < 0].sum() + fixed_term)
 
+    def column_bound(self, lo, hi, R=None) -> float:
+        """A lower bound over the LP's columns with bounds ``lo <= x <= hi`` (every other edge at 0): the
+        Lagrangian dual at the current multipliers, each column at the bound its reduced cost prefers.
+        Unlike the LP's objective it holds whether or not HiGHS's solution is optimal to the last
+        digit (a simplex point within its dual tolerances can overstate the minimum), so the tree prunes
+        and bounds with it."""
+        if R is None:
+            R = self.full_reduced_costs()
+        y, pi = self.duals()
+        rhs = np.array([c.rhs for c in self.cuts])
+        r = R[self.u, self.v]
+        return float(2.0 * y.sum() + (pi @ rhs if rhs.size else 0.0) + np.where(r > 0, r * lo, r * hi).sum())
+
     def price(self, R=None, per_node: int = 10, tol: float = 1e-7) -> int:
         """Add edges of negative reduced cost (at most ``per_node`` per node, the most negative)."""
         if R is None:
