@@ -210,3 +210,23 @@ def test_a_failed_lp_is_reported_as_an_error_not_as_the_time_limit():
     assert r.bound is None or r.bound <= r.objective + 1e-9
     best = solve(TourProblem(d), "highs-bc", time_limit=60, seed=0)
     assert best.status is Status.OPTIMAL and r.objective >= best.objective - 1e-9
+
+
+def test_column_bound_is_the_node_lp_value():
+    """CutLP.column_bound at a branching node's column bounds equals the node LP's optimum (up to the
+    LP's tolerances): the tree prunes with it, and it counts the node's fixings."""
+    from solvers.backends._tour_bc import cut_loop
+
+    lp, x, obj = _root_lp()
+    lo = np.zeros(lp.u.size)
+    hi = np.ones(lp.u.size)
+    assert lp.column_bound(lo, hi) == pytest.approx(obj, abs=1e-6)
+    j = int(np.argmin(np.abs(x - 0.5)))  # the most fractional column, fixed to 1 as a branch would
+    lo[j] = 1.0
+    lp.h.changeColsBounds(1, np.array([j], dtype=np.int32), np.array([1.0]), np.array([1.0]))
+    state, x1, obj1 = cut_loop(lp, lambda: None, None)
+    assert state == "ok" and obj1 >= obj - 1e-6
+    safe = lp.column_bound(lo, hi)
+    assert safe == pytest.approx(obj1, abs=1e-6)
+    # the same multipliers over the looser root box give less: the node's fixing is what counts
+    assert lp.column_bound(np.zeros(lp.u.size), hi) < safe - 1e-3
