@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from ._gtsp_model import GtspCutModel, gsec_by_gomory_hu, violated_cluster_combs
-from ._shared import configured_highs
+from ._shared import configured_highs, run_lp
 
 __all__ = ["CUT_FAMILIES", "GtspLP", "proves"]
 
@@ -66,6 +66,7 @@ class GtspLP:
 
         self.model = model
         self.remaining = remaining
+        self.retries = 0  # LPs solved again from scratch (run)
         cost, A, lo, hi = model.base_lp()
         self.base = (cost, A, lo, hi)
         self.h = h = configured_highs(threads, seed, options, method="highs-gtsp")
@@ -155,19 +156,15 @@ class GtspLP:
     # ------------------------------------------------------------------ solving
     def run(self) -> str:
         """Solve (warm start); ``"optimal"``, ``"infeasible"``, ``"time"`` or HiGHS's status text.  A solve
-        that ends otherwise is repeated once from scratch (``clearSolver``), as in
-        :meth:`solvers.backends._tour_lp.CutLP.run`; ``self.retries`` counts the repeats."""
+        that ends otherwise is repeated once from scratch (:func:`~solvers.backends._shared.run_lp`);
+        ``self.retries`` counts the repeats."""
         rem = self.remaining()
         if rem is not None:  # HiGHS's time_limit counts the object's total run time, hence the offset
             if rem <= 0:
                 return "time"
             self.h.setOptionValue("time_limit", float(self.h.getRunTime() + max(rem, 1e-3)))
         t = time.perf_counter()
-        self.h.run()
-        if self.status() not in ("optimal", "infeasible", "time"):
-            self.retries = getattr(self, "retries", 0) + 1
-            self.h.clearSolver()
-            self.h.run()
+        self.retries += run_lp(self.h)
         self.lp_seconds = time.perf_counter() - t
         return self.status()
 

@@ -28,7 +28,7 @@ __all__ = ["strong_branch", "strong_branch_scores", "bound_changes", "new_highs"
            "scaled_input",
            "run_in_thread", "integer_matrix", "lkh_closed_tour", "MAX_DENOMINATOR", "single_tour_only",
            "closed_single_salesman_only", "integer_scalable_flow_only", "set_highs_options", "highs_option_names",
-           "HIGHS_OPTIONS_NOTE", "check_options", "unknown_options_error", "run_in_child"]
+           "HIGHS_OPTIONS_NOTE", "check_options", "unknown_options_error", "run_in_child", "run_lp"]
 
 
 _banner_lock = threading.Lock()
@@ -72,6 +72,22 @@ def set_thread_pool(threads) -> None:
         import highspy
 
         highspy.Highs.resetGlobalScheduler(True)
+
+
+def run_lp(h) -> bool:
+    """``h.run()`` on an LP; a solve that ends neither optimal, infeasible nor at the time limit (HiGHS's
+    "Unknown" or a solve error after numerical trouble in the warm-started simplex, an iteration
+    limit) is repeated once from scratch (``clearSolver``).  Returns whether it was repeated; the
+    model status is then that of the second solve."""
+    import highspy
+
+    MS = highspy.HighsModelStatus
+    h.run()
+    if h.getModelStatus() in (MS.kOptimal, MS.kInfeasible, MS.kTimeLimit, MS.kInterrupt):
+        return False
+    h.clearSolver()
+    h.run()
+    return True
 
 
 def configured_highs(threads=None, seed=None, options=None, *, verbose: bool = False, method: str = "highs"):

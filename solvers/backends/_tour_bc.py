@@ -177,8 +177,8 @@ def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
              combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None):
     """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
-    ``"ok"``, ``"pruned"``, ``"infeasible"``, ``"time"`` or ``"error"`` (HiGHS's status of the failed LP in
-    ``lp.failure``).  Where the other families find nothing or the
+    ``"ok"``, ``"pruned"``, ``"infeasible"``, ``"time"`` or ``"error"`` (an LP that failed twice,
+    :meth:`CutLP.run`; ``lp.status()`` names HiGHS's status).  Where the other families find nothing or the
     bound tails off, up to ``local_rounds`` rounds of local cuts (:func:`separate_local`) go on, for at
     most ``local_seconds`` in all."""
     hist = []
@@ -191,7 +191,6 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
         if st == "infeasible":
             return "infeasible", None, None
         if st != "optimal":  # "time", or an LP that failed twice (CutLP.run): the caller stops with it
-            lp.failure = None if st == "time" else st
             return "time" if st == "time" else "error", x, obj
         x, obj = lp.x(), lp.objective()
         if obj >= cutoff:
@@ -331,7 +330,7 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
         if state in ("time", "error"):  # the node stays open: its bound is still valid
             heapq.heappush(heap, (node_lb, 0, fixes))
             if state == "error":
-                stats["stop_reason"] = f"HiGHS returned {lp.failure!r} on the LP of node {nodes}"
+                stats["stop_reason"] = f"HiGHS returned {lp.status()!r} on the LP of node {nodes}"
             break
         if state == "infeasible":
             continue
@@ -406,7 +405,7 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     def finish(status, b, k, order=None):
         metrics.update(cut_families=lp.family_counts(), lp_rows=len(lp.cuts), lp_columns=int(lp.u.size),
                        bound_kind=k, seconds_root=metrics.get("seconds_root", time.perf_counter() - t0))
-        if getattr(lp, "retries", 0):
+        if lp.retries:
             metrics["lp_retries"] = lp.retries  # LPs solved again from scratch (CutLP.run)
         return status, order if order is not None else ub_order, b, metrics
 
@@ -426,7 +425,7 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
                 continue
             return finish("infeasible", None, "infeasible")
         if state == "error":
-            metrics["stop_reason"] = f"HiGHS returned {lp.failure!r} on the root LP"
+            metrics["stop_reason"] = f"HiGHS returned {lp.status()!r} on the root LP"
         if state in ("time", "error"):
             if x is not None:
                 try:
@@ -444,7 +443,8 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     metrics["root_bound"] = float(bound)
     metrics["seconds_root"] = time.perf_counter() - t0
     if not priced_out:
-        if remaining() is None or remaining() > 0:
+        rem = remaining()
+        if rem is None or rem > 0:
             metrics["stop_reason"] = "pricing added edges in each of 50 rounds"
             return finish("error", rounded(bound), kind)
         return finish("time", rounded(bound), kind)

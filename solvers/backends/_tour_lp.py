@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ._shared import configured_highs
+from ._shared import configured_highs, run_lp
 
 
 class SetCut:
@@ -147,6 +147,7 @@ class CutLP:
         self.cuts: list[SetCut] = []  # rows after the N degree rows, in order
         self.pool: dict = {}  # key -> SetCut, every cut ever added (the LP's rows and the removed ones)
         self.fixed_pairs = [tuple(sorted(map(int, e))) for e in fixed_pairs]
+        self.retries = 0  # LPs solved again from scratch (run)
         inf = highspy.kHighsInf
         self.h.addRows(N, np.full(N, 2.0), np.full(N, 2.0), 0, np.zeros(0, np.int32), np.zeros(0, np.int32),
                        np.zeros(0))
@@ -265,19 +266,14 @@ class CutLP:
     # ------------------------------------------------------------------ solving
     def run(self, seconds_left) -> bool:
         """Solve (warm start); ``False`` when no time is left.  HiGHS's LP time limit counts the object's
-        total run time, hence the offset.  A solve that ends neither optimal, infeasible nor at the time
-        limit (HiGHS's "Unknown" or a solve error after numerical trouble in the warm-started simplex) is
-        repeated once from scratch (``clearSolver``); :meth:`status` then reports what the second solve
+        total run time, hence the offset.  A failed solve is repeated once from scratch
+        (:func:`~solvers.backends._shared.run_lp`); :meth:`status` then reports what the second solve
         gave, and ``self.retries`` counts the repeats."""
         if seconds_left is not None:
             if seconds_left <= 0:
                 return False
             self.h.setOptionValue("time_limit", float(self.h.getRunTime() + seconds_left))
-        self.h.run()
-        if self.status() not in ("optimal", "infeasible", "time"):
-            self.retries = getattr(self, "retries", 0) + 1
-            self.h.clearSolver()
-            self.h.run()
+        self.retries += run_lp(self.h)
         return True
 
     def status(self) -> str:
