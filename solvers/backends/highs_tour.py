@@ -220,7 +220,9 @@ def solve_branch_and_cut(tp: TourProblem, *, time_limit=None, seed=None, threads
     -------
     Result
         ``solution`` the node order, ``bound`` the proven lower bound, ``message`` counts of cuts,
-        fixed edges and MIP rounds.
+        fixed edges and MIP rounds.  ``termination`` is ``"optimal"``, ``"time_limit"``, or ``"error"``
+        when an LP failed twice (:func:`~solvers.backends._shared.run_lp`) and the search stopped before
+        the time limit (the message names HiGHS's status; the bound holds).
 
     Examples
     --------
