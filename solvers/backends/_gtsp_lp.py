@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import scipy.sparse as sp
 
 from ._gtsp_model import GtspCutModel, gsec_by_gomory_hu, violated_cluster_combs
 from ._shared import configured_highs, run_lp
@@ -72,6 +73,7 @@ class GtspLP:
         self.h = h = configured_highs(threads, seed, options, method="highs-gtsp")
         self.ncol = ncol = model.L + model.n
         self.inf = highspy.kHighsInf
+        self.hs = highspy
         self.M = highspy.HighsModelStatus
         h.addVars(ncol, np.zeros(ncol), np.ones(ncol))
         h.changeColsCost(ncol, np.arange(ncol, dtype=np.int32), cost)
@@ -132,18 +134,48 @@ class GtspLP:
             self.pool[:] = [row for r, row in enumerate(self.pool) if r not in gone]
 
     # ------------------------------------------------------------------ columns
-    def fix_by_reduced_cost(self, lb, ub, step) -> None:
-        """Fix to 0 every column whose reduced cost at the LP optimum ``lb`` exceeds the room left
-        below the incumbent ``ub`` (``ub - step - lb``): it is 0 in every strictly better solution."""
+    def fix_by_reduced_cost(self, ub, step, lagrangian=None) -> None:
+        """Fix to 0 every column whose reduced cost at the last solve's duals lifts the Lagrangian bound
+        :math:`L` (:meth:`lagrangian_bound`, or ``lagrangian``, its value taken before rows were deleted)
+        above the room below the incumbent ``ub`` (``L + d_j > ub - step``): it is 0 in every strictly
+        better solution."""
+        bound, d = self.lagrangian_bound() if lagrangian is None else lagrangian
         rc = np.full(self.ncol, -np.inf)
-        rc[~self.fixed] = np.asarray(self.h.getSolution().col_dual)
-        room = ub - step - lb + 1e-6 * max(1.0, abs(ub))
+        rc[~self.fixed] = d
+        room = ub - step - bound + 1e-6 * max(1.0, abs(ub))
         fix = np.flatnonzero(rc > room)
         if fix.size:
             self.h.deleteCols(fix.size, self.position[fix].astype(np.int32))
             self.fixed[fix] = True
             self.position[:] = -1
             self.position[~self.fixed] = np.arange(int((~self.fixed).sum()))
+
+    def lagrangian_bound(self) -> tuple[float, np.ndarray]:
+        r"""``(L, d)``: a lower bound on the LP over HiGHS's columns with their current bounds, and the
+        reduced costs :math:`d = c - A^\top \pi` of those columns, at the row duals :math:`\pi` of the last
+        solve, each clipped to the sign its row allows (:math:`\ge 0` on a finite lower side, :math:`\le 0`
+        on a finite upper side):
+
+        .. math:: L = \sum_r \pi_r^+ \ell_r + \pi_r^- u_r + \sum_j \min(d_j l_j, d_j u_j).
+
+        It holds for any such multipliers, so unlike the LP's objective it does not depend on HiGHS's
+        solution being optimal to the last digit (a simplex point within the dual tolerances can overstate
+        the minimum); the tree prunes, and the root fixes columns, with it."""
+        lp = self.h.getLp()
+        nrow, ncol = int(lp.num_row_), int(lp.num_col_)
+        pi = np.zeros(nrow)
+        d_hi = np.asarray(self.h.getSolution().row_dual, dtype=float)[:nrow]
+        pi[: d_hi.size] = d_hi
+        lo, up = np.asarray(lp.row_lower_, dtype=float), np.asarray(lp.row_upper_, dtype=float)
+        pos = np.where(np.isfinite(lo), np.maximum(pi, 0.0), 0.0)
+        neg = np.where(np.isfinite(up), np.minimum(pi, 0.0), 0.0)
+        A = lp.a_matrix_
+        kind = sp.csr_matrix if A.format_ == self.hs.MatrixFormat.kRowwise else sp.csc_matrix
+        A = kind((np.asarray(A.value_), np.asarray(A.index_), np.asarray(A.start_)), shape=(nrow, ncol))
+        d = np.asarray(lp.col_cost_, dtype=float) - A.T @ (pos + neg)
+        cl, cu = np.asarray(lp.col_lower_, dtype=float), np.asarray(lp.col_upper_, dtype=float)
+        rows = pos @ np.where(np.isfinite(lo), lo, 0.0) + neg @ np.where(np.isfinite(up), up, 0.0)
+        return float(rows + np.where(d > 0, d * cl, d * cu).sum()), d
 
     def set_bounds(self, cols, lo, hi) -> None:
         """Bounds of the model columns ``cols`` (those not deleted)."""

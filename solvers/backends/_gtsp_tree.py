@@ -10,7 +10,9 @@ started from the last basis) with its bounds and runs the cut loop of
 graph's blossoms, the exact generalised subtour cuts) until nothing is violated or the bound tails
 off; cuts are global rows.  An integral LP point with one cycle through every cluster updates the
 incumbent, and the LP-guided heuristic runs at the first node of every ten.  A node whose bound
-proves the incumbent (above ``incumbent - 1`` for integer distances) is closed; at the time limit
+proves the incumbent (above ``incumbent - 1`` for integer distances) is closed, the bound being the
+Lagrangian one at the LP's duals (:meth:`~solvers.backends._gtsp_lp.GtspLP.lagrangian_bound`), not the
+LP's objective; at the time limit
 the smallest bound of the open nodes is the proven lower bound.
 
 References
@@ -74,7 +76,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
     heap = [(float(root_bound), 0, ())]
     counter = 1
     current: dict = {}
-    nodes = found_tours = 0
+    nodes = found_tours = unsafe = 0
     failure = ""  # why the search stopped before the time limit (an LP that failed twice, GtspLP.run)
     while heap:
         node_lb, _, fixes = heapq.heappop(heap)
@@ -89,7 +91,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
         if cols.size:
             lp.set_bounds(cols, lo, hi)
         current = want
-        state, x, obj, hist = "ok", None, node_lb, []
+        state, x, obj, safe, hist = "ok", None, node_lb, node_lb, []
         for _ in range(max_rounds):
             st = lp.run()
             if st != "optimal":
@@ -98,9 +100,12 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
                     failure = f"stopped before the time limit: HiGHS returned {st!r} on the LP of node {nodes}"
                 break
             x, obj = lp.solution_values(), lp.objective()
-            if closes(obj):
+            safe = lp.lagrangian_bound()[0]  # what prunes: the LP's value may overstate its minimum
+            if closes(safe):
                 state = "pruned"
                 break
+            if closes(obj):
+                unsafe += 1
             hist.append(obj)
             if len(hist) == 1 and nodes % heuristic_every == 1:
                 cand = lp_guided_tour(model, x, D)
@@ -108,7 +113,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
                 if length < ub:
                     ub_tour, ub = cand, length
                     found_tours += 1
-                    if closes(obj):
+                    if closes(safe):
                         state = "pruned"
                         break
             if len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj)):
@@ -121,7 +126,7 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
             break
         if state in ("infeasible", "pruned"):
             continue
-        obj = max(obj, node_lb)
+        obj = max(min(obj, safe), node_lb)
         j = _branch_column(lp, x)
         if j is None:  # integral: one generalised tour, or cycles the next round cuts off
             cycles = model.subtours(x)
@@ -145,6 +150,8 @@ def gtsp_tree_search(lp: GtspLP, tour_length, ub_tour, ub, root_bound, step, D, 
     secs = time.perf_counter() - t0
     msg = (f"branch-and-cut tree from the root bound {root_bound:.6g}: {nodes} nodes, {len(open_lbs)} open, "
            f"{found_tours} better tours found in it ({secs:.1f} s)")
+    if unsafe:
+        msg += f"; {unsafe} LP values that would have closed a node the Lagrangian bound did not"
     if not open_lbs:
         return MipOutcome("optimal", ub_tour, ub, ub, msg, rounds=nodes)
     bound = float(min(min(open_lbs), ub))

@@ -223,6 +223,7 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
     D = cluster_distances(model.d, clusters)
     D = D + D.T
     history: list[float] = []
+    best = -np.inf  # the best Lagrangian bound of the root's LPs (GtspLP.lagrangian_bound)
     lp_current = False  # the last LP solve saw every row added so far
     root_deadline = None if time_limit is None else t_start + root_time_share * time_limit
     for _ in range(max_root_rounds):
@@ -242,8 +243,10 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
             break
         lp_current = True
         x = lp.solution_values()
-        lb = lp.objective()
-        history.append(lb)
+        history.append(lp.objective())  # the tailing-off test
+        lagrangian = lp.lagrangian_bound()  # the bound (valid however exactly the LP was solved), before the purge
+        lb = lagrangian[0]
+        best = max(best, lb)
         lp.purge_slack_cuts()
         if out_of_time():
             break
@@ -257,15 +260,15 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
             return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                           message=f"gtsp: root bound proves the tour optimal ({len(history)} LP rounds, "
                                   f"{cuts_message()} cuts)")
-        lp.fix_by_reduced_cost(lb, ub, step)
+        lp.fix_by_reduced_cost(ub, step, lagrangian)
         found = lp.separate_round(x)
         if found:
             lp_current = False
         else:
             break
     # after fixing, an LP value bounds only the tours shorter than the incumbent: min(lb, ub) is global
-    root_bound = min(max(history), ub) if history else degree_bound(model)
-    if history and proves(max(history)):
+    root_bound = min(best, ub) if history else degree_bound(model)
+    if history and proves(best):
         return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                       message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
     if out_of_time():
@@ -278,12 +281,12 @@ def solve_gtsp(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inn
                       message=f"gtsp: no tour better than the incumbent is left after reduced-cost fixing "
                               f"({int(lp.fixed.sum())} columns fixed, {cuts_message()} cuts)")
     if state == "optimal":
-        lb = lp.objective()
+        lb = lp.lagrangian_bound()[0]
         root_bound = min(lb, ub) if root_bound is None else max(root_bound, min(lb, ub))
         if proves(lb):
             return Result(Status.OPTIMAL, objective=ub, bound=ub, solution=ub_tour,
                           message=f"gtsp: root bound proves the tour optimal ({cuts_message()} cuts)")
-        lp.fix_by_reduced_cost(lb, ub, step)
+        lp.fix_by_reduced_cost(ub, step)
     nfixed = int(lp.fixed.sum())
     if search == "tree" and not out_of_time():
         out = gtsp_tree_search(lp, tp.length, ub_tour, ub, root_bound, step, D)

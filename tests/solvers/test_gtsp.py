@@ -381,3 +381,42 @@ def test_a_failed_lp_in_the_tree_is_reported_not_called_the_time_limit():
     assert "stopped before the time limit: HiGHS returned 'Iteration limit reached' on the LP of node 1" in r.message
     assert "time limit in" not in r.message
     assert r.bound <= brute_force(d, clusters) <= r.objective == pytest.approx(tp.length(r.solution))
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_lagrangian_bound_is_the_lp_value_and_below_every_tour_in_the_box(symmetric):
+    """GtspLP.lagrangian_bound, which the tree prunes with and the root fixes columns with: the LP's
+    optimum and HiGHS's reduced costs at an optimal solve, and below every generalised tour inside the
+    columns' bounds, also at the duals of an LP stopped early (whose objective is no bound)."""
+    from solvers.backends._gtsp_lp import GtspLP
+    from solvers.backends._gtsp_model import GtspCutModel
+
+    m = 6
+    d, clusters = random_gtsp(3, m, 2, symmetric)
+    model = GtspCutModel(TourProblem(d, clusters=clusters), tuple(clusters))
+    lp = GtspLP(model, None, 0, {}, lambda: None)
+    tours = _tour_vectors(model, m)
+    cost = tours @ lp.base[0]
+    for _ in range(3):
+        assert lp.run() == "optimal"
+        if not lp.separate_round(lp.solution_values()):
+            break
+    assert lp.run() == "optimal"
+    bound, red = lp.lagrangian_bound()
+    assert bound == pytest.approx(lp.objective(), abs=1e-6) and bound <= cost.min() + 1e-6
+    assert red == pytest.approx(np.asarray(lp.h.getSolution().col_dual), abs=1e-7)
+    y = lp.solution_values()[model.L:]
+    v = int(np.argmin(np.abs(y - 0.5)))  # a branching child: y_v = 1
+    lp.set_bounds([model.L + v], [1.0], [1.0])
+    assert lp.run() == "optimal"
+    inside = tours[:, model.L + v] == 1
+    child = lp.lagrangian_bound()[0]
+    assert child == pytest.approx(lp.objective(), abs=1e-6) and child <= cost[inside].min() + 1e-6
+    # primal simplex stopped after 20 iterations: its row duals have signs no optimal dual has
+    lp.h.clearSolver()
+    lp.h.setOptionValue("simplex_strategy", 4)
+    lp.h.setOptionValue("simplex_iteration_limit", 20)
+    lp.h.run()
+    assert lp.status() != "optimal"
+    stopped = lp.lagrangian_bound()[0]
+    assert np.isfinite(stopped) and stopped <= cost[inside].min() + 1e-6
