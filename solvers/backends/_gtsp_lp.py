@@ -188,8 +188,8 @@ class GtspLP:
     # ------------------------------------------------------------------ solving
     def run(self) -> str:
         """Solve (warm start); ``"optimal"``, ``"infeasible"``, ``"time"`` or HiGHS's status text.  A solve
-        that ends otherwise is repeated once from scratch (:func:`~solvers.backends._shared.run_lp`);
-        ``self.retries`` counts the repeats."""
+        that ends neither optimal nor at the time limit (infeasible included) is repeated once from scratch
+        (:func:`~solvers.backends._shared.run_lp`); ``self.retries`` counts the repeats."""
         rem = self.remaining()
         if rem is not None:  # HiGHS's time_limit counts the object's total run time, hence the offset
             if rem <= 0:

@@ -75,15 +75,16 @@ def set_thread_pool(threads) -> None:
 
 
 def run_lp(h) -> bool:
-    """``h.run()`` on an LP; a solve that ends neither optimal, infeasible nor at the time limit (HiGHS's
-    "Unknown" or a solve error after numerical trouble in the warm-started simplex, an iteration
-    limit) is repeated once from scratch (``clearSolver``).  Returns whether it was repeated; the
-    model status is then that of the second solve."""
+    """``h.run()`` on an LP; a solve that ends neither optimal nor at the time limit is repeated once from
+    scratch (``clearSolver``): HiGHS's "Unknown" or a solve error after numerical trouble in the
+    warm-started simplex, an iteration limit, and also "Infeasible", which the searches prune on (and
+    ``gtsp``'s root turns into a proof after reduced-cost fixing), so it is trusted only from a cold
+    start.  Returns whether it was repeated; the model status is then that of the second solve."""
     import highspy
 
     MS = highspy.HighsModelStatus
     h.run()
-    if h.getModelStatus() in (MS.kOptimal, MS.kInfeasible, MS.kTimeLimit, MS.kInterrupt):
+    if h.getModelStatus() in (MS.kOptimal, MS.kTimeLimit, MS.kInterrupt):
         return False
     h.clearSolver()
     h.run()

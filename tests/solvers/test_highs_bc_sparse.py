@@ -230,3 +230,20 @@ def test_column_bound_is_the_node_lp_value():
     assert safe == pytest.approx(obj1, abs=1e-6)
     # the same multipliers over the looser root box give less: the node's fixing is what counts
     assert lp.column_bound(np.zeros(lp.u.size), hi) < safe - 1e-3
+
+
+def test_an_infeasible_lp_is_confirmed_from_a_cold_start():
+    """run_lp trusts HiGHS's "Infeasible" (which the trees prune on) only from a cold start: an infeasible
+    warm solve is repeated after clearSolver, an optimal one is not."""
+    import highspy
+
+    from solvers.backends._shared import run_lp
+
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.addVars(2, np.zeros(2), np.ones(2))
+    h.changeColsCost(2, np.arange(2, dtype=np.int32), np.array([1.0, 1.0]))
+    h.addRow(1.0, highspy.kHighsInf, 2, np.array([0, 1], dtype=np.int32), np.array([1.0, 1.0]))
+    assert run_lp(h) is False and h.getModelStatus() == highspy.HighsModelStatus.kOptimal
+    h.changeColsBounds(2, np.arange(2, dtype=np.int32), np.zeros(2), np.full(2, 0.4))  # x0 + x1 <= 0.8 < 1
+    assert run_lp(h) is True and h.getModelStatus() == highspy.HighsModelStatus.kInfeasible
