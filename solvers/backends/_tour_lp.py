@@ -266,9 +266,9 @@ class CutLP:
     # ------------------------------------------------------------------ solving
     def run(self, seconds_left) -> bool:
         """Solve (warm start); ``False`` when no time is left.  HiGHS's LP time limit counts the object's
-        total run time, hence the offset.  A failed or infeasible solve is repeated once
-        from scratch (:func:`~solvers.backends._shared.run_lp`); :meth:`status` then reports what the second solve
-        gave, and ``self.retries`` counts the repeats."""
+        total run time, hence the offset.  A failed or infeasible solve is repeated once from scratch
+        (:func:`~solvers.backends._shared.run_lp`); :meth:`status` then reports what the second solve gave,
+        and ``self.retries`` counts the repeats."""
         if seconds_left is not None:
             if seconds_left <= 0:
                 return False
