@@ -345,12 +345,25 @@ class CutLP:
         Unlike the LP's objective it holds whether or not HiGHS's solution is optimal to the last
         digit (a simplex point within its dual tolerances can overstate the minimum), so the tree prunes
         and bounds with it."""
-        if R is None:
-            R = self.full_reduced_costs()
+        r = self.column_reduced_costs() if R is None else R[self.u, self.v]
         y, pi = self.duals()
         rhs = np.array([c.rhs for c in self.cuts])
-        r = R[self.u, self.v]
         return float(2.0 * y.sum() + (pi @ rhs if rhs.size else 0.0) + np.where(r > 0, r * lo, r * hi).sum())
+
+    def column_reduced_costs(self) -> np.ndarray:
+        """The reduced costs of the LP's columns only (:meth:`full_reduced_costs` restricted to them, without
+        the ``N x N`` matrix): what :meth:`column_bound` needs at every tree node."""
+        y, pi = self.duals()
+        r = self.cost - y[self.u] - y[self.v]
+        if self.cuts and np.any(pi != 0):
+            M, owner = set_matrix(self.cuts, self.N)
+            w = pi[owner] * set_weights(self.cuts)
+            nz = np.flatnonzero(w != 0)
+            if nz.size:
+                Mw = M[nz].tocsc()
+                both = Mw[:, self.u].multiply(Mw[:, self.v])  # set s holds both ends of column e
+                r = r - np.asarray(both.T @ w[nz]).ravel()
+        return r
 
     def price(self, R=None, per_node: int = 10, tol: float = 1e-7) -> int:
         """Add edges of negative reduced cost (at most ``per_node`` per node, the most negative)."""

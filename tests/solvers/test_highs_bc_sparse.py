@@ -228,6 +228,9 @@ def test_column_bound_is_the_node_lp_value():
     assert state == "ok" and obj1 >= obj - 1e-6
     safe = lp.column_bound(lo, hi)
     assert safe == pytest.approx(obj1, abs=1e-6)
+    # the columns' reduced costs alone are the full matrix's on the columns
+    assert lp.column_reduced_costs() == pytest.approx(lp.full_reduced_costs()[lp.u, lp.v], abs=1e-9)
+    assert lp.column_bound(lo, hi, lp.full_reduced_costs()) == pytest.approx(safe, abs=1e-9)
     # the same multipliers over the looser root box give less: the node's fixing is what counts
     assert lp.column_bound(np.zeros(lp.u.size), hi) < safe - 1e-3
 
