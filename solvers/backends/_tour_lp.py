@@ -311,17 +311,23 @@ class CutLP:
         """The ``N x N`` reduced costs of every edge of ``C`` at the current duals (``inf`` for no edge)."""
         y, pi = self.duals()
         R = self.C - y[:, None] - y[None, :]
-        if self.cuts and np.any(pi != 0):
-            M, owner = set_matrix(self.cuts, self.N)
-            w = pi[owner] * set_weights(self.cuts)
-            nz = np.flatnonzero(w != 0)
-            if nz.size:
-                Mw = M[nz]
-                B = (Mw.T @ sp.diags(w[nz]) @ Mw).toarray()
-                np.fill_diagonal(B, 0.0)
-                R = R - B
+        Mw, w = self._dual_sets(pi)
+        if w.size:
+            B = (Mw.T @ sp.diags(w) @ Mw).toarray()
+            np.fill_diagonal(B, 0.0)
+            R = R - B
         np.fill_diagonal(R, np.inf)
         return R
+
+    def _dual_sets(self, pi):
+        """``(M, w)``: the set-by-node matrix of the cuts' sets whose multiplier (dual times set weight)
+        ``w`` is nonzero, and those multipliers (empty when none is)."""
+        if not self.cuts or not np.any(pi != 0):
+            return None, np.zeros(0)
+        M, owner = set_matrix(self.cuts, self.N)
+        w = pi[owner] * set_weights(self.cuts)
+        nz = np.flatnonzero(w != 0)
+        return M[nz], w[nz]
 
     def lagrangian_bound(self, R=None) -> float:
         """A lower bound valid over *all* edges: the Lagrangian dual at the current multipliers (valid for
@@ -355,14 +361,11 @@ class CutLP:
         the ``N x N`` matrix): what :meth:`column_bound` needs at every tree node."""
         y, pi = self.duals()
         r = self.cost - y[self.u] - y[self.v]
-        if self.cuts and np.any(pi != 0):
-            M, owner = set_matrix(self.cuts, self.N)
-            w = pi[owner] * set_weights(self.cuts)
-            nz = np.flatnonzero(w != 0)
-            if nz.size:
-                Mw = M[nz].tocsc()
-                both = Mw[:, self.u].multiply(Mw[:, self.v])  # set s holds both ends of column e
-                r = r - np.asarray(both.T @ w[nz]).ravel()
+        Mw, w = self._dual_sets(pi)
+        if w.size:
+            Mw = Mw.tocsc()
+            both = Mw[:, self.u].multiply(Mw[:, self.v])  # set s holds both ends of column e
+            r = r - np.asarray(both.T @ w).ravel()
         return r
 
     def price(self, R=None, per_node: int = 10, tol: float = 1e-7) -> int:
