@@ -85,6 +85,14 @@ ROOT_TAIL_EPS = 1e-5
 SUBTOUR_BRANCHING = False
 SUBTOUR_CANDIDATES = 4
 
+#: two-stage strong branching (an experiment, off when ``STRONG_STAGE2`` is empty): the
+#: ``STRONG_STAGE1 = (candidates, iterations)`` most fractional columns are scored with that many dual
+#: simplex iterations per child, then the ``STRONG_STAGE2 = (candidates, iterations)`` best of them again;
+#: off, the 6 most fractional columns get 60 iterations each (ABCC 2006, ch. 14 score their candidates in
+#: stages the same way)
+STRONG_STAGE1 = (24, 20)
+STRONG_STAGE2: tuple = ()
+
 
 #: local cuts (:mod:`solvers.tours.local_cuts`) at the root: seeds tried per round, when the other families
 #: find nothing or the bound tails off, at most ``LOCAL_CUTS_ROUNDS`` rounds per root cut loop; 0: off.
@@ -221,7 +229,19 @@ def choose_branch(lp: CutLP, x, candidates=6, iterations=60, with_score=False):
     cand = np.flatnonzero(frac > 1e-6)
     if cand.size == 0:
         return None
-    cand = cand[np.argsort(-frac[cand], kind="stable")][:candidates]
+    if STRONG_STAGE2:
+        cand = cand[np.argsort(-frac[cand], kind="stable")][:STRONG_STAGE1[0]]
+        l_ = lp.h.getLp()
+        lo_, hi_ = np.asarray(l_.col_lower_)[cand], np.asarray(l_.col_upper_)[cand]
+
+        def child(k, side):
+            lp.h.changeColBounds(int(cand[k]), *((lo_[k], hi_[k]) if side is None else (side, side)))
+
+        scores = strong_branch_scores(lp.h, cand.size, child, (0.0, 1.0), STRONG_STAGE1[1])
+        cand = cand[np.argsort(-scores, kind="stable")][:STRONG_STAGE2[0]]
+        iterations = STRONG_STAGE2[1]
+    else:
+        cand = cand[np.argsort(-frac[cand], kind="stable")][:candidates]
     if with_score:
         j, score = strong_branch(lp.h, cand.tolist(), cand, iterations, with_score=True)
         return int(j), score

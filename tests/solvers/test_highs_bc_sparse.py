@@ -196,6 +196,29 @@ def test_subtour_branching_proves_the_tsplib_optimum(shared_instances, name, mon
 
 
 
+@pytest.mark.parametrize("name", ["pr76", "pr136"])
+def test_two_stage_strong_branching_proves_the_tsplib_optimum(shared_instances, name, monkeypatch):
+    """With ``STRONG_STAGE2`` set, the first stage scores its candidates (counted, so the check is not
+    vacuous) and the tree still proves TSPLIB's optimum."""
+    from solvers.backends import _tour_bc
+    from solvers.backends.highs_tour import solve_branch_and_cut
+
+    calls = []
+
+    def counted(h, count, child, sides, iterations=60):
+        calls.append((count, iterations))
+        return scores(h, count, child, sides, iterations)
+
+    scores = _tour_bc.strong_branch_scores
+    monkeypatch.setattr(_tour_bc, "STRONG_STAGE2", (4, 200))
+    monkeypatch.setattr(_tour_bc, "strong_branch_scores", counted)
+    inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
+    r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
+    assert r.status is Status.OPTIMAL, r.message
+    assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
+    assert any(it == _tour_bc.STRONG_STAGE1[1] for _, it in calls)
+
+
 def test_a_failed_lp_is_reported_as_an_error_not_as_the_time_limit():
     # HiGHS stopped by its iteration limit on every solve (also the cold repeat of CutLP.run): the search
     # ends at once, well before its 30 s, and says why instead of claiming the time limit
