@@ -137,6 +137,10 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     start_load = " / ".join(f"{v:.1f}" for v in os.getloadavg())
 
+    # the readings written by hand below the generated table ("## ..." sections) are kept across runs
+    old = RESULTS.read_text() if RESULTS.is_file() else ""
+    readings = old[old.index("\n## ") + 1:] if "\n## " in old else ""
+
     def write(rows, notes, done=False):
         text = ("# GTSPLIB: exact branch-and-cut `gtsp` against `gtsp-lkh`\n\n"
                 f"Run {datetime.date.today().isoformat()}, mode {'quick' if args.quick else 'full'}; machine: "
@@ -148,7 +152,8 @@ def main(argv=None) -> int:
                 "(length − bound) / length; seconds = the whole `solve` call (LKH's first incumbent included); "
                 "anchor = `gtsp-lkh` (RUNS = 5) on the same instance in the same run.\n\n"
                 + "\n".join(notes) + "\n"
-                + (f"\nTotal benchmark time {time.perf_counter() - t0:.0f} s.\n" if done else "\n(running)\n"))
+                + (f"\nTotal benchmark time {time.perf_counter() - t0:.0f} s.\n" if done else "\n(running)\n")
+                + ("\n" + readings if readings else ""))
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(text)
         return text
