@@ -224,7 +224,8 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
 
 def choose_branch(lp: CutLP, x, candidates=6, iterations=60, with_score=False):
     """The fractional column to branch on: strong branching (:func:`solvers.backends._shared.strong_branch`)
-    among the ``candidates`` most fractional ones; ``None`` when ``x`` is integral."""
+    among the ``candidates`` most fractional ones, or in two stages when ``STRONG_STAGE2`` is set (the
+    first stage's best get the second's iterations); ``None`` when ``x`` is integral."""
     frac = np.abs(x - np.round(x))
     cand = np.flatnonzero(frac > 1e-6)
     if cand.size == 0:

@@ -204,12 +204,12 @@ def test_two_stage_strong_branching_proves_the_tsplib_optimum(shared_instances, 
     from solvers.backends.highs_tour import solve_branch_and_cut
 
     calls = []
+    scores = _tour_bc.strong_branch_scores
 
     def counted(h, count, child, sides, iterations=60):
         calls.append((count, iterations))
         return scores(h, count, child, sides, iterations)
 
-    scores = _tour_bc.strong_branch_scores
     monkeypatch.setattr(_tour_bc, "STRONG_STAGE2", (4, 200))
     monkeypatch.setattr(_tour_bc, "strong_branch_scores", counted)
     inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
