@@ -516,9 +516,18 @@ def strong_branch(h, cand, cols, iterations: int = 60, with_score: bool = False)
     (Applegate, Bixby, Chvátal, Cook 2006, *The Traveling Salesman Problem*, ch. 14).  The LP's
     bounds and basis are restored.  ``with_score``: ``(best, score)``, the score comparable with
     :func:`strong_branch_scores`'s."""
-    cand, cols = list(cand), np.asarray(cols, dtype=np.int64)
+    cand = list(cand)
     if len(cand) == 1 and not with_score:
         return cand[0]
+    scores = column_branch_scores(h, cols, iterations)
+    k = int(np.argmax(scores))
+    return (cand[k], float(scores[k])) if with_score else cand[k]
+
+
+def column_branch_scores(h, cols, iterations: int = 60) -> np.ndarray:
+    """:func:`strong_branch_scores` of the HiGHS columns ``cols``, each fixed at 0 and at 1 in turn (their
+    bounds restored)."""
+    cols = np.asarray(cols, dtype=np.int64)
     lp = h.getLp()
     lower, upper = np.asarray(lp.col_lower_)[cols].tolist(), np.asarray(lp.col_upper_)[cols].tolist()
 
@@ -529,9 +538,7 @@ def strong_branch(h, cand, cols, iterations: int = 60, with_score: bool = False)
         else:
             h.changeColBounds(col, float(side), float(side))
 
-    scores = strong_branch_scores(h, len(cand), child, (0.0, 1.0), iterations)
-    k = int(np.argmax(scores))
-    return (cand[k], float(scores[k])) if with_score else cand[k]
+    return strong_branch_scores(h, cols.size, child, (0.0, 1.0), iterations)
 
 
 def strong_branch_scores(h, count: int, child, sides, iterations: int = 60) -> np.ndarray:

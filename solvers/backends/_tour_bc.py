@@ -43,7 +43,7 @@ from ..tours.combs import segment_cuts, segment_handles, segment_values, tooth_c
 from ..tours.local_cuts import local_cuts, set_form
 from ..tours.shrink import path_shrinking, shrunk_combs, tight_shrinking
 from ..tours.tighten import support_matrix, tighten
-from ._shared import bound_changes, strong_branch, strong_branch_scores
+from ._shared import bound_changes, column_branch_scores, strong_branch, strong_branch_scores
 from ._tour_cuts import mip_search
 from ._tour_lp import CutLP, SetCut, cut_coefficients
 
@@ -232,13 +232,7 @@ def choose_branch(lp: CutLP, x, candidates=6, iterations=60, with_score=False):
         return None
     if STRONG_STAGE2:
         cand = cand[np.argsort(-frac[cand], kind="stable")][:STRONG_STAGE1[0]]
-        l_ = lp.h.getLp()
-        lo_, hi_ = np.asarray(l_.col_lower_)[cand], np.asarray(l_.col_upper_)[cand]
-
-        def child(k, side):
-            lp.h.changeColBounds(int(cand[k]), *((lo_[k], hi_[k]) if side is None else (side, side)))
-
-        scores = strong_branch_scores(lp.h, cand.size, child, (0.0, 1.0), STRONG_STAGE1[1])
+        scores = column_branch_scores(lp.h, cand, STRONG_STAGE1[1])
         cand = cand[np.argsort(-scores, kind="stable")][:STRONG_STAGE2[0]]
         iterations = STRONG_STAGE2[1]
     else:

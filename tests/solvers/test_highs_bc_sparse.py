@@ -204,19 +204,19 @@ def test_two_stage_strong_branching_proves_the_tsplib_optimum(shared_instances, 
     from solvers.backends.highs_tour import solve_branch_and_cut
 
     calls = []
-    scores = _tour_bc.strong_branch_scores
+    scores = _tour_bc.column_branch_scores
 
-    def counted(h, count, child, sides, iterations=60):
-        calls.append((count, iterations))
-        return scores(h, count, child, sides, iterations)
+    def counted(h, cols, iterations=60):
+        calls.append((len(cols), iterations))
+        return scores(h, cols, iterations)
 
     monkeypatch.setattr(_tour_bc, "STRONG_STAGE2", (4, 200))
-    monkeypatch.setattr(_tour_bc, "strong_branch_scores", counted)
+    monkeypatch.setattr(_tour_bc, "column_branch_scores", counted)
     inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
     r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
     assert r.status is Status.OPTIMAL, r.message
     assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
-    assert any(it == _tour_bc.STRONG_STAGE1[1] for _, it in calls)
+    assert calls and all(it == _tour_bc.STRONG_STAGE1[1] for _, it in calls)
 
 
 def test_a_failed_lp_is_reported_as_an_error_not_as_the_time_limit():
