@@ -26,32 +26,21 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
 
-from instances.tsplib import read_tour, read_tsplib, tsplib_instances
+from instances.tsplib import read_exact_coordinates, read_tour, read_tsplib, tsplib_instances
 from solvers import TourProblem, solve
 
 EVALUATIONS = ("double", "x87", "float32", "exact")
 
 
-def scaled_integer_coordinates(path: Path, n: int):
-    """The coordinates times ``10**k`` as exact integers (``k``: the most decimals in the file), and ``k``."""
-    tok = path.read_text().split("NODE_COORD_SECTION")[1].split()[: 3 * n]
-    vals = [Decimal(tok[3 * i + c]) for i in range(n) for c in (1, 2)]
-    k = max(0, max(-v.normalize().as_tuple().exponent for v in vals))
-    xy = np.array([int(v.scaleb(k)) for v in vals], dtype=object).reshape(n, 2)
-    return xy, k
-
-
 def scaled_squares(inst):
     """``(S, scale)``: the squared distances times ``scale**2`` as exact int64 (``scale = 10**k``, the
-    coordinates' decimals; TSPLIB's sizes fit easily)."""
-    xy, k = scaled_integer_coordinates(Path(inst.path), inst.n)
-    X = np.array(xy, dtype=np.int64)
-    return ((X[:, None] - X[None]) ** 2).sum(-1), 10 ** k
+    coordinates' decimals; :func:`instances.tsplib.read_exact_coordinates`)."""
+    X, scale = read_exact_coordinates(inst.path)
+    return ((X[:, None] - X[None]) ** 2).sum(-1), scale
 
 
 def matrix(inst, evaluation: str) -> np.ndarray:

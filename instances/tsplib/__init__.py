@@ -44,9 +44,10 @@ Examples
 from .distances import EDGE_WEIGHT_TYPES, tsplib_distances
 from .instance import TSPLIBInstance
 from .known import REFERENCE_OTHER_EVALUATION, known_optimum, mtsp_known_values, tsplib_instances
-from .parser import EDGE_WEIGHT_FORMATS, parse_tour, parse_tsplib, read_tour, read_tsplib, read_tsplib_coordinates
+from .parser import (EDGE_WEIGHT_FORMATS, parse_tour, parse_tsplib, read_exact_coordinates, read_tour, read_tsplib,
+                     read_tsplib_coordinates)
 from .writers import write_tour, write_tsplib
 
 __all__ = ["TSPLIBInstance", "read_tsplib", "parse_tsplib", "read_tour", "parse_tour", "write_tsplib", "write_tour",
            "tsplib_distances", "known_optimum", "tsplib_instances", "EDGE_WEIGHT_FORMATS", "EDGE_WEIGHT_TYPES",
-           "read_tsplib_coordinates", "mtsp_known_values", "REFERENCE_OTHER_EVALUATION"]
+           "read_tsplib_coordinates", "read_exact_coordinates", "mtsp_known_values", "REFERENCE_OTHER_EVALUATION"]

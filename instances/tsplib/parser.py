@@ -11,7 +11,8 @@ from .. import ParseError, read_text
 from .distances import EDGE_WEIGHT_TYPES
 from .instance import TSPLIBInstance
 
-__all__ = ["EDGE_WEIGHT_FORMATS", "parse_tsplib", "read_tsplib", "parse_tour", "read_tour", "read_tsplib_coordinates"]
+__all__ = ["EDGE_WEIGHT_FORMATS", "parse_tsplib", "read_tsplib", "parse_tour", "read_tour", "read_tsplib_coordinates",
+           "read_exact_coordinates"]
 
 EDGE_WEIGHT_FORMATS = ("FULL_MATRIX", "UPPER_ROW", "LOWER_ROW", "UPPER_DIAG_ROW", "LOWER_DIAG_ROW", "UPPER_COL",
                        "LOWER_COL", "UPPER_DIAG_COL", "LOWER_DIAG_COL", "FUNCTION")
@@ -313,3 +314,42 @@ def read_tsplib_coordinates(path) -> tuple[str, np.ndarray]:
     return inst.name, np.asarray(inst.coordinates, dtype=float)[:, :2]
 
 
+def read_exact_coordinates(path) -> tuple[np.ndarray, int]:
+    """``(X, scale)``: the 2D coordinates of a TSPLIB file as exact integers, ``X / scale`` the file's
+    decimals without a rounding (``scale = 10**k``, ``k`` the most decimals of any coordinate), for checks of
+    a distance function against exact arithmetic (``(X[i] - X[j])**2`` is ``scale**2 d_ij**2`` exactly).
+
+    Raises
+    ------
+    instances.ParseError
+        A malformed file, one without 2D coordinates, or one whose scaled coordinates exceed int64.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "two.tsp"
+    >>> _ = f.write_text("NAME: two\\nTYPE: TSP\\nDIMENSION: 2\\nEDGE_WEIGHT_TYPE: EUC_2D\\n"
+    ...                  "NODE_COORD_SECTION\\n1 0.25 3\\n2 1.5 -2\\nEOF\\n")
+    >>> X, scale = read_exact_coordinates(f)
+    >>> X.tolist(), scale
+    ([[25, 300], [150, -200]], 100)
+    """
+    from decimal import Decimal, InvalidOperation
+
+    inst = read_tsplib(path)
+    P = None if inst.coordinates is None else np.asarray(inst.coordinates, dtype=float)
+    if P is None or P.ndim != 2 or P.shape[1] != 2:
+        raise ParseError(path, None, "read_exact_coordinates needs a NODE_COORD_SECTION of 2D coordinates")
+    tok = read_text(path).split("NODE_COORD_SECTION")[1].split()[: 3 * inst.n]
+    try:
+        vals = [Decimal(tok[3 * i + c]) for i in range(inst.n) for c in (1, 2)]
+    except InvalidOperation:
+        raise ParseError(path, None, "a coordinate of NODE_COORD_SECTION is not a decimal number") from None
+    k = max(0, max(-v.normalize().as_tuple().exponent for v in vals))
+    ints = [int(v.scaleb(k)) for v in vals]
+    if max(abs(t) for t in ints) >= 2**30:  # so that a squared distance fits int64
+        raise ParseError(path, None, f"coordinates times 10**{k} exceed the exact integer range")
+    X = np.array(ints, dtype=np.int64).reshape(inst.n, 2)
+    if not np.allclose(X / 10**k, P):
+        raise ParseError(path, None, "NODE_COORD_SECTION's decimals disagree with the parsed coordinates")
+    return X, 10**k

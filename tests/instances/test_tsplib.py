@@ -48,15 +48,12 @@ def test_d657_half_integer_distances_follow_double_precision(shared_instances):
     """d657 (one decimal per coordinate) has pairs exactly a half-integer apart; the reader rounds them as
     IEEE double precision gives them (Concorde's evaluation), not as exact arithmetic would: 89 of the 408
     come out one lower.  That is why its TSPLIB value is listed as one of another evaluation."""
-    from decimal import Decimal
-
-    from instances.tsplib import REFERENCE_OTHER_EVALUATION
+    from instances.tsplib import REFERENCE_OTHER_EVALUATION, read_exact_coordinates
 
     path = shared_instances / "tsplib" / "d657.tsp"
     inst = read_tsplib(path)
-    tok = path.read_text().split("NODE_COORD_SECTION")[1].split()
-    xy10 = np.array([[int(Decimal(tok[3 * i + k]) * 10) for k in (1, 2)] for i in range(inst.n)], dtype=np.int64)
-    assert np.allclose(xy10 / 10, inst.coordinates)
+    xy10, scale = read_exact_coordinates(path)
+    assert scale == 10 and np.allclose(xy10 / 10, inst.coordinates)
     S = ((xy10[:, None] - xy10[None]) ** 2).sum(-1)  # 100 d^2, exact
     iu = np.triu_indices(inst.n, 1)
     s = S[iu]
@@ -156,6 +153,21 @@ def test_malformed_tours_and_missing_files(tmp_path):
         read_tsplib(tmp_path / "absent.tsp")
     with pytest.raises(ParseError, match="below 2"):
         parse_tsplib(GOOD.replace("DIMENSION : 3", "DIMENSION : 1"), "one.tsp")
+
+
+
+def test_exact_coordinates_keep_every_decimal_and_refuse_files_without_them(tmp_path):
+    from instances.tsplib import read_exact_coordinates
+
+    f = tmp_path / "dec.tsp"
+    f.write_text(GOOD.replace("2 3 4", "2 3.125 -4.5").replace("3 0 4", "3 1e2 0.1"))
+    X, scale = read_exact_coordinates(f)
+    assert scale == 1000 and X.tolist() == [[0, 0], [3125, -4500], [100000, 100]]
+    g = tmp_path / "matrix.tsp"
+    g.write_text("NAME : m\nTYPE : TSP\nDIMENSION : 3\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
+                 "EDGE_WEIGHT_FORMAT : UPPER_ROW\nEDGE_WEIGHT_SECTION\n1 2 3\nEOF\n")
+    with pytest.raises(ParseError, match="2D coordinates"):
+        read_exact_coordinates(g)
 
 
 SMALL = ["burma14", "ulysses16", "gr17", "bays29", "att48", "eil51", "berlin52"]
