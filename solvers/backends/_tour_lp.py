@@ -152,7 +152,7 @@ class CutLP:
         self.h.addRows(N, np.full(N, 2.0), np.full(N, 2.0), 0, np.zeros(0, np.int32), np.zeros(0, np.int32),
                        np.zeros(0))
         self.inf = inf
-        self._pc = None  # (columns, coefficient matrix, rhs) of the pool, in its order
+        self._pc = None  # (cuts, set matrix, owner, weights, rhs) of the pool, in its order (_pool_activity)
         self.add_edges(np.asarray(list(pairs) + self.fixed_pairs, dtype=np.int64).reshape(-1, 2))
 
     # ------------------------------------------------------------------ columns
@@ -228,16 +228,24 @@ class CutLP:
         return int(drop.size)
 
     def _pool_activity(self, x):
-        """``(cuts, lhs - rhs)`` of every cut of the pool at ``x`` (the coefficients kept up to date)."""
+        """``(cuts, lhs - rhs)`` of every cut of the pool at ``x``, summed over the support of ``x`` only: the
+        pool's set-by-node matrix is kept (extended as cuts come), not a cut-by-column one, whose size is the
+        sets' sizes times the columns at their nodes (a dsj1000 run held 15.6 GB in building it)."""
         allc = list(self.pool.values())
-        ncols = self.u.size
-        if self._pc is None or self._pc[0] != ncols:
-            self._pc = (ncols, cut_coefficients(allc, self.N, self.u, self.v), np.array([c.rhs for c in allc]))
-        elif self._pc[1].shape[0] < len(allc):
-            new = allc[self._pc[1].shape[0]:]
-            self._pc = (ncols, sp.vstack([self._pc[1], cut_coefficients(new, self.N, self.u, self.v)]).tocsr(),
-                        np.concatenate([self._pc[2], [c.rhs for c in new]]))
-        return allc, self._pc[1] @ x - self._pc[2]
+        if self._pc is None or self._pc[0] < len(allc):
+            start = 0 if self._pc is None else self._pc[0]
+            new = allc[start:]
+            M, owner = set_matrix(new, self.N)
+            parts = (M.tocsc(), owner + start, set_weights(new), np.array([c.rhs for c in new], dtype=float))
+            if self._pc is not None:
+                old = self._pc[1:]
+                parts = (sp.vstack([old[0], parts[0]]).tocsc(), *(np.concatenate([o, q]) for o, q in
+                                                                   zip(old[1:], parts[1:])))
+            self._pc = (len(allc), *parts)
+        _, M, owner, w, rhs = self._pc
+        sup = np.flatnonzero(x)
+        per_set = M[:, self.u[sup]].multiply(M[:, self.v[sup]]) @ x[sup]  # x(E(S)) of every set
+        return allc, np.bincount(owner, weights=w * per_set, minlength=len(allc)) - rhs
 
     def violated_in_pool(self, x, tol=1e-6, limit=200):
         """Cuts of the pool that are not LP rows and are violated at ``x``."""

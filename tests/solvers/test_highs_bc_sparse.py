@@ -139,6 +139,34 @@ def _root_lp(n=60, seed=4):
     return lp, x, obj
 
 
+def test_pool_activity_on_the_support_equals_the_cut_by_column_product():
+    """The pool's activity at x is summed over x's support from the kept set-by-node matrix (not a cut by
+    column matrix, whose building held 15.6 GB in a dsj1000 run); it equals
+    the full coefficient product at the root, after more columns, and after more cuts joined the pool."""
+    from solvers.backends._tour_bc import separate
+    from solvers.backends._tour_lp import cut_coefficients
+
+    lp, x, _ = _root_lp(n=90, seed=2)
+
+    def check(x):
+        allc, act = lp._pool_activity(x)
+        full = cut_coefficients(allc, lp.N, lp.u, lp.v) @ x - np.array([c.rhs for c in allc])
+        assert len(allc) == len(lp.pool) > 0 and np.allclose(act, full, atol=1e-9)
+        return len(allc)
+
+    first = check(x)
+    iu = np.triu_indices(lp.N, 1)
+    lp.add_edges(np.column_stack(iu)[::7])  # more columns, at 0 in x and then fractional ones
+    x = np.concatenate([x, np.zeros(lp.u.size - x.size)])
+    check(x)
+    check(np.random.default_rng(0).uniform(0, 1, lp.u.size))
+    lp.h.changeColsBounds(3, np.arange(3, dtype=np.int32), np.zeros(3), np.zeros(3))  # a new point, new cuts
+    lp.run(None)
+    y = lp.x()
+    lp.add_cuts(separate(lp, y, None))
+    assert check(y) > first
+
+
 def test_crossing_form_rows_are_the_set_form_rows_on_the_degree_space():
     """Every LP row in its chosen form equals the x(E(S)) form minus its shift at every x with all degrees 2
     (the LP's point and a tour's), and the crossing form is really used."""
