@@ -44,12 +44,17 @@ from itertools import combinations
 
 import numpy as np
 
+from .local_search import or_opt, two_opt
 from .shrink import path_shrinking, shrunk_support, tight_shrinking
 
-__all__ = ["MAX_CLASSES", "graphical_tour", "local_cuts", "separate_shrunk", "set_form", "shrunk_point"]
+__all__ = ["HELD_KARP_MAX", "MAX_CLASSES", "TourOracle", "graphical_tour", "local_cuts", "separate_shrunk", "set_form",
+           "shrunk_point"]
 
-#: the most nodes :func:`graphical_tour` takes (Held–Karp's table has 2^(k-1) (k-1) entries)
-MAX_CLASSES = 16
+#: the most nodes :func:`graphical_tour` takes
+MAX_CLASSES = 48
+#: up to this many nodes the oracle is Held–Karp (its table has 2^(k-1) (k-1) entries); above, an exact
+#: TSP by HiGHS's MIP with subtour rows added until its tour is one cycle (:class:`TourOracle`)
+HELD_KARP_MAX = 13
 SHRINKINGS = ("path", "tight", None)
 
 
@@ -70,10 +75,14 @@ def shrunk_point(labels: np.ndarray, k: int, u: np.ndarray, v: np.ndarray, x: np
     return X
 
 
-def graphical_tour(A: np.ndarray) -> tuple[float, np.ndarray]:
+def graphical_tour(A: np.ndarray, oracle: "TourOracle | None" = None) -> tuple[float, np.ndarray]:
     """The cheapest closed walk through every node of :math:`K_k` for symmetric weights ``A >= 0``:
-    ``(value, Y)`` with ``Y[i, j]`` the times it uses edge ``ij`` (both triangles).  Exact: Held–Karp on the
-    shortest-path closure, so integral weights give an integral value in exact float arithmetic.
+    ``(value, Y)`` with ``Y[i, j]`` the times it uses edge ``ij`` (both triangles).  Exact: a TSP on the
+    shortest-path closure, by Held–Karp up to :data:`HELD_KARP_MAX` nodes and by ``oracle`` (a
+    :class:`TourOracle` for ``k`` nodes, kept across calls for its subtour rows; a new one when ``None``)
+    above; the value is summed along the tour, so integral weights give an integral value in exact float
+    arithmetic.  The value is ``nan`` (and ``Y`` zero) when the oracle's MIP did not end optimal within its
+    time limit, ``inf`` when the weights do not connect the nodes.
 
     Examples
     --------
@@ -92,7 +101,22 @@ def graphical_tour(A: np.ndarray) -> tuple[float, np.ndarray]:
     Y = np.zeros((k, k))
     if k < 2:
         return 0.0, Y
-    order = _held_karp(D)
+    if k <= HELD_KARP_MAX:
+        order = _held_karp(D)
+    elif not np.all(np.isfinite(D)):
+        return float("inf"), Y
+    else:
+        order = (oracle if oracle is not None else TourOracle(k)).tour(D)
+        if order is None:  # the MIP did not end optimal: no value
+            return float("nan"), Y
+    return _walk(D, nxt, order)
+
+
+def _walk(D: np.ndarray, nxt: np.ndarray, order) -> tuple[float, np.ndarray]:
+    """``(value, Y)``: the closed walk that visits ``order`` along the shortest paths ``nxt`` of the
+    closure ``D``, its value summed leg by leg."""
+    k = D.shape[0]
+    Y = np.zeros((k, k))
     value = 0.0
     for p, q in zip(order, order[1:] + order[:1]):
         value += D[p, q]
@@ -149,6 +173,79 @@ def _held_karp(D: np.ndarray) -> list[int]:
     return [0] + order[::-1]
 
 
+class TourOracle:
+    """An exact symmetric TSP on ``k`` nodes (complete graph) by HiGHS's MIP: degree rows, and subtour
+    rows :math:`y(E(S)) \\le |S| - 1` added for the components of each integral solution until it is one
+    cycle.  The rows hold for any costs, so one oracle serves every call of a separation (only the
+    objective changes) and needs fewer rounds each time.  Gaps are set to 0 (``mip_rel_gap``,
+    ``mip_abs_gap``), so the tour is optimal up to HiGHS's feasibility tolerances; with the integral
+    weights of :func:`local_cuts` (at most 1000 per pair) an error would need an LP bound off by 1.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> P = rng.random((16, 2))
+    >>> D = np.round(100 * np.hypot(*(P[:, None] - P[None]).transpose(2, 0, 1)))
+    >>> order = TourOracle(16).tour(D)
+    >>> sorted(order) == list(range(16))
+    True
+    """
+
+    def __init__(self, k: int, seconds: float = 2.0):
+        import highspy
+
+        self.k = k
+        self.iu = np.triu_indices(k, 1)
+        m = self.iu[0].size
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("mip_rel_gap", 0.0)
+        h.setOptionValue("mip_abs_gap", 0.0)
+        h.setOptionValue("time_limit", float(seconds))  # per MIP solve
+        h.addCols(m, np.zeros(m), np.zeros(m), np.ones(m), 0, np.zeros(0, np.int32), np.zeros(0, np.int32),
+                  np.zeros(0))
+        h.changeColsIntegrality(m, np.arange(m, dtype=np.int32), np.full(m, highspy.HighsVarType.kInteger))
+        for i in range(k):
+            idx = np.flatnonzero((self.iu[0] == i) | (self.iu[1] == i)).astype(np.int32)
+            h.addRow(2.0, 2.0, idx.size, idx, np.ones(idx.size))
+        self.h, self.hs = h, highspy
+        self.rows = 0
+
+    def tour(self, D: np.ndarray) -> list[int] | None:
+        """An optimal tour order (from node 0) for the symmetric finite distances ``D``; ``None`` when a MIP
+        solve did not end optimal (its time limit, ``seconds`` of the constructor)."""
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        h, k, (iu, ju) = self.h, self.k, self.iu
+        m = iu.size
+        h.changeColsCost(m, np.arange(m, dtype=np.int32), np.asarray(D, dtype=float)[iu, ju])
+        while True:
+            h.run()
+            if h.getModelStatus() != self.hs.HighsModelStatus.kOptimal:
+                return None
+            on = np.asarray(h.getSolution().col_value) > 0.5
+            g = coo_matrix((np.ones(on.sum()), (iu[on], ju[on])), shape=(k, k))
+            nc, lab = connected_components(g, directed=False)
+            if nc == 1:
+                break
+            for c in range(nc):
+                inside = lab == c
+                idx = np.flatnonzero(inside[iu] & inside[ju]).astype(np.int32)
+                h.addRow(-self.hs.kHighsInf, float(inside.sum() - 1), idx.size, idx, np.ones(idx.size))
+                self.rows += 1
+        nbr = [[] for _ in range(k)]
+        for a, b in zip(iu[on].tolist(), ju[on].tolist()):
+            nbr[a].append(b)
+            nbr[b].append(a)
+        order, prev = [0], -1
+        while len(order) < k:
+            nxt = nbr[order[-1]][0] if nbr[order[-1]][0] != prev else nbr[order[-1]][1]
+            prev = order[-1]
+            order.append(nxt)
+        return order
+
+
 def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walks=(), deadline: float | None = None):
     r"""``(a, value)``: the minimum of :math:`a^\top \bar x` over the blocker of the graphical tours of
     :math:`K_k` (module doc), ``a`` a symmetric ``k x k`` matrix; ``None`` when the row generation did not
@@ -200,12 +297,37 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
             Y = _on_support(Y, X > tol, hops)
         add(Y)
     sol = np.zeros(ne)
+    oracle = TourOracle(k) if k > HELD_KARP_MAX else None
+    orders: list = []  # the exact oracle's tours so far (above Held-Karp's size)
     for r in range(max_rows):
         if deadline is not None and r % 20 == 19 and time.perf_counter() > deadline:
             return None
         A = np.full((k, k), np.inf)
         A[su, sv] = A[sv, su] = sol
-        value, Y = graphical_tour(A)
+        if oracle is not None:
+            # above Held-Karp's size: a violated walk from the tours so far improved by 2-opt and Or-opt
+            # first, the exact MIP only when that finds none (ABCC ch. 10 solve the oracle the same way)
+            D, nxt = _closure_next(A)
+            if not np.all(np.isfinite(D)):
+                return None
+            value = np.inf
+            if orders:
+                O = np.asarray(orders)
+                o = two_opt(D, O[int(np.argmin(D[O, np.roll(O, -1, axis=1)].sum(axis=1)))])
+                value, Y = _walk(D, nxt, o)
+                if value >= 1 - tol:
+                    o = or_opt(D, o)
+                    value, Y = _walk(D, nxt, o)
+                if value < 1 - tol:
+                    orders.append(np.asarray(o))
+            if value >= 1 - tol:
+                o = oracle.tour(D)
+                if o is None:
+                    return None
+                orders.append(np.asarray(o))
+                value, Y = _walk(D, nxt, o)
+        else:
+            value, Y = graphical_tour(A)
         if not np.isfinite(value):
             return None  # the support is not connected
         if value >= 1 - tol:
@@ -358,7 +480,7 @@ def local_cuts(n: int, u: np.ndarray, v: np.ndarray, x: np.ndarray, order=None, 
         a = _integral(got[0])
         b, _ = graphical_tour(a)
         iu = np.triu_indices(kk, 1)
-        if b <= 0 or b - float(a[iu] @ X[iu]) < min_violation * b:
+        if not np.isfinite(b) or b <= 0 or b - float(a[iu] @ X[iu]) < min_violation * b:
             continue
         classes = [np.flatnonzero(labels == c) for c in range(kk)]
         out.append((classes, a, b))

@@ -12,6 +12,7 @@ from scipy.sparse.csgraph import shortest_path
 
 from instances.tsplib import read_tsplib
 from solvers import Status, solve
+from solvers.tours import local_cuts as lc
 from solvers.tours.local_cuts import graphical_tour, local_cuts, separate_shrunk, set_form, shrunk_point
 
 
@@ -42,6 +43,28 @@ def test_graphical_tour_is_the_cheapest_closed_walk(seed):
     assert float((A * Y).sum() / 2) == pytest.approx(value)
 
 
+@pytest.mark.parametrize("k, seed", [(9, 0), (12, 1), (15, 2)])
+def test_the_mip_oracle_agrees_with_held_karp(monkeypatch, k, seed):
+    """Above HELD_KARP_MAX nodes the graphical tour comes from TourOracle (HiGHS's MIP with subtour rows);
+    on sparse integral and fractional weights it gives Held-Karp's value, with one oracle kept across calls
+    as the separation keeps it."""
+    rng = np.random.default_rng(seed)
+    oracle = lc.TourOracle(k)
+    for trial in range(4):
+        A = rng.integers(1, 40, (k, k)).astype(float) * (1 if trial % 2 else rng.random())
+        A[rng.random((k, k)) < 0.4] = np.inf  # off the support
+        A = np.minimum(np.triu(A, 1) + np.tril(np.full((k, k), np.inf)), np.inf)
+        A = np.minimum(A, A.T)
+        A[np.arange(k - 1), np.arange(1, k)] = A[np.arange(1, k), np.arange(k - 1)] = 50.0  # connected
+        monkeypatch.setattr(lc, "HELD_KARP_MAX", 16)
+        held_karp, _ = graphical_tour(A)
+        monkeypatch.setattr(lc, "HELD_KARP_MAX", 3)
+        value, Y = graphical_tour(A, oracle)
+        assert value == pytest.approx(held_karp, rel=1e-12)
+        assert float((np.where(Y > 0, A, 0) * Y).sum() / 2) == pytest.approx(value)
+        assert np.all(Y.sum(axis=1) % 2 == 0) and np.all(Y.sum(axis=1) >= 2)
+
+
 def _fractional_point():
     """A 9-node point with all degrees 2 and every subtour constraint satisfied that is not a convex
     combination of tours: two triangles of 1/2 joined by a matching of 1s, one matching edge stretched
@@ -59,7 +82,10 @@ def _all_tours(n):
 
 
 @pytest.mark.parametrize("shrink", ["path", None])
-def test_local_cuts_are_violated_and_valid_for_every_tour(shrink):
+@pytest.mark.parametrize("held_karp_max", [lc.HELD_KARP_MAX, 3])
+def test_local_cuts_are_violated_and_valid_for_every_tour(shrink, held_karp_max, monkeypatch):
+    """Held-Karp's oracle, and (``held_karp_max`` 3) the MIP oracle with its 2-opt / Or-opt walks first."""
+    monkeypatch.setattr(lc, "HELD_KARP_MAX", held_karp_max)
     n, u, v, x = _fractional_point()
     cuts = local_cuts(n, u, v, x, size=6 if shrink else 9, shrink=shrink)
     assert cuts  # not vacuous
@@ -105,14 +131,15 @@ def test_set_form_is_the_cut_edge_by_edge():
     assert cut.rhs == -7.0 and not cut.unit
 
 
-@pytest.mark.parametrize("name", ["pr76", "kroA100"])
-def test_highs_bc_with_local_cuts_proves_the_tsplib_optimum(shared_instances, name, monkeypatch):
+@pytest.mark.parametrize("name, size", [("pr76", 11), ("kroA100", 11), ("pr76", 20)])
+def test_highs_bc_with_local_cuts_proves_the_tsplib_optimum(shared_instances, name, size, monkeypatch):
     """With local cuts on at the root, they are used (counted among the cut families: the check is not
-    vacuous) and TSPLIB's optimum is proven."""
+    vacuous) and TSPLIB's optimum is proven; ``size`` 20 takes the MIP oracle above Held-Karp's 13."""
     from solvers.backends import _tour_bc
     from solvers.backends.highs_tour import solve_branch_and_cut
 
     monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 12)
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_SIZE", size)
     monkeypatch.setattr(_tour_bc, "ROOT_TAIL_ROUNDS", 1)  # stall early, so that local cuts are asked for
     inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
     r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
@@ -223,6 +250,6 @@ def test_bad_input_is_refused_before_any_separation():
     with pytest.raises(ValueError, match="shrink"):
         local_cuts(n, u, v, x, shrink="tigth")
     with pytest.raises(ValueError, match="size"):
-        local_cuts(n, u, v, x, size=40)  # Held-Karp's table would need 2^39 rows
+        local_cuts(n, u, v, x, size=60)  # above MAX_CLASSES (48)
     with pytest.raises(ValueError, match="square"):
         graphical_tour(np.zeros((3, 4)))
