@@ -96,11 +96,16 @@ STRONG_STAGE2: tuple = ()
 
 #: local cuts (:mod:`solvers.tours.local_cuts`) at the root: seeds tried per round, when the other families
 #: find nothing or the bound tails off, at most ``LOCAL_CUTS_ROUNDS`` rounds per root cut loop; 0: off.
-#: ``LOCAL_CUTS_SIZE`` classes per shrunk graph, ``LOCAL_CUTS_SHRINK`` the shrinking of its nodes
+#: ``LOCAL_CUTS_SIZE`` classes per shrunk graph (a tuple: sizes tried in turn, a larger one only when the
+#: smaller found nothing, and only on ``LOCAL_CUTS_LARGE_MIN_N`` nodes or more; above 13 classes the oracle
+#: is a MIP, :class:`solvers.tours.local_cuts.TourOracle`), ``LOCAL_CUTS_SHRINK`` the shrinking of its nodes.
+#: 20 classes after 11 (session 14, benchmarks/results/tsp.md): d657 proven in 581 s (open at 48897 with
+#: 11 alone); on n <= 400 they found little and cost 5-16 s per instance, hence the lower limit on n.
 LOCAL_CUTS = 30
 LOCAL_CUTS_ROUNDS = 40
 LOCAL_CUTS_SHARE = 0.25  # of the time left when the root begins, at most, for the local cut separation
-LOCAL_CUTS_SIZE = 11
+LOCAL_CUTS_SIZE = (11, 20)
+LOCAL_CUTS_LARGE_MIN_N = 401
 LOCAL_CUTS_SHRINK = "path"
 
 
@@ -176,20 +181,27 @@ def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
     weighted set rows, the separation stopped after ``seconds``."""
     deadline = None if seconds is None else time.perf_counter() + seconds
     out = []
-    for classes, a, b in local_cuts(lp.N, lp.u, lp.v, x, order, size=LOCAL_CUTS_SIZE, tries=LOCAL_CUTS, tol=tol,
-                                    shrink=LOCAL_CUTS_SHRINK or None, deadline=deadline):
-        sets, w, r = set_form(classes, a, b)
-        out.append(SetCut(sets, r, "local", weights=w))
+    sizes = (LOCAL_CUTS_SIZE,) if np.isscalar(LOCAL_CUTS_SIZE) else tuple(LOCAL_CUTS_SIZE)
+    if lp.N < LOCAL_CUTS_LARGE_MIN_N:
+        sizes = sizes[:1]
+    for size in sizes:  # a larger shrunk graph only when the smaller ones found nothing
+        for classes, a, b in local_cuts(lp.N, lp.u, lp.v, x, order, size=int(size), tries=LOCAL_CUTS, tol=tol,
+                                        shrink=LOCAL_CUTS_SHRINK or None, deadline=deadline):
+            sets, w, r = set_form(classes, a, b)
+            out.append(SetCut(sets, r, "local", weights=w))
+        if out:
+            break
     return out
 
 
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
-             combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None):
+             combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None, local_stop=np.inf):
     """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
     ``"ok"``, ``"pruned"``, ``"infeasible"``, ``"time"`` or ``"error"`` (an LP that failed twice,
     :meth:`CutLP.run`; ``lp.status()`` names HiGHS's status).  Where the other families find nothing or the
     bound tails off, up to ``local_rounds`` rounds of local cuts (:func:`separate_local`) go on, for at
-    most ``local_seconds`` in all."""
+    most ``local_seconds`` in all, and not once the LP's value reaches ``local_stop`` (where it already
+    proves the incumbent, before pricing)."""
     hist = []
     local_end = None if local_seconds is None else time.perf_counter() + local_seconds
     x = obj = None
@@ -207,7 +219,8 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
         hist.append(obj)
         tailed = len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj))
         cuts = [] if tailed else separate(lp, x, order, combs, handles=handles, exact=exact)
-        if not cuts and local_rounds > 0 and (local_end is None or time.perf_counter() < local_end):
+        if (not cuts and local_rounds > 0 and obj < local_stop
+                and (local_end is None or time.perf_counter() < local_end)):
             local_rounds -= 1
             left = [t for t in (remaining(), None if local_end is None else local_end - time.perf_counter())
                     if t is not None]
@@ -429,11 +442,14 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     priced_out = False
     rem = remaining()
     local_end = None if rem is None else time.perf_counter() + LOCAL_CUTS_SHARE * rem
+    # no local cuts once the LP's value proves the incumbent (up to the rounding of an integral one)
+    local_stop = ub - 1 + 2 * PROOF_EPS if integral else ub - 1e-9 * max(1.0, abs(ub))
     for _ in range(50):
         left = None if local_end is None else max(0.0, local_end - time.perf_counter())
         state, x, obj = cut_loop(lp, remaining, ub_order, tail_rounds=ROOT_TAIL_ROUNDS, tail_eps=ROOT_TAIL_EPS,
                                  max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS),
-                                 local_rounds=LOCAL_CUTS_ROUNDS if LOCAL_CUTS else 0, local_seconds=left)
+                                 local_rounds=LOCAL_CUTS_ROUNDS if LOCAL_CUTS else 0, local_seconds=left,
+                                 local_stop=local_stop)
         if state == "infeasible":
             # on a column subset infeasibility is not final: price with the phase-1 duals is not done here
             added = lp.add_edges(np.column_stack(np.triu_indices(N, 1)))

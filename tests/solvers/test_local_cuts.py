@@ -131,15 +131,17 @@ def test_set_form_is_the_cut_edge_by_edge():
     assert cut.rhs == -7.0 and not cut.unit
 
 
-@pytest.mark.parametrize("name, size", [("pr76", 11), ("kroA100", 11), ("pr76", 20)])
+@pytest.mark.parametrize("name, size", [("pr76", 11), ("kroA100", 11), ("pr76", 20), ("kroA100", (11, 20))])
 def test_highs_bc_with_local_cuts_proves_the_tsplib_optimum(shared_instances, name, size, monkeypatch):
     """With local cuts on at the root, they are used (counted among the cut families: the check is not
-    vacuous) and TSPLIB's optimum is proven; ``size`` 20 takes the MIP oracle above Held-Karp's 13."""
+    vacuous) and TSPLIB's optimum is proven; ``size`` 20 takes the MIP oracle above Held-Karp's 13, and
+    ``(11, 20)`` asks for 20 classes only where 11 found nothing."""
     from solvers.backends import _tour_bc
     from solvers.backends.highs_tour import solve_branch_and_cut
 
     monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 12)
     monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_SIZE", size)
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_LARGE_MIN_N", 0)
     monkeypatch.setattr(_tour_bc, "ROOT_TAIL_ROUNDS", 1)  # stall early, so that local cuts are asked for
     inst = read_tsplib(shared_instances / "tsplib" / f"{name}.tsp")
     r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
@@ -180,6 +182,31 @@ def test_local_cut_rows_price_and_bound_like_the_set_form(monkeypatch):
     A_h = sp.csc_matrix((rows.value_, rows.index_, rows.start_), shape=(lp.N + len(lp.cuts), lp.u.size))
     shift = np.array([c.shift for c in lp.cuts])
     assert np.allclose(A_h[lp.N:] @ tour, cut_coefficients(lp.cuts, lp.N, lp.u, lp.v) @ tour - shift, atol=1e-7)
+
+
+@pytest.mark.parametrize("sizes", [(4, 11), (11, 16)])
+def test_larger_shrunk_graphs_are_tried_only_where_the_smaller_found_nothing(monkeypatch, sizes):
+    """``LOCAL_CUTS_SIZE`` as a tuple: the sizes in turn, stopping at the first that gives cuts."""
+    from solvers.backends import _tour_bc
+    from tests.solvers.test_highs_bc_sparse import _root_lp
+
+    calls = []
+    real = _tour_bc.local_cuts
+
+    def counted(*args, size, **kw):
+        out = real(*args, size=size, **kw)
+        calls.append((size, len(out)))
+        return out
+
+    monkeypatch.setattr(_tour_bc, "local_cuts", counted)
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 30)
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_SIZE", sizes)
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_LARGE_MIN_N", 0)
+    lp, x, _ = _root_lp(n=80, seed=1)
+    cuts = _tour_bc.separate_local(lp, x, None)
+    assert [c for c, _ in calls] == list(sizes[:len(calls)]) and calls[0][0] == sizes[0]
+    assert len(calls) == (1 if calls[0][1] else 2)  # the larger size only after nothing
+    assert len(cuts) == calls[-1][1]
 
 
 def test_a_starting_walk_off_the_support_does_not_change_the_separation():
