@@ -97,15 +97,17 @@ STRONG_STAGE2: tuple = ()
 #: local cuts (:mod:`solvers.tours.local_cuts`) at the root: seeds tried per round, when the other families
 #: find nothing or the bound tails off, at most ``LOCAL_CUTS_ROUNDS`` rounds per root cut loop; 0: off.
 #: ``LOCAL_CUTS_SIZE`` classes per shrunk graph (a tuple: sizes tried in turn, a larger one only when the
-#: smaller found nothing, and only on ``LOCAL_CUTS_LARGE_MIN_N`` nodes or more; above 13 classes the oracle
-#: is a MIP, :class:`solvers.tours.local_cuts.TourOracle`), ``LOCAL_CUTS_SHRINK`` the shrinking of its nodes.
-#: 20 classes after 11 (session 14, benchmarks/results/tsp.md): d657 proven in 581 s (open at 48897 with
-#: 11 alone); on n <= 400 they found little and cost 5-16 s per instance, hence the lower limit on n.
+#: smaller found nothing, with ``LOCAL_CUTS_LARGE_TRIES`` seeds, and only on ``LOCAL_CUTS_LARGE_MIN_N`` nodes
+#: or more; above 13 classes the oracle is a MIP, :class:`solvers.tours.local_cuts.TourOracle`),
+#: ``LOCAL_CUTS_SHRINK`` the shrinking of its nodes.  ``(11, 20)`` is an experiment, off (session 14,
+#: benchmarks/results/tsp.md): d657 proven in 581 s (open at 48897 with 11 alone), but pr439 423 s instead
+#: of 167 s, gr431 172 s instead of 70 s; on n <= 400 it cost 5-16 s per instance.
 LOCAL_CUTS = 30
 LOCAL_CUTS_ROUNDS = 40
 LOCAL_CUTS_SHARE = 0.25  # of the time left when the root begins, at most, for the local cut separation
-LOCAL_CUTS_SIZE = (11, 20)
+LOCAL_CUTS_SIZE: int | tuple = 11
 LOCAL_CUTS_LARGE_MIN_N = 401
+LOCAL_CUTS_LARGE_TRIES = 30
 LOCAL_CUTS_SHRINK = "path"
 
 
@@ -184,8 +186,9 @@ def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
     sizes = (LOCAL_CUTS_SIZE,) if np.isscalar(LOCAL_CUTS_SIZE) else tuple(LOCAL_CUTS_SIZE)
     if lp.N < LOCAL_CUTS_LARGE_MIN_N:
         sizes = sizes[:1]
-    for size in sizes:  # a larger shrunk graph only when the smaller ones found nothing
-        for classes, a, b in local_cuts(lp.N, lp.u, lp.v, x, order, size=int(size), tries=LOCAL_CUTS, tol=tol,
+    for i, size in enumerate(sizes):  # a larger shrunk graph only when the smaller ones found nothing
+        tries = LOCAL_CUTS if i == 0 else LOCAL_CUTS_LARGE_TRIES
+        for classes, a, b in local_cuts(lp.N, lp.u, lp.v, x, order, size=int(size), tries=tries, tol=tol,
                                         shrink=LOCAL_CUTS_SHRINK or None, deadline=deadline):
             sets, w, r = set_form(classes, a, b)
             out.append(SetCut(sets, r, "local", weights=w))
