@@ -298,7 +298,7 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
         add(Y)
     sol = np.zeros(ne)
     oracle = TourOracle(k) if k > HELD_KARP_MAX else None
-    orders: list = []  # the exact oracle's tours so far (above Held-Karp's size)
+    orders: list = []  # tours so far, the exact oracle's and violated improved ones (above Held-Karp's size)
     for r in range(max_rows):
         if deadline is not None and r % 20 == 19 and time.perf_counter() > deadline:
             return None
