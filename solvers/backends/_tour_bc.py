@@ -198,13 +198,13 @@ def separate_local(lp: CutLP, x, order, seconds=None, tol=1e-6):
 
 
 def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_rounds=6, tail_eps=1e-5,
-             combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None, local_stop=np.inf):
+             combs=True, handles=400, exact=True, local_rounds=0, local_seconds=None, proven=None):
     """Separate and re-solve until no cut is found or the bound tails off; ``(state, x, obj)``, state
     ``"ok"``, ``"pruned"``, ``"infeasible"``, ``"time"`` or ``"error"`` (an LP that failed twice,
     :meth:`CutLP.run`; ``lp.status()`` names HiGHS's status).  Where the other families find nothing or the
     bound tails off, up to ``local_rounds`` rounds of local cuts (:func:`separate_local`) go on, for at
-    most ``local_seconds`` in all, and not once the LP's value reaches ``local_stop`` (where it already
-    proves the incumbent, before pricing)."""
+    most ``local_seconds`` in all, and not once ``proven(obj)`` says the LP's value already proves the
+    incumbent (before pricing)."""
     hist = []
     local_end = None if local_seconds is None else time.perf_counter() + local_seconds
     x = obj = None
@@ -222,7 +222,7 @@ def cut_loop(lp: CutLP, remaining, order, cutoff=np.inf, max_rounds=200, tail_ro
         hist.append(obj)
         tailed = len(hist) > tail_rounds and hist[-1] - hist[-1 - tail_rounds] < tail_eps * max(1.0, abs(obj))
         cuts = [] if tailed else separate(lp, x, order, combs, handles=handles, exact=exact)
-        if (not cuts and local_rounds > 0 and obj < local_stop
+        if (not cuts and local_rounds > 0 and not (proven is not None and proven(obj))
                 and (local_end is None or time.perf_counter() < local_end)):
             local_rounds -= 1
             left = [t for t in (remaining(), None if local_end is None else local_end - time.perf_counter())
@@ -445,14 +445,12 @@ def sparse_branch_and_cut(C, fixed_pairs, integral, ub_order, remaining, threads
     priced_out = False
     rem = remaining()
     local_end = None if rem is None else time.perf_counter() + LOCAL_CUTS_SHARE * rem
-    # no local cuts once the LP's value proves the incumbent (up to the rounding of an integral one)
-    local_stop = ub - 1 + 2 * PROOF_EPS if integral else ub - 1e-9 * max(1.0, abs(ub))
     for _ in range(50):
         left = None if local_end is None else max(0.0, local_end - time.perf_counter())
         state, x, obj = cut_loop(lp, remaining, ub_order, tail_rounds=ROOT_TAIL_ROUNDS, tail_eps=ROOT_TAIL_EPS,
                                  max_rounds=max(200, 20 * ROOT_TAIL_ROUNDS),
                                  local_rounds=LOCAL_CUTS_ROUNDS if LOCAL_CUTS else 0, local_seconds=left,
-                                 local_stop=local_stop)
+                                 proven=proves)  # no local cuts once the LP's value proves the incumbent
         if state == "infeasible":
             # on a column subset infeasibility is not final: price with the phase-1 duals is not done here
             added = lp.add_edges(np.column_stack(np.triu_indices(N, 1)))
