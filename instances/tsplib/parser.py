@@ -322,7 +322,8 @@ def read_exact_coordinates(path) -> tuple[np.ndarray, int]:
     Raises
     ------
     instances.ParseError
-        A malformed file, one without 2D coordinates, or one whose scaled coordinates exceed int64.
+        A malformed file, one without 2D coordinates, or one whose scaled coordinates reach 2**30 (a
+        squared distance would not fit int64).
 
     Examples
     --------

@@ -218,6 +218,8 @@ class TourOracle:
         from scipy.sparse.csgraph import connected_components
 
         h, k, (iu, ju) = self.h, self.k, self.iu
+        if np.shape(D) != (k, k):
+            raise ValueError(f"TourOracle.tour: D must be a {k} x {k} matrix, got shape {np.shape(D)}")
         m = iu.size
         h.changeColsCost(m, np.arange(m, dtype=np.int32), np.asarray(D, dtype=float)[iu, ju])
         while True:
@@ -307,7 +309,7 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
         if oracle is not None:
             # above Held-Karp's size: a violated walk from the tours so far improved by 2-opt and Or-opt
             # first, the exact MIP only when that finds none (ABCC ch. 10 solve the oracle the same way)
-            D, nxt = _closure_next(A)
+            D, nxt = _closure_next(A)  # the closure is also the answer's ``a`` below
             if not np.all(np.isfinite(D)):
                 return None
             value = np.inf
@@ -331,7 +333,7 @@ def separate_shrunk(X: np.ndarray, tol: float = 1e-6, max_rows: int = 1000, walk
         if not np.isfinite(value):
             return None  # the support is not connected
         if value >= 1 - tol:
-            return _closure(A), float(xbar @ sol)
+            return (D if oracle is not None else _closure(A)), float(xbar @ sol)
         add(Y)
         h.run()
         if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:

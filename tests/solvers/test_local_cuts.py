@@ -53,7 +53,7 @@ def test_the_mip_oracle_agrees_with_held_karp(monkeypatch, k, seed):
     for trial in range(4):
         A = rng.integers(1, 40, (k, k)).astype(float) * (1 if trial % 2 else rng.random())
         A[rng.random((k, k)) < 0.4] = np.inf  # off the support
-        A = np.minimum(np.triu(A, 1) + np.tril(np.full((k, k), np.inf)), np.inf)
+        A = np.triu(A, 1) + np.tril(np.full((k, k), np.inf))  # the upper triangle's weights, both ways
         A = np.minimum(A, A.T)
         A[np.arange(k - 1), np.arange(1, k)] = A[np.arange(1, k), np.arange(k - 1)] = 50.0  # connected
         monkeypatch.setattr(lc, "HELD_KARP_MAX", 16)
@@ -184,9 +184,10 @@ def test_local_cut_rows_price_and_bound_like_the_set_form(monkeypatch):
     assert np.allclose(A_h[lp.N:] @ tour, cut_coefficients(lp.cuts, lp.N, lp.u, lp.v) @ tour - shift, atol=1e-7)
 
 
-@pytest.mark.parametrize("sizes", [(4, 11), (11, 16)])
-def test_larger_shrunk_graphs_are_tried_only_where_the_smaller_found_nothing(monkeypatch, sizes):
-    """``LOCAL_CUTS_SIZE`` as a tuple: the sizes in turn, stopping at the first that gives cuts."""
+@pytest.mark.parametrize("sizes, min_n", [((4, 11), 0), ((11, 16), 0), ((4, 11), 10**6)])
+def test_larger_shrunk_graphs_are_tried_only_where_the_smaller_found_nothing(monkeypatch, sizes, min_n):
+    """``LOCAL_CUTS_SIZE`` as a tuple: the sizes in turn, stopping at the first that gives cuts; below
+    ``LOCAL_CUTS_LARGE_MIN_N`` nodes only the first."""
     from solvers.backends import _tour_bc
     from tests.solvers.test_highs_bc_sparse import _root_lp
 
@@ -201,11 +202,11 @@ def test_larger_shrunk_graphs_are_tried_only_where_the_smaller_found_nothing(mon
     monkeypatch.setattr(_tour_bc, "local_cuts", counted)
     monkeypatch.setattr(_tour_bc, "LOCAL_CUTS", 30)
     monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_SIZE", sizes)
-    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_LARGE_MIN_N", 0)
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_LARGE_MIN_N", min_n)
     lp, x, _ = _root_lp(n=80, seed=1)
     cuts = _tour_bc.separate_local(lp, x, None)
     assert [c for c, _ in calls] == list(sizes[:len(calls)]) and calls[0][0] == sizes[0]
-    assert len(calls) == (1 if calls[0][1] else 2)  # the larger size only after nothing
+    assert len(calls) == (1 if calls[0][1] or min_n > lp.N else 2)  # the larger size only after nothing
     assert len(cuts) == calls[-1][1]
 
 
@@ -251,6 +252,21 @@ def test_highs_bc_with_local_cuts_holds_a_short_time_limit(shared_instances, mon
     assert r.metrics["cut_families"].get("local", 0) > 0
 
 
+def test_no_local_cuts_once_the_lp_value_proves_the_incumbent(monkeypatch):
+    """cut_loop asks for local cuts when the other families find nothing, except once ``proven(obj)``
+    holds (the root passes its proof test, so a proven root spends no time on them)."""
+    from solvers.backends import _tour_bc
+    from tests.solvers.test_highs_bc_sparse import _root_lp
+
+    lp, _, _ = _root_lp(n=80, seed=1)  # the families are exhausted at this point
+    asked = []
+    monkeypatch.setattr(_tour_bc, "separate_local", lambda *a, **kw: asked.append(1) or [])
+    for proven, want in ((lambda obj: True, 0), (lambda obj: False, 1), (None, 1)):
+        asked.clear()
+        state, _, _ = _tour_bc.cut_loop(lp, lambda: None, None, local_rounds=5, proven=proven)
+        assert state == "ok" and len(asked) == want
+
+
 def test_dual_conversion_with_crossing_sets_whose_shifts_cancel():
     """A weighted row whose crossing-form sets shift its right-hand side by 0 in all (+|S| - |T| with
     |S| = |T|) still has its duals turned back: HiGHS's reduced costs equal the recomputed ones (the
@@ -280,3 +296,5 @@ def test_bad_input_is_refused_before_any_separation():
         local_cuts(n, u, v, x, size=60)  # above MAX_CLASSES (48)
     with pytest.raises(ValueError, match="square"):
         graphical_tour(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="16 x 16"):
+        lc.TourOracle(16).tour(np.zeros((15, 15)))
