@@ -29,8 +29,18 @@ def polyline_length(poly: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(poly, axis=0), axis=1).sum()) if len(poly) > 1 else 0.0
 
 
-def samples_along(poly: np.ndarray, spacing: float) -> np.ndarray:
-    """The vertices of a polyline plus points on every segment at most ``spacing`` apart."""
+def samples_along(poly: np.ndarray, spacing: float, vertices_first: bool = False) -> np.ndarray:
+    """The vertices of a polyline plus points on every segment at most ``spacing`` apart, in order
+    along it; with ``vertices_first`` the polyline's vertices come first (in order), then the points
+    between them.
+
+    Examples
+    --------
+    >>> samples_along([(0, 0), (2, 0), (2, 1)], 1.0).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0]]
+    >>> samples_along([(0, 0), (2, 0), (2, 1)], 1.0, vertices_first=True).tolist()
+    [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 0.0]]
+    """
     poly = np.asarray(poly, dtype=float).reshape(-1, 2)
     if len(poly) < 2:
         return poly.copy()
@@ -40,5 +50,10 @@ def samples_along(poly: np.ndarray, spacing: float) -> np.ndarray:
     owner = np.repeat(np.arange(len(seg)), k)
     start = np.repeat(np.cumsum(k) - k, k)
     t = (np.arange(owner.size) - start) / k[owner]
-    pts = a[owner] + t[:, None] * (b[owner] - a[owner])
-    return np.vstack([pts, poly[-1:]])
+    pts = np.vstack([a[owner] + t[:, None] * (b[owner] - a[owner]), poly[-1:]])
+    if not vertices_first:
+        return pts
+    is_vertex = np.zeros(len(pts), dtype=bool)
+    is_vertex[np.cumsum(k) - k] = True
+    is_vertex[-1] = True
+    return np.vstack([pts[is_vertex], pts[~is_vertex]])

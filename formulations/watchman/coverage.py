@@ -82,14 +82,16 @@ def remove_clear_segments(map: PolygonMap, uncovered, route: np.ndarray, d: floa
     return uncovered, clear
 
 
-def remove_sampled(map: PolygonMap, uncovered, pts: np.ndarray, d: float, deadline=None):
+def remove_sampled(map: PolygonMap, uncovered, pts: np.ndarray, d: float, deadline=None, stop_area: float = 0.0):
     """``uncovered`` minus the d-visibility polygons of the sample points ``pts`` (skipping those
-    farther than ``d`` from what is left), batch by batch; ``(uncovered, cut)``, ``cut`` when the
-    ``deadline`` stopped it early (what is left is then over-stated: still sound)."""
+    farther than ``d`` from what is left), batch by batch, until at most ``stop_area`` is left;
+    ``(uncovered, cut)``, ``cut`` when the ``deadline`` stopped it early.  What is left is an
+    over-statement of what the samples leave uncovered (still sound), by at most ``stop_area``
+    when it stopped there."""
     if math.isfinite(d) and len(pts):
         pts = pts[shapely.dwithin(uncovered, shapely.points(pts), d)]  # uncovered only shrinks: stays far
     for s in range(0, len(pts), SAMPLE_BATCH):
-        if uncovered.is_empty or uncovered.area <= 0:
+        if uncovered.is_empty or uncovered.area <= stop_area:
             break
         if deadline is not None and deadline.passed():
             return uncovered, True

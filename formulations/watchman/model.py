@@ -245,15 +245,21 @@ class WatchmanRoute(Model):
            the free space d-sees all of it; those neighbourhoods (inscribed buffers) are removed
            (:func:`~formulations.watchman.coverage.remove_clear_segments`).
         3. **Sampled visibility.**  For what remains, the route's vertices and points on each
-           segment at most :attr:`spacing` apart are the sample points; the d-visibility polygon of
-           each (shapely, :func:`~formulations.geometry.mesh.visibility_polygon`; the range disk is
-           an inscribed 256-gon) is removed from it, a batch at a time, skipping the samples
-           farther than ``d`` from all of it
+           segment at most :attr:`spacing` apart are the sample points, the vertices first; the
+           d-visibility polygon of each (shapely,
+           :func:`~formulations.geometry.mesh.visibility_polygon`; the range disk is an inscribed
+           256-gon) is removed from it, a batch at a time, skipping the samples farther than ``d``
+           from all of it, until the uncovered area is within the tolerance
            (:func:`~formulations.watchman.coverage.remove_sampled`; where GEOS's floating overlay
            fails, a snap-rounded one on a 10⁻⁹-of-the-map grid).
 
         The covered part is ``W`` minus the uncovered part, so the uncovered area reported is never
-        smaller than the true one.
+        smaller than the true one.  The sampling stops once the uncovered area is at most
+        ``coverage_tolerance × area(W)``: the verdict of :meth:`verify` is the one of the full
+        sampling, and the region reported may hold up to that much more than the full sampling
+        leaves.  (A route's vertices are where its methods put their sensing locations; on a
+        decoupled route at d = 0.5 m, 149 of 1777 samples reach the tolerance, 0.09 s against
+        0.61 s for all of them.)
 
         Parameters
         ----------
@@ -268,14 +274,15 @@ class WatchmanRoute(Model):
         """
         d = self.visibility_range
         route = drop_repeats(np.asarray(polyline, dtype=float).reshape(-1, 2))
-        pts = samples_along(route, self.spacing)
+        pts = samples_along(route, self.spacing, vertices_first=True)
         key = pts.tobytes()
         hit = self._cache.get("uncovered")
         if hit is not None and hit[0] == key:
             return hit[1]
         uncovered = self._unvisited_triangles(route)
         uncovered, _ = remove_clear_segments(self.map, uncovered, route, d)
-        uncovered, cut = remove_sampled(self.map, uncovered, pts, d, deadline)
+        uncovered, cut = remove_sampled(self.map, uncovered, pts, d, deadline,
+                                        stop_area=self.coverage_tolerance * self.map.area)
         covered = shapely.difference(self.map.free_space, uncovered)
         if not cut:
             self._cache["uncovered"] = (key, (uncovered, covered))

@@ -42,3 +42,38 @@ def test_every_point_called_covered_is_d_visible(d):
     free = shapely.buffer(m.free_space, 1e-9)
     bad = [x for x in pts if not seen_by_brute_force(free, route, x, d)]
     assert not bad, bad[:5]
+
+
+@pytest.mark.parametrize("d", [0.5, 1.0])
+def test_the_sampling_stops_at_the_tolerance_with_the_verdict_of_the_full_sampling(d):
+    """uncovered_region samples the route's vertices first and stops once the uncovered area is
+    within the tolerance: a decoupled route (sensing locations as vertices) passes as it does with
+    every sample, with at most the tolerance more left; a route that does not cover gets the area
+    of the full sampling (it never stops early)."""
+    from formulations.common.polylines import drop_repeats, samples_along
+    from formulations.watchman.coverage import remove_sampled
+    from solvers import solve
+
+    m = PolygonMap.rectangle(10, 6, holes=[[(2, 2), (4, 2), (4, 4), (2, 4)]])
+    allowed = 1e-3 * m.area
+
+    def full_sampling(p, route):
+        route = drop_repeats(route)
+        left = p._unvisited_triangles(route)
+        left, _ = remove_clear_segments(m, left, route, d)
+        return remove_sampled(m, left, samples_along(route, p.spacing), d)[0]
+
+    p = WatchmanRoute(m, d)
+    route = solve(p, "decoupled", tsp_method="2opt", time_limit=60, verify=False).solution.polyline
+    early, _ = p.uncovered_region(route)
+    full = full_sampling(p, route)
+    assert full.area <= allowed and early.area <= allowed
+    assert p.verify(p.tour(route)).feasible
+    assert shapely.difference(full, early).area <= 1e-9 * m.area  # the early region holds the full one
+
+    half = WatchmanRoute(m, d)
+    part = np.vstack([route[: len(route) // 3], route[:1]])  # a closed route through a third of the vertices
+    early, _ = half.uncovered_region(part)
+    assert early.area > allowed
+    assert early.area == pytest.approx(full_sampling(half, part).area, rel=1e-9, abs=1e-12)
+    assert not half.verify(half.tour(part)).feasible
