@@ -16,6 +16,7 @@ from .guard import bounded_call
 from .reductions import flow_lp
 from .registry import all_backends, backend_names, find_backend, split_method
 from .result import Result, Status
+from .timebound import TimeLimitPassed, soft_bound, time_bound
 
 __all__ = ["solve", "SOLVE_OPTIONS", "method_options", "check_options", "unknown_options_error", "Deadline"]
 
@@ -212,6 +213,9 @@ def solve(problem, method: str, *, time_limit: float | None = None, seed: int | 
         in a forked child process stopped at that bound (:mod:`solvers.guard`; Linux; off with the
         environment variable ``NAVOPT_WALL_CLOCK_GUARD=0``), so stages a method cannot interrupt
         (a native build, a presolve) cannot overrun it; a method's own nested calls run in place.
+        Before that bound, at ``1.05 * time_limit + 0.25`` s, long geometric stages that take no limit
+        of their own (visibility tests, meshes) stop between chunks and the call answers
+        ``NO_SOLUTION`` naming the stage (:mod:`solvers.timebound`).
     seed : int, optional
         For randomised methods; the same seed gives the same answer.
     threads : int, optional
@@ -266,6 +270,7 @@ def _solve_here(problem, method: str, time_limit, seed, threads, verbose: bool, 
                 options: dict) -> Result:
     """:func:`solve` in this process (the guarded child's body when there is a time limit)."""
     started = time.perf_counter()
+    soft_end = None if time_limit is None else started + soft_bound(time_limit)  # stages that ignore the limit
     if isinstance(problem, Form):
         return _finish(_run_backend(problem, method, time_limit, seed, threads, options, verbose), time_limit,
                        started)
@@ -277,8 +282,11 @@ def _solve_here(problem, method: str, time_limit, seed, threads, verbose: bool, 
             raise UnsupportedForm(f"method {method!r} does not apply to this {type(problem).__name__} instance")
         t0 = time.perf_counter()
         try:
-            res = _call_checked(method, mm.function, problem, dict(time_limit=time_limit, seed=seed,
-                                                                   threads=threads, verbose=verbose), options)
+            with time_bound(soft_end):
+                res = _call_checked(method, mm.function, problem, dict(time_limit=time_limit, seed=seed,
+                                                                       threads=threads, verbose=verbose), options)
+        except TimeLimitPassed as exc:
+            res = _stopped_in(exc, method, time_limit)
         except (BackendUnavailable, UnsupportedForm, ValueError, TypeError):
             raise
         except Exception as exc:
@@ -313,10 +321,16 @@ def _solve_here(problem, method: str, time_limit, seed, threads, verbose: bool, 
             early.method = method
             early.timings = {"compile": time.perf_counter() - t0}
             return _finish(early, time_limit, started)
-        for i, (form, backend) in enumerate(candidates):  # the first form whose back-end takes the instance
-            ir, decode = problem.compile(form)
-            if i == len(candidates) - 1 or backend.refusal(ir) is None:
-                break
+        try:
+            with time_bound(soft_end):
+                for i, (form, backend) in enumerate(candidates):  # the first form whose back-end takes it
+                    ir, decode = problem.compile(form)
+                    if i == len(candidates) - 1 or backend.refusal(ir) is None:
+                        break
+        except TimeLimitPassed as exc:
+            res = _stopped_in(exc, method, time_limit)
+            res.method, res.timings = method, {"compile": time.perf_counter() - t0}
+            return _finish(res, time_limit, started)
         timings["compile"] = time.perf_counter() - t0
         left = None if time_limit is None else time_limit - (time.perf_counter() - started)
         if left is not None and left <= 0.0:  # compiling took the whole limit
@@ -353,6 +367,14 @@ def _solve_here(problem, method: str, time_limit, seed, threads, verbose: bool, 
     if res.status is Status.INFEASIBLE and res.certificate is None:
         res.certificate = problem.infeasibility_certificate()
     return _finish(res, time_limit, started)
+
+
+def _stopped_in(exc: TimeLimitPassed, method: str, time_limit) -> Result:
+    """NO_SOLUTION for a method stopped by :func:`~solvers.timebound.check_time` in a stage that ran past
+    its time limit."""
+    return Result(Status.NO_SOLUTION, termination="time_limit",
+                  message=f"{method!r}: the time limit ({time_limit:g} s) passed during {exc.stage}; "
+                          f"stopped there without an answer")
 
 
 def _finish(res: Result, time_limit, started: float) -> Result:

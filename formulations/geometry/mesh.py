@@ -36,6 +36,8 @@ import scipy.sparse as sp
 import shapely
 from shapely.geometry import Polygon
 
+from solvers.timebound import check_time
+
 from .polygon_map import PolygonMap
 
 __all__ = ["TriangleMesh", "triangulate", "ConvexCoverSet", "convex_cover_set", "visibility_polygon",
@@ -160,8 +162,12 @@ def _adjacency(tri: np.ndarray, tol: float) -> sp.csr_matrix:
     keep = i < j
     i, j = i[keep], j[keep]
     if i.size:
-        shared = shapely.length(shapely.intersection(shapely.boundary(polys[i]), shapely.boundary(polys[j])))
-        ok = shared > tol
+        ok = np.zeros(i.size, dtype=bool)
+        for s in range(0, i.size, 16384):  # chunks: a call's time bound is checked between them
+            check_time(f"the adjacency of a mesh of {len(tri)} triangles")
+            k = slice(s, s + 16384)
+            ok[k] = shapely.length(shapely.intersection(shapely.boundary(polys[i[k]]),
+                                                        shapely.boundary(polys[j[k]]))) > tol
         i, j = i[ok], j[ok]
     n = len(tri)
     a = sp.coo_matrix((np.ones(2 * i.size), (np.r_[i, j], np.r_[j, i])), shape=(n, n))

@@ -20,6 +20,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from instances.polygon_maps import read_polygon_map
+from solvers.timebound import check_time
 
 __all__ = ["PolygonMap"]
 
@@ -262,11 +263,12 @@ class PolygonMap:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         return shapely.intersects_xy(self.free_space, p[:, 0], p[:, 1])
 
-    def segment_free(self, a, b) -> np.ndarray:
+    def segment_free(self, a, b, chunk: int = 16384) -> np.ndarray:
         """Boolean array: which segments ``a[i] -> b[i]`` lie entirely in the free space.
 
         Exact (shapely's robust predicates) with a vectorised numpy pre-filter that rejects segments
-        properly crossing a boundary edge.
+        properly crossing a boundary edge; ``chunk`` segments at a time, with the enclosing call's
+        time bound checked between chunks (:func:`solvers.timebound.check_time`).
         """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
@@ -274,8 +276,10 @@ class PolygonMap:
             raise ValueError(f"segment end arrays differ in shape: {a.shape} and {b.shape}")
         # the numpy pre-filter pays off for large batches only
         ok = ~self._properly_crossing(a, b) if len(a) > 256 else np.ones(len(a), dtype=bool)
-        idx = np.flatnonzero(ok)
-        if idx.size:
+        left = np.flatnonzero(ok)
+        for s in range(0, left.size, chunk):  # chunks: a call's time bound is checked between them
+            check_time(f"the visibility test of {len(a)} segments")
+            idx = left[s:s + chunk]
             same = np.all(a[idx] == b[idx], axis=1)
             lines = np.empty(idx.size, dtype=object)
             lines[~same] = shapely.linestrings(np.stack([a[idx[~same]], b[idx[~same]]], axis=1))
@@ -288,6 +292,7 @@ class PolygonMap:
         p, q = e[:, 0], e[:, 1]
         out = np.zeros(len(a), dtype=bool)
         for s in range(0, len(a), chunk):
+            check_time(f"the boundary-crossing test of {len(a)} segments")
             A, B = a[s:s + chunk, None, :], b[s:s + chunk, None, :]
             d1 = _orient(A, B, p[None])
             d2 = _orient(A, B, q[None])

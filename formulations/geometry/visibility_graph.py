@@ -24,6 +24,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from solvers.timebound import check_time
+
 from .polygon_map import PolygonMap
 
 __all__ = ["VisibilityGraph", "PointPaths", "shortest_path", "geodesic_distance_matrix"]
@@ -191,12 +193,18 @@ class PointPaths:
         euclid = pairwise(pts, pts)
         if graph.map is None:
             self.direct = np.ones((n, n), dtype=bool)
-        else:
-            iu, ju = np.triu_indices(n, 1)
-            vis = graph.map.segment_free(pts[iu], pts[ju])
+        else:  # the upper triangle's pairs in blocks of rows (memory, and the call's time bound between them)
             self.direct = np.eye(n, dtype=bool)
-            self.direct[iu[vis], ju[vis]] = True
-            self.direct[ju[vis], iu[vis]] = True
+            rows = max(1, (1 << 18) // max(n, 1))
+            for lo in range(0, n - 1, rows):
+                check_time(f"the visibility of {n * (n - 1) // 2} point pairs")
+                r = np.arange(lo, min(n - 1, lo + rows))
+                cnt = n - 1 - r
+                iu = np.repeat(r, cnt)
+                ju = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(r + 1, cnt)
+                vis = graph.map.segment_free(pts[iu], pts[ju])
+                self.direct[iu[vis], ju[vis]] = True
+                self.direct[ju[vis], iu[vis]] = True
         if not K:
             e_pn = np.empty((n, 0))
         else:

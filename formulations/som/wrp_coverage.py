@@ -11,6 +11,8 @@ import shapely
 import shapely.affinity
 from shapely.geometry import LineString, Point
 
+from solvers.timebound import check_time
+
 from ..common.polylines import polyline_length
 from ..geometry.mesh import triangulate
 from ..geometry.polygon_map import PolygonMap
@@ -300,10 +302,14 @@ def reach_pairs(problem, mesh, probe_edge: float):
             vis = problem.map.segment_free(mesh.centroids[t], probe.centroids[u])
         t, u = t[vis], u[vis]
     if t.size:
-        hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([tri[t], ptri[u]], axis=1)))
         free = problem.map.free_space
         shapely.prepare(free)
-        ok = shapely.covers(free, hulls)
+        ok = np.zeros(t.size, dtype=bool)
+        for s in range(0, t.size, 65536):  # chunks: a call's time bound is checked between them
+            check_time(f"the reach relation of {T} goal and {U} probe triangles")
+            k = slice(s, s + 65536)
+            ok[k] = shapely.covers(free, shapely.convex_hull(shapely.multipoints(
+                np.concatenate([tri[t[k]], ptri[u[k]]], axis=1))))
         t, u = t[ok], u[ok]
     rel = sp.csr_matrix((np.ones(t.size, dtype=np.int32), (t, u)), shape=(T, U))
     loc = mesh.locate(probe.centroids)

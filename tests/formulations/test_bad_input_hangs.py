@@ -64,12 +64,13 @@ def test_tspn_degenerate_disks_do_not_hang(radius):
 
 WATCHMAN_RANGES = [pytest.param(1e155, id="1e155"), pytest.param(math.inf, id="inf"),
                    pytest.param(1e3, id="1e3"),
-                   pytest.param(0.5, id="0.5", marks=() if QUICK else pytest.mark.xfail(
-                       reason="cover-tspn/som-wrp run for minutes on a 1,500-triangle mesh at d = 0.5 "
-                              "(time limits are issue 14 item 5, the methods' owner)", strict=False))]
+                   # 0.5: a 1,500-triangle mesh, whose geodesic distances alone take cover-tspn 13 s; the
+                   # visibility tests stop at the call's time bound (solvers.timebound): NO_SOLUTION in time
+                   pytest.param(0.5, id="0.5")]
 
 
 @pytest.mark.parametrize("d", WATCHMAN_RANGES)
 def test_watchman_extreme_ranges_do_not_hang(d):
     p = F.WatchmanRoute(PolygonMap.rectangle(10, 6, holes=[[(2, 2), (4, 2), (4, 4), (2, 4)]]), d)
-    _no_hang(p, ["decoupled"] if QUICK else ["decoupled", "cover-tspn", "som-wrp"], f"watchman-d{d:g}")
+    full = not QUICK or d == 0.5  # 0.5: the case whose geometry outlasts the limit (a few seconds)
+    _no_hang(p, ["decoupled", "cover-tspn", "som-wrp"] if full else ["decoupled"], f"watchman-d{d:g}")
