@@ -51,6 +51,13 @@ from ._tour_lp import CutLP, SetCut, cut_coefficients
 #: rd400 / si175 at 60 s (load ~4.7) root-only proved 3 of 4 (rd400 0.079 %), every node 1 of 4, none 2 of 4.
 TREE_EXACT = False
 
+#: local cuts at tree nodes (an experiment, off at 0): rounds per node where the other families find nothing or
+#: the bound tails off, each node's rounds for at most ``TREE_LOCAL_SECONDS`` in all; the cuts are global rows like
+#: any other.  1 round of 0.5 s, 600 s (session 17, load 2): d493 open at 34999 (34997 without), fl417 at 11855
+#: (11854-11856 without): not enough to prove either, so off.
+TREE_LOCAL_ROUNDS = 0
+TREE_LOCAL_SECONDS = 1.0
+
 #: integer lengths: a node is pruned, an edge fixed out, a bound rounded up only when the LP value exceeds
 #: ``incumbent - 1`` (the next integer) by this much; HiGHS's LP values carry its feasibility tolerances.
 #: (Set after d657 was closed at its incumbent 48913 with 1e-6; TSPLIB's 48912 turned out to be the optimum
@@ -358,7 +365,8 @@ def branch_and_cut(lp: CutLP, remaining, order, integral, ub, ub_x, root_lb, sta
             _set_branch_rows(lp, current_rows, want_rows)
         current, current_rows = want, want_rows
         state, x, obj = cut_loop(lp, remaining, order, cutoff(), max_rounds=30, tail_rounds=3, tail_eps=1e-5,
-                                   handles=100, exact=TREE_EXACT)
+                                   handles=100, exact=TREE_EXACT, local_rounds=TREE_LOCAL_ROUNDS,
+                                   local_seconds=TREE_LOCAL_SECONDS if TREE_LOCAL_ROUNDS else None)
         if state in ("time", "error"):  # the node stays open: its bound is still valid
             heapq.heappush(heap, (node_lb, 0, fixes))
             if state == "error":

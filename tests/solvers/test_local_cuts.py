@@ -151,6 +151,22 @@ def test_highs_bc_with_local_cuts_proves_the_tsplib_optimum(shared_instances, na
     assert r.metrics["cut_families"].get("local", 0) > 0
 
 
+def test_highs_bc_with_local_cuts_at_tree_nodes_proves_the_tsplib_optimum(shared_instances, monkeypatch):
+    """``TREE_LOCAL_ROUNDS`` (an experiment, off by default): with the root's local cuts off, every local cut
+    in the pool comes from a tree node (counted: the check is not vacuous), and TSPLIB's optimum is proven."""
+    from solvers.backends import _tour_bc
+    from solvers.backends.highs_tour import solve_branch_and_cut
+
+    monkeypatch.setattr(_tour_bc, "LOCAL_CUTS_ROUNDS", 0)
+    monkeypatch.setattr(_tour_bc, "TREE_LOCAL_ROUNDS", 1)
+    monkeypatch.setattr(_tour_bc, "TREE_LOCAL_SECONDS", 0.5)
+    inst = read_tsplib(shared_instances / "tsplib" / "pr76.tsp")
+    r = solve_branch_and_cut(inst.to_tour_problem(), time_limit=120, seed=0)
+    assert r.status is Status.OPTIMAL, r.message
+    assert inst.tour_length(r.solution) == inst.known_optimum == r.objective == r.bound
+    assert r.metrics["nodes"] > 1 and r.metrics["cut_families"].get("local", 0) > 0
+
+
 def test_local_cut_rows_price_and_bound_like_the_set_form(monkeypatch):
     """Local cuts as LP rows (weighted sets, crossing forms among them): HiGHS's rows equal the set form minus
     the shift on a tour, its reduced costs equal the recomputed ones, and the Lagrangian bound is the LP
