@@ -85,6 +85,21 @@ def default_no_improvement(n: int) -> float:
     return max(0.5, n / 100.0)
 
 
+def search_log_to_stderr(on: bool) -> None:
+    """Route OR-Tools' C++ log (absl) to stderr from INFO up (``on``) or from ERROR up, absl's default.
+
+    The routing search log (``log_search``) is written at INFO. Once a CP-SAT solve in the same process has
+    initialised absl's logging (the local-cut oracle, :class:`solvers.tours.local_cuts.TourOracle`, does),
+    INFO no longer reaches stderr and ``verbose=True`` would show nothing; hence the threshold is set
+    around a verbose solve and put back after it."""
+    from ortools.init.python import init
+
+    flags = init.CppFlags()
+    flags.stderrthreshold = 0 if on else 2
+    flags.log_prefix = not on
+    init.CppBridge.set_flags(flags)
+
+
 def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, inner=None, verbose: bool = False,
                   first_solution: str = "PATH_CHEAPEST_ARC", metaheuristic: str = "GUIDED_LOCAL_SEARCH",
                   span_cost: int = 100, no_improvement: float | None = None,
@@ -187,7 +202,13 @@ def solve_routing(tp: TourProblem, *, time_limit=None, seed=None, threads=None, 
 
     routing.AddAtSolutionCallback(on_solution)
     t0 = time.perf_counter()
-    sol = routing.SolveWithParameters(params)
+    if verbose:
+        search_log_to_stderr(True)
+    try:
+        sol = routing.SolveWithParameters(params)
+    finally:
+        if verbose:
+            search_log_to_stderr(False)
     elapsed = time.perf_counter() - t0
     status = status_table().get(routing.status(), Status.ERROR)
     if seen["stalled"]:

@@ -135,6 +135,23 @@ def test_verbose_shows_the_solver_log_and_is_quiet_otherwise(method, problem, ca
     assert len((loud.out + loud.err).strip().splitlines()) >= 2, (method, loud.out[:300], loud.err[:300])
 
 
+def test_the_routing_log_shows_after_a_cp_sat_solve_in_the_process(capfd):
+    """A CP-SAT solve (the local-cut oracle) initialises absl's logging, after which OR-Tools' INFO log,
+    where the routing search log is, no longer reached stderr: ``verbose=True`` showed nothing."""
+    pytest.importorskip("ortools")
+    from solvers.tours.local_cuts import TourOracle
+
+    P = np.random.default_rng(0).random((16, 2))
+    assert TourOracle(16, engine="cp-sat").tour(np.round(100 * np.hypot(*(P[:, None] - P[None]).transpose(2, 0, 1))))
+    capfd.readouterr()
+    solve(_tour(), "ortools", time_limit=5, verbose=True)
+    loud = capfd.readouterr()
+    assert len((loud.out + loud.err).strip().splitlines()) >= 2, loud.err[:300]
+    solve(_tour(), "ortools", time_limit=5)
+    quiet = capfd.readouterr()
+    assert (quiet.out + quiet.err).strip() == "", (quiet.out + quiet.err)[:300]
+
+
 def test_verbose_must_be_a_bool():
     with pytest.raises(TypeError, match="verbose"):
         solve(LP, "highs", verbose="yes")
