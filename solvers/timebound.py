@@ -19,6 +19,8 @@ Examples
 ...         print(exc.stage)
 a long loop
 >>> check_time("outside any bound")  # no bound: nothing happens
+>>> [(k.start, k.stop) for k in timed_chunks(5, 2, "a loop in chunks")]
+[(0, 2), (2, 4), (4, 6)]
 """
 
 from __future__ import annotations
@@ -67,3 +69,11 @@ def check_time(stage: str) -> None:
     end = _END.get()
     if end is not None and time.perf_counter() >= end:
         raise TimeLimitPassed(stage)
+
+
+def timed_chunks(n: int, size: int, stage: str):
+    """The slices ``[s, s + size)`` covering ``range(n)``, with :func:`check_time` (naming ``stage``)
+    before each: a long vectorised stage in chunks that stops at the enclosing call's bound."""
+    for s in range(0, n, size):
+        check_time(stage)
+        yield slice(s, s + size)

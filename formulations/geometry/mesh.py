@@ -36,7 +36,7 @@ import scipy.sparse as sp
 import shapely
 from shapely.geometry import Polygon
 
-from solvers.timebound import check_time
+from solvers.timebound import timed_chunks
 
 from .polygon_map import PolygonMap
 
@@ -163,9 +163,7 @@ def _adjacency(tri: np.ndarray, tol: float) -> sp.csr_matrix:
     i, j = i[keep], j[keep]
     if i.size:
         ok = np.zeros(i.size, dtype=bool)
-        for s in range(0, i.size, 16384):  # chunks: a call's time bound is checked between them
-            check_time(f"the adjacency of a mesh of {len(tri)} triangles")
-            k = slice(s, s + 16384)
+        for k in timed_chunks(i.size, 16384, f"the adjacency of a mesh of {len(tri)} triangles"):
             ok[k] = shapely.length(shapely.intersection(shapely.boundary(polys[i[k]]),
                                                         shapely.boundary(polys[j[k]]))) > tol
         i, j = i[ok], j[ok]

@@ -20,7 +20,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from instances.polygon_maps import read_polygon_map
-from solvers.timebound import check_time
+from solvers.timebound import timed_chunks
 
 __all__ = ["PolygonMap"]
 
@@ -268,7 +268,7 @@ class PolygonMap:
 
         Exact (shapely's robust predicates) with a vectorised numpy pre-filter that rejects segments
         properly crossing a boundary edge; ``chunk`` segments at a time, with the enclosing call's
-        time bound checked between chunks (:func:`solvers.timebound.check_time`).
+        time bound checked between chunks (:func:`solvers.timebound.timed_chunks`).
         """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
@@ -277,9 +277,8 @@ class PolygonMap:
         # the numpy pre-filter pays off for large batches only
         ok = ~self._properly_crossing(a, b) if len(a) > 256 else np.ones(len(a), dtype=bool)
         left = np.flatnonzero(ok)
-        for s in range(0, left.size, chunk):  # chunks: a call's time bound is checked between them
-            check_time(f"the visibility test of {len(a)} segments")
-            idx = left[s:s + chunk]
+        for k in timed_chunks(left.size, chunk, f"the visibility test of {len(a)} segments"):
+            idx = left[k]
             same = np.all(a[idx] == b[idx], axis=1)
             lines = np.empty(idx.size, dtype=object)
             lines[~same] = shapely.linestrings(np.stack([a[idx[~same]], b[idx[~same]]], axis=1))
@@ -291,9 +290,8 @@ class PolygonMap:
         e = self.edges
         p, q = e[:, 0], e[:, 1]
         out = np.zeros(len(a), dtype=bool)
-        for s in range(0, len(a), chunk):
-            check_time(f"the boundary-crossing test of {len(a)} segments")
-            A, B = a[s:s + chunk, None, :], b[s:s + chunk, None, :]
+        for k in timed_chunks(len(a), chunk, f"the boundary-crossing test of {len(a)} segments"):
+            A, B = a[k, None, :], b[k, None, :]
             d1 = _orient(A, B, p[None])
             d2 = _orient(A, B, q[None])
             d3 = _orient(p[None], q[None], A)
@@ -301,7 +299,7 @@ class PolygonMap:
             tol = 1e-9
             cross = ((d1 > tol) & (d2 < -tol) | (d1 < -tol) & (d2 > tol)) & \
                     ((d3 > tol) & (d4 < -tol) | (d3 < -tol) & (d4 > tol))
-            out[s:s + chunk] = cross.any(axis=1)
+            out[k] = cross.any(axis=1)
         return out
 
     def polyline_free(self, polyline) -> bool:

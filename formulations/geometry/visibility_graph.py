@@ -24,7 +24,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from solvers.timebound import check_time
+from solvers.timebound import timed_chunks
 
 from .polygon_map import PolygonMap
 
@@ -196,9 +196,8 @@ class PointPaths:
         else:  # the upper triangle's pairs in blocks of rows (memory, and the call's time bound between them)
             self.direct = np.eye(n, dtype=bool)
             rows = max(1, (1 << 18) // max(n, 1))
-            for lo in range(0, n - 1, rows):
-                check_time(f"the visibility of {n * (n - 1) // 2} point pairs")
-                r = np.arange(lo, min(n - 1, lo + rows))
+            for k in timed_chunks(n - 1, rows, f"the visibility of {n * (n - 1) // 2} point pairs"):
+                r = np.arange(n - 1)[k]
                 cnt = n - 1 - r
                 iu = np.repeat(r, cnt)
                 ju = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(r + 1, cnt)

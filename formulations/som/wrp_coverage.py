@@ -11,7 +11,7 @@ import shapely
 import shapely.affinity
 from shapely.geometry import LineString, Point
 
-from solvers.timebound import check_time
+from solvers.timebound import timed_chunks
 
 from ..common.polylines import polyline_length
 from ..geometry.mesh import triangulate
@@ -305,9 +305,7 @@ def reach_pairs(problem, mesh, probe_edge: float):
         free = problem.map.free_space
         shapely.prepare(free)
         ok = np.zeros(t.size, dtype=bool)
-        for s in range(0, t.size, 65536):  # chunks: a call's time bound is checked between them
-            check_time(f"the reach relation of {T} goal and {U} probe triangles")
-            k = slice(s, s + 65536)
+        for k in timed_chunks(t.size, 65536, f"the reach relation of {T} goal and {U} probe triangles"):
             ok[k] = shapely.covers(free, shapely.convex_hull(shapely.multipoints(
                 np.concatenate([tri[t[k]], ptri[u[k]]], axis=1))))
         t, u = t[ok], u[ok]
